@@ -1,0 +1,44 @@
+# The README's two commands: `make demo` and `make test`.  Both set up everything on a fresh
+# Debian machine (Debian packages, .venv, the package) and are quick when it is all there.
+SHELL := /bin/bash
+VENV  := .venv
+PY    := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+DEB_PACKAGES := glslang-tools spirv-tools libegl1 libgl1 libgl1-mesa-dri python3-venv
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all demo test test-thorough bench deps install clean
+
+all: test
+
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
+	fi
+
+$(STAMP): pyproject.toml | deps
+	@[ -x $(PY) ] || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+install: deps $(STAMP)
+
+demo: install
+	$(VENV)/bin/ps2asm demo
+
+test: install
+	$(PY) -m pytest
+
+test-thorough: install
+	HYPOTHESIS_PROFILE=thorough $(PY) -m pytest
+
+bench: install
+	$(PY) benchmarks/interp.py
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info out

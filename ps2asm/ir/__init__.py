@@ -1,0 +1,10 @@
+"""The IR: what every phase after parsing reads.  Imports neither lark nor numpy."""
+from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Declaration, Definition, DefinitionKind,
+                    Dst, Instruction, Profile, Program, Register, RegisterFile, RelativeAddress,
+                    SamplerType, Src, Statement, Swizzle, Usage, WriteMask, float32_bits,
+                    float32_from_bits, format_float32, to_float32)
+from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, InstructionInfo, Kind,
+                      Opcode, Result, Role, components_read)
+from .printer import format_instruction, format_src, format_statement, print_program
+
+__all__ = [n for n in dir() if not n.startswith("_")]

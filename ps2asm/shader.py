@@ -1,0 +1,78 @@
+"""The ``Shader`` object: a parsed program, its profile and (once validated) its info.
+
+``parse``/``load`` are the front door; the engines hang off the same object
+(``Shader.run`` for the interpreter) and are imported lazily so that a user who only checks
+shaders never pays for numpy kernels or moderngl.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .diagnostics import Diagnostic, ShaderError, SourceFile
+from .ir import Profile, Program, print_program
+from .validate.info import ProgramInfo
+
+
+@dataclass(frozen=True)
+class Shader:
+    program: Program
+    info: ProgramInfo | None = None
+    source: SourceFile | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def profile(self) -> Profile:
+        return self.program.profile
+
+    @property
+    def filename(self) -> str:
+        return self.source.name if self.source else "<program>"
+
+    def text(self) -> str:
+        """Canonical assembly text of the program."""
+        return print_program(self.program)
+
+    def validated(self, *, lenient: bool = False) -> "Shader":
+        """This shader with ``info`` filled in (raises ShaderError if invalid)."""
+        if self.info is not None:
+            return self
+        from .validate import validate
+        return Shader(self.program, validate(self.program, lenient=lenient), self.source)
+
+    def run(self, inputs=None, constants=None, textures=None, *, precision=None, profile=None,
+            trace=None, target_format=None, **options):
+        """Run on the interpreter; see ``ps2asm.interp.run`` for the arguments."""
+        from .interp import run
+        return run(self.validated(), inputs=inputs, constants=constants, textures=textures,
+                   precision=precision, profile=profile, trace=trace,
+                   target_format=target_format, **options)
+
+
+def parse(text: str, filename: str = "<string>", *, validate: bool = True,
+          lenient: bool = False) -> Shader:
+    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``."""
+    from .parser import parse_program
+    source = SourceFile(filename, text)
+    program = parse_program(source)
+    shader = Shader(program, None, source)
+    return shader.validated(lenient=lenient) if validate else shader
+
+
+def from_program(program: Program, *, validate: bool = True, lenient: bool = False) -> Shader:
+    """Wrap an IR program (e.g. one built by a pass) as a Shader."""
+    shader = Shader(program)
+    return shader.validated(lenient=lenient) if validate else shader
+
+
+def load(path, *, validate: bool = True, lenient: bool = False) -> Shader:
+    """Read a shader file; unreadable or non-UTF-8 files are diagnostics, not tracebacks."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise ShaderError(Diagnostic(f"cannot read file: {exc.strerror or exc}",
+                                     filename=str(path), rule="io")) from None
+    except UnicodeDecodeError as exc:
+        raise ShaderError(Diagnostic(f"file is not UTF-8 text (byte {exc.start})",
+                                     filename=str(path), rule="io")) from None
+    return parse(text, str(path), validate=validate, lenient=lenient)
