@@ -1,0 +1,57 @@
+"""Shared test set-up: Hypothesis profiles, paths to the external data, snapshot files."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared"
+SNAPSHOTS = Path(__file__).resolve().parent / "snapshots"
+
+# "ci" keeps `make test` inside CI's budget; "thorough" is `make test-thorough`.
+settings.register_profile("ci", max_examples=60, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("thorough", max_examples=2000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-snapshots", action="store_true", default=False,
+                     help="rewrite tests/snapshots/*.txt instead of comparing")
+
+
+@pytest.fixture(scope="session")
+def root() -> Path:
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def shared() -> Path:
+    if not SHARED.is_dir():
+        pytest.fail(f"the shared data folder is missing: {SHARED}")
+    return SHARED
+
+
+@pytest.fixture
+def snapshot(request):
+    """``snapshot(name, text)``: compare with tests/snapshots/NAME.txt (a mismatch fails).
+
+    Only ``pytest --update-snapshots`` writes the file, so a snapshot never changes by accident.
+    """
+    update = request.config.getoption("--update-snapshots")
+
+    def check(name: str, text: str) -> None:
+        path = SNAPSHOTS / f"{name}.txt"
+        if update:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+            return
+        if not path.exists():
+            pytest.fail(f"no snapshot {path.name}: run pytest --update-snapshots and review it")
+        assert text == path.read_text(), f"snapshot {path.name} differs"
+
+    return check
