@@ -29,7 +29,9 @@ $(STAMP): pyproject.toml | deps
 install: deps $(STAMP)
 
 demo: install
-	$(VENV)/bin/ps2asm demo
+	$(VENV)/bin/ps2asm check shaders/*.psh shaders/*.vsh
+	$(VENV)/bin/ps2asm run shaders/hologram.psh -o out/hologram.png
+	@echo "demo: the hologram sweep (3x3 panels, one per frame) is in out/hologram.png"
 
 test: install
 	$(PY) -m pytest

@@ -1,0 +1,55 @@
+"""``ps2asm check`` and ``ps2asm fmt``."""
+from __future__ import annotations
+
+import sys
+
+from ..diagnostics import ShaderError
+from ..shader import load
+
+
+def add_check_parser(sub) -> None:
+    p = sub.add_parser("check", help="parse and validate shaders",
+                       description="Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all "
+                                   "are valid; 1 with located diagnostics on stderr.")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--lenient", action="store_true",
+                   help="accept what Wine's assembler accepts beyond the D3D9 docs")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing for valid files")
+    p.set_defaults(func=check_command)
+
+
+def add_fmt_parser(sub) -> None:
+    p = sub.add_parser("fmt", help="print a shader as canonical assembly",
+                       description="Print the canonical assembly text of a shader to stdout "
+                                   "(syntax is checked, validation is not).")
+    p.add_argument("file", metavar="FILE")
+    p.set_defaults(func=fmt_command)
+
+
+def summary_line(shader) -> str:
+    info = shader.info
+    n = len(shader.program.instructions)
+    if shader.profile.is_pixel:
+        return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
+                f"{info.arithmetic_slots}/64 arithmetic + {info.texture_slots}/32 texture slots)")
+    return f"{shader.filename}: ok ({shader.profile}, {n} instructions, {info.arithmetic_slots}/256 slots)"
+
+
+def check_command(args) -> int:
+    status = 0
+    for path in args.files:
+        try:
+            shader = load(path, lenient=args.lenient)
+        except ShaderError as exc:
+            print(str(exc), file=sys.stderr)
+            status = 1
+            continue
+        if not args.quiet:
+            print(summary_line(shader))
+    return status
+
+
+def fmt_command(args) -> int:
+    shader = load(args.file, validate=False)
+    sys.stdout.write(shader.text())
+    return 0
