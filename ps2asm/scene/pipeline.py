@@ -1,0 +1,117 @@
+"""The interpreter pipeline: vertex shader -> D3D9 rasteriser -> pixel shader -> render target.
+
+Both shaders run on the SIMD interpreter: the vertex shader once over all mesh vertices, the
+pixel shader once over every covered pixel (as a flat lane array, or over the covered
+bounding box as an image when a texture is mip-mapped, so that derivatives exist).
+"""
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from .camera import world_view_projection
+from .raster import rasterize
+
+
+@dataclass
+class ViewImage:
+    color: np.ndarray  # (H, W, 4) float32, the render target after quantisation
+    covered: np.ndarray  # (H, W) bool: rasterised and not killed
+    seconds: float
+
+
+def quantize(color: np.ndarray, target_format: str) -> np.ndarray:
+    """What a render target of that format stores (A8R8G8B8: NaN -> 0, clamp, round)."""
+    color = np.asarray(color, np.float32)
+    if target_format == "rgba8":
+        c = np.nan_to_num(color, nan=0.0, posinf=1.0, neginf=0.0)
+        return (np.floor(np.clip(c, 0, 1) * 255 + 0.5) / 255).astype(np.float32)
+    if target_format == "rgba16f":
+        return color.astype(np.float16).astype(np.float32)
+    return color
+
+
+def stage_constants(scene, eye, width, height) -> dict:
+    """The vertex stage's constants: the scene's, plus the camera's matrix rows and eye."""
+    consts = dict(scene.vertex.constants)
+    m = world_view_projection(scene.camera, eye, width, height)
+    for i in range(4):
+        consts[f"c{scene.wvp_register + i}"] = tuple(float(v) for v in m[i])
+    if scene.eye_register is not None:
+        consts[f"c{scene.eye_register}"] = (float(eye[0]), float(eye[1]), float(eye[2]), 1.0)
+    return consts
+
+
+def declared_inputs(shader) -> set[str]:
+    return {str(r) for r in shader.info.inputs}
+
+
+def run_vertex_stage(vs, mesh, constants, *, precision, profile):
+    inputs = {k: v for k, v in mesh.vertices.items() if k in declared_inputs(vs)}
+    return vs.run(inputs=inputs, constants=constants, precision=precision, profile=profile)
+
+
+def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, profile=None):
+    """Render one view on the interpreter; returns a ViewImage.
+
+    oD# reach v# saturated to [0, 1] (SM2 clamps vertex colours); pixel inputs the vertex
+    shader does not write read as 0 with w = 1, the values Wine's uninitialised-varyings test
+    accepts.
+    """
+    t0 = time.perf_counter()
+    w, h = scene.width, scene.height
+    precision = precision or scene.precision
+    profile = profile or scene.profile
+    vs_out = run_vertex_stage(vs, mesh, stage_constants(scene, eye, w, h),
+                              precision=precision, profile=profile)
+    if "oPos" not in vs_out:
+        raise UsageError("vertex shader", "it writes no oPos")
+    varyings = {}
+    for name in vs_out.keys():
+        if re.match(r"^o[TD]\d$", name):
+            v = np.asarray(vs_out[name], np.float64)
+            varyings[name] = np.clip(v, 0, 1) if name.startswith("oD") else v
+    frags = rasterize(vs_out["oPos"], mesh.triangles, varyings, w, h, cull=scene.cull,
+                      color_mode=scene.color_interpolation)
+    color = np.empty((h, w, 4), np.float32)
+    color[:] = np.asarray(scene.clear, np.float32)
+    covered = frags.covered.copy()
+    if covered.any():
+        needs_grid = any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
+        if needs_grid:
+            ys, xs = np.nonzero(covered)
+            box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+            select = lambda a: a[box]  # noqa: E731
+        else:
+            select = lambda a: a[covered]  # noqa: E731
+        inputs = {}
+        for reg in declared_inputs(ps):
+            src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
+            if src in frags.varyings:
+                inputs[reg] = select(frags.varyings[src])
+            else:
+                base = np.zeros(frags.covered.shape + (4,), np.float32)
+                base[..., 3] = 1.0
+                inputs[reg] = select(base)
+        res = ps.run(inputs=inputs, constants=scene.pixel.constants, textures=textures,
+                     precision=precision, profile=profile)
+        out = res["oC0"]
+        if needs_grid:
+            region = color[box]
+            keep = covered[box] & ~res.killed
+            region[keep] = out[keep]
+            killed = np.zeros_like(covered)
+            killed[box] = res.killed & covered[box]
+        else:
+            vals = color[covered]
+            vals[~res.killed] = out[~res.killed]
+            color[covered] = vals
+            killed = np.zeros_like(covered)
+            killed[covered] = res.killed
+        covered &= ~killed
+    color = quantize(color, scene.target_format)
+    return ViewImage(color, covered, time.perf_counter() - t0)
