@@ -26,7 +26,8 @@ class ProgramInfo:
     definitions: dict[Register, Definition]  # def/defi/defb, last one wins
     dependent_read_depth: int  # ps: highest texture-read order (0 = none dependent)
     labels: dict[int, int] = field(default_factory=dict)  # label# -> statement index
-    warnings: tuple = ()
+    warnings: tuple = ()  # Diagnostics (severity warning) of rules relaxed by lenient=True
+    lenient: bool = False  # validated with lenient=True
 
     @property
     def total_slots(self) -> int:
