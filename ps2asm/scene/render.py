@@ -1,0 +1,164 @@
+"""``ps2asm render``: every view of a scene on the interpreter and on GL, compared.
+
+Writes into the output folder: ``interp_sheet.png`` (contact sheet of the interpreter's
+views), ``gl_sheet.png`` (the same from Mesa llvmpipe), ``diff_sheet.png`` (per-pixel
+difference, amplified), ``sweep.gif`` (the interpreter's views as an animation) and
+``summary.txt`` / ``summary.json`` (specialisation table, engine agreement, time per view).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..shader import load
+from .agreement import Agreement, compare_views
+from .config import Scene
+from .mesh import mesh_for
+from .pipeline import declared_inputs, render_view_interp
+from .sheets import contact_sheet, difference_image, save_gif, save_png
+
+
+@dataclass
+class PreparedScene:
+    scene: Scene
+    vs: object  # Shader (specialised unless --no-specialize)
+    ps: object
+    textures: dict
+    mesh: object
+    specialization: list = field(default_factory=list)  # (stage, SpecializeResult)
+
+
+def build_textures(scene: Scene) -> dict:
+    from ..assets import builtin_texture
+    from ..interp.textures import Texture
+    out = {}
+    for name, spec in scene.pixel.textures.items():
+        if spec.image.startswith("builtin:"):
+            data = builtin_texture(spec.image[len("builtin:"):])
+        else:
+            from PIL import Image
+            with Image.open(spec.image) as im:
+                data = np.asarray(im.convert("RGBA"))
+        out[name] = Texture(data, filter=spec.filter, address=spec.address,
+                            mip_filter=spec.mip_filter, mipmaps=spec.mipmaps)
+    return out
+
+
+def consumed_pixel_inputs(ps) -> list[str]:
+    """What the (specialised) pixel shader reads, as vertex outputs: t#.mask -> oT#.mask."""
+    out = []
+    for reg, dcl in ps.info.inputs.items():
+        name = str(reg)
+        src = ("oT" if name[0] == "t" else "oD") + name[1:]
+        out.append(src + str(dcl.dst.mask))
+    return out
+
+
+def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
+    vs = load(scene.vertex.shader)
+    ps = load(scene.pixel.shader)
+    prepared = PreparedScene(scene, vs, ps, build_textures(scene), mesh_for(scene.mesh))
+    if not specialize:
+        return prepared
+    from ..passes import specialize as run_specialize
+    from ..shader import from_program
+    ps_spec = run_specialize(ps, constants=scene.pixel.constants, consume=set(scene.consume))
+    prepared.ps = from_program(ps_spec.program)
+    prepared.specialization.append(("pixel", ps_spec))
+    # The vertex stage's camera constants change per view, so only the scene's fixed
+    # constants are propagated; the consumed outputs are oPos and what the pixel shader reads.
+    consume_vs = {"oPos"} | set(consumed_pixel_inputs(prepared.ps))
+    vs_spec = run_specialize(vs, constants=scene.vertex.constants, consume=consume_vs)
+    prepared.vs = from_program(vs_spec.program)
+    prepared.specialization.append(("vertex", vs_spec))
+    return prepared
+
+
+def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool = True,
+                 progress: bool = True, console=None) -> dict:
+    """Render every view on both engines and write the files; returns the summary dict."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    console = console or Console(stderr=True)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    prepared = prepare(scene, specialize=specialize)
+    gl_render = None
+    gl_error = None
+    if use_gl:
+        try:
+            from ..gl.scene import GlScenePipeline
+            gl_render = GlScenePipeline(prepared)
+        except Exception as exc:  # noqa: BLE001 - no GL here: render the interpreter alone
+            gl_error = f"{type(exc).__name__}: {exc}"
+    views = scene.eyes()
+    interp_imgs, gl_imgs, agreements = [], [], []
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                  TextColumn("{task.completed}/{task.total} views"), TimeElapsedColumn(),
+                  console=console, disable=not progress, transient=False) as bar:
+        task = bar.add_task(f"rendering {scene.name}", total=len(views))
+        for label, eye in views:
+            iv = render_view_interp(scene, prepared.vs, prepared.ps, prepared.mesh, eye,
+                                    prepared.textures)
+            interp_imgs.append((label, iv))
+            if gl_render is not None:
+                gv = gl_render.render(eye)
+                gl_imgs.append((label, gv))
+                agreements.append(compare_views(iv, gv))
+            bar.advance(task)
+    files = {}
+    sheet = contact_sheet([(lbl, v.color) for lbl, v in interp_imgs], title="interpreter")
+    files["interp_sheet"] = save_png(sheet, out_dir / "interp_sheet.png")
+    files["sweep_gif"] = save_gif([v.color for _, v in interp_imgs], out_dir / "sweep.gif")
+    if gl_imgs:
+        files["gl_sheet"] = save_png(contact_sheet([(lbl, v.color) for lbl, v in gl_imgs],
+                                                   title=f"GL ({gl_render.renderer})"),
+                                     out_dir / "gl_sheet.png")
+        diffs = [(lbl, difference_image(a.color, b.color))
+                 for (lbl, a), (_, b) in zip(interp_imgs, gl_imgs)]
+        files["diff_sheet"] = save_png(contact_sheet(diffs, title="|interp - GL| x 16"),
+                                       out_dir / "diff_sheet.png")
+    summary = {
+        "scene": scene.name,
+        "size": [scene.width, scene.height],
+        "views": [lbl for lbl, _ in views],
+        "specialized": specialize,
+        "specialization": {stage: res.table() for stage, res in prepared.specialization},
+        "interp_seconds_per_view": float(np.median([v.seconds for _, v in interp_imgs])),
+        "gl_seconds_per_view": (float(np.median([v.seconds for _, v in gl_imgs]))
+                                if gl_imgs else None),
+        "gl_renderer": gl_render.renderer if gl_render is not None else None,
+        "gl_unavailable": gl_error,
+        "agreement": Agreement.combine(agreements).as_dict() if agreements else None,
+        "files": {k: str(v) for k, v in files.items()},
+    }
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    text = format_summary(summary)
+    (out_dir / "summary.txt").write_text(text)
+    files["summary"] = out_dir / "summary.txt"
+    summary["files"]["summary"] = str(files["summary"])
+    return summary
+
+
+def format_summary(summary: dict) -> str:
+    lines = [f"scene: {summary['scene']} ({summary['size'][0]}x{summary['size'][1]}, "
+             f"{len(summary['views'])} views: {', '.join(summary['views'])})"]
+    for stage, table in summary["specialization"].items():
+        lines += [f"", f"specialisation of the {stage} shader:", table]
+    lines.append("")
+    lines.append(f"time per view: interpreter {summary['interp_seconds_per_view'] * 1e3:.1f} ms"
+                 + (f", GL {summary['gl_seconds_per_view'] * 1e3:.1f} ms "
+                    f"({summary['gl_renderer']})" if summary["gl_seconds_per_view"] else ""))
+    if summary["agreement"]:
+        a = summary["agreement"]
+        lines.append(
+            f"engine agreement: {a['interior_pixels']} interior pixels, "
+            f"{a['interior_differing']} differ (max {a['interior_max_steps']} 8-bit steps, "
+            f"mean {a['interior_mean_steps']:.4f}); {a['coverage_differing']} edge pixels differ "
+            f"in coverage")
+    elif summary["gl_unavailable"]:
+        lines.append(f"GL engine unavailable: {summary['gl_unavailable']}")
+    return "\n".join(lines) + "\n"
