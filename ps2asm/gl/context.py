@@ -1,0 +1,140 @@
+"""One headless OpenGL context per process (Mesa llvmpipe through EGL), made on first use.
+
+moderngl is imported here and nowhere else, lazily, so ``import ps2asm`` never needs it.
+A few GL calls moderngl does not wrap (mirrored wrap, LOD bias, mip levels) go through
+ctypes to the same current context.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+
+
+class GlUnavailable(RuntimeError):
+    """No headless GL context could be made (no EGL, no Mesa, or too old a GL)."""
+
+    def __init__(self, reason: str):
+        super().__init__(
+            "cannot create a headless OpenGL context through EGL (Mesa llvmpipe): "
+            f"{reason}. Install Debian's libegl1, libgl1 and libgl1-mesa-dri, and the "
+            "Python package moderngl.")
+        self.reason = reason
+
+
+# 4.5 core runs every target we emit: Mesa also accepts `#version 100` and `300 es`
+# shaders in a desktop 4.3+ context (ARB_ES2/ES3_compatibility), measured here.
+_REQUIRED = 450
+
+
+@functools.cache
+def _create():
+    try:
+        import moderngl
+    except ImportError as exc:  # the package itself is missing
+        raise GlUnavailable(f"moderngl is not importable ({exc})") from None
+    try:
+        ctx = moderngl.create_context(standalone=True, backend="egl", require=_REQUIRED)
+    except Exception as exc:  # glcontext raises plain Exceptions with a short text
+        raise GlUnavailable(str(exc).strip() or type(exc).__name__) from None
+    return ctx
+
+
+def context():
+    """The process's moderngl context (raises GlUnavailable with the reason)."""
+    return _create()
+
+
+def moderngl_module():
+    context()
+    import moderngl
+    return moderngl
+
+
+def available() -> tuple[bool, str]:
+    """(True, renderer) or (False, why): for tests that skip without GL."""
+    try:
+        return True, renderer()
+    except GlUnavailable as exc:
+        return False, exc.reason
+
+
+def renderer() -> str:
+    """The GL renderer string, e.g. ``llvmpipe (LLVM 15.0.6, 256 bits)``."""
+    info = context().info
+    return f"{info['GL_RENDERER']}; {info['GL_VERSION']}"
+
+
+class RawGL:
+    """The handful of GL entry points moderngl lacks, called on the current context."""
+
+    TEXTURE_2D = 0x0DE1
+    TEXTURE_3D = 0x806F
+    TEXTURE_CUBE_MAP = 0x8513
+    TEXTURE_MIN_FILTER = 0x2801
+    TEXTURE_MAG_FILTER = 0x2800
+    TEXTURE_WRAP_S = 0x2802
+    TEXTURE_WRAP_T = 0x2803
+    TEXTURE_WRAP_R = 0x8072
+    TEXTURE_BORDER_COLOR = 0x1004
+    TEXTURE_LOD_BIAS = 0x8501
+    TEXTURE_BASE_LEVEL = 0x813C
+    TEXTURE_MAX_LEVEL = 0x813D
+    NEAREST = 0x2600
+    LINEAR = 0x2601
+    NEAREST_MIPMAP_NEAREST = 0x2700
+    LINEAR_MIPMAP_NEAREST = 0x2701
+    NEAREST_MIPMAP_LINEAR = 0x2702
+    LINEAR_MIPMAP_LINEAR = 0x2703
+    REPEAT = 0x2901
+    CLAMP_TO_EDGE = 0x812F
+    CLAMP_TO_BORDER = 0x812D
+    MIRRORED_REPEAT = 0x8370
+    MIRROR_CLAMP_TO_EDGE = 0x8743
+
+    def __init__(self):
+        egl = ctypes.CDLL("libEGL.so.1")
+        egl.eglGetProcAddress.restype = ctypes.c_void_p
+        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+        u, i, f = ctypes.c_uint, ctypes.c_int, ctypes.c_float
+
+        def fn(name, *args):
+            ptr = egl.eglGetProcAddress(name.encode())
+            if not ptr:
+                raise GlUnavailable(f"the GL entry point {name} is missing")
+            return ctypes.CFUNCTYPE(None, *args)(ptr)
+
+        self.bind_texture = fn("glBindTexture", u, u)
+        self.tex_parameteri = fn("glTexParameteri", u, u, i)
+        self.tex_parameterf = fn("glTexParameterf", u, u, f)
+        self.tex_parameterfv = fn("glTexParameterfv", u, u, ctypes.POINTER(f))
+        self.gen_textures = fn("glGenTextures", i, ctypes.POINTER(u))
+        self.delete_textures = fn("glDeleteTextures", i, ctypes.POINTER(u))
+        self.tex_image_2d = fn("glTexImage2D", u, i, i, i, i, i, u, u, ctypes.c_void_p)
+        self.bind_framebuffer = fn("glBindFramebuffer", u, u)
+        self.framebuffer_texture_2d = fn("glFramebufferTexture2D", u, u, u, u, i)
+
+    def float_depth_texture(self, fbo, size) -> int:
+        """Attach a DEPTH_COMPONENT32F texture to ``fbo`` (moderngl only makes 24-bit
+        depth, which would round oDepth); returns its GL name for ``delete_texture``."""
+        name = ctypes.c_uint(0)
+        self.gen_textures(1, ctypes.byref(name))
+        self.bind_texture(self.TEXTURE_2D, name.value)
+        self.tex_image_2d(self.TEXTURE_2D, 0, 0x8CAC, size[0], size[1], 0, 0x1902, 0x1406, None)
+        self.tex_parameteri(self.TEXTURE_2D, self.TEXTURE_MIN_FILTER, self.NEAREST)
+        self.tex_parameteri(self.TEXTURE_2D, self.TEXTURE_MAG_FILTER, self.NEAREST)
+        self.bind_framebuffer(0x8D40, fbo.glo)
+        self.framebuffer_texture_2d(0x8D40, 0x8D00, self.TEXTURE_2D, name.value, 0)
+        return name.value
+
+    def delete_texture(self, name: int) -> None:
+        self.delete_textures(1, ctypes.byref(ctypes.c_uint(name)))
+
+    def border_color(self, target: int, rgba) -> None:
+        arr = (ctypes.c_float * 4)(*[float(v) for v in rgba])
+        self.tex_parameterfv(target, self.TEXTURE_BORDER_COLOR, arr)
+
+
+@functools.cache
+def raw_gl() -> RawGL:
+    context()
+    return RawGL()

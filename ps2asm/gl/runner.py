@@ -1,0 +1,79 @@
+"""``run_glsl``: the emitted GLSL of a shader, run on Mesa llvmpipe, as a RunResult."""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from ..interp.result import RunResult
+from .context import renderer
+from .interface import bind
+from .pixel import run_pixel
+from .uniforms import constant_table
+from .vertex import run_vertex
+
+_INPUT = re.compile(r"^[vt]\d+$")
+
+
+def _module(shader, target, emulate, profile):
+    """A GlslModule-like object: the emitter's, or one the caller built by hand."""
+    if hasattr(shader, "source") and hasattr(shader, "stage") and isinstance(shader.source, str):
+        return shader
+    from ..glsl import emit  # only when given a Shader: hand-written GLSL needs no emitter
+    return emit(shader, target, emulate=emulate, profile=profile)
+
+
+def lane_inputs(inputs, stage: str) -> tuple[dict[str, np.ndarray], tuple[int, ...], int]:
+    """Inputs as (lanes, 4) float32 (missing components 0, w 1) and the lead shape."""
+    arrays, lead = {}, None
+    for key, value in (inputs or {}).items():
+        key = str(key)
+        if not _INPUT.match(key) or (stage == "vertex" and key[0] != "v"):
+            raise UsageError("inputs", f"{key!r} is not an input register of a {stage} shader")
+        arr = np.asarray(value, dtype=np.float32)
+        if arr.ndim == 0 or arr.shape[-1] > 4:
+            raise UsageError("inputs", f"{key} must be shaped (..., 1-4), not {arr.shape}")
+        if lead is None:
+            lead = arr.shape[:-1]
+        elif arr.shape[:-1] != lead:
+            raise UsageError("inputs", f"{key} has lead shape {arr.shape[:-1]}, "
+                             f"the others {lead}")
+        full = np.zeros(arr.shape[:-1] + (4,), np.float32)
+        full[..., 3] = 1.0
+        full[..., :arr.shape[-1]] = arr
+        arrays[key] = full.reshape(-1, 4)
+    lead = (1,) if lead is None else lead
+    lanes = int(np.prod(lead, dtype=np.int64))
+    return arrays, lead, lanes
+
+
+def run_glsl(shader, inputs=None, constants=None, textures=None, *, target="glsl330",
+             emulate=None, profile=None) -> RunResult:
+    """Run ``shader`` (a Shader, or a GlslModule-like with .source/.stage/.interface) on GL.
+
+    Arguments mean what they mean for ``Shader.run``; inputs a shader declares but the
+    caller leaves out read (0, 0, 0, 1).
+    """
+    module = _module(shader, target, emulate, profile)
+    stage = module.stage
+    if stage not in ("vertex", "fragment"):
+        raise UsageError("shader", f"unknown stage {stage!r}")
+    bindings = bind(module.source, stage, getattr(module, "interface", None))
+    arrays, lead, lanes = lane_inputs(inputs, stage)
+    for reg in bindings.inputs:
+        if reg not in arrays:
+            default = np.zeros((lanes, 4), np.float32)
+            default[:, 3] = 1.0
+            arrays[reg] = default
+    table = constant_table(constants, stage)
+    if stage == "fragment":
+        outputs, killed = run_pixel(module.source, bindings, arrays, lanes, table, textures)
+    else:
+        outputs = run_vertex(module.source, bindings, arrays, lanes, table, textures)
+        killed = np.zeros(lanes, dtype=bool)
+    shaped = {reg: out.reshape(lead + (4,)) for reg, out in outputs.items()}
+    prof = getattr(profile, "name", profile)
+    return RunResult(shaped, killed.reshape(lead), precision=str(emulate or "fp32"),
+                     profile=str(prof or "ieee"), engine="gl", renderer=renderer(),
+                     extra={"target": getattr(module, "target", target), "lanes": lanes})

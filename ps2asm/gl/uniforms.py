@@ -1,0 +1,89 @@
+"""API constants (c#, i#, b#) and samplers as GL uniforms, skipping what the GLSL lacks.
+
+The linker drops inactive uniforms and trims arrays to the highest index used + 1, so every
+write first asks the program what survived.  Constants the shader ``def``s are compiled into
+the code and are not uploaded.
+"""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from .interface import Bindings
+
+_KEY = re.compile(r"^([cib])(\d+)$")
+_LIMITS = {"c": 256, "i": 16, "b": 16}
+
+
+def constant_table(constants, stage: str) -> dict[str, dict[int, tuple]]:
+    """``{'c': {0: (x, y, z, w)}, 'i': {...}, 'b': {...}}`` from the user's mapping."""
+    table: dict[str, dict[int, tuple]] = {"c": {}, "i": {}, "b": {}}
+    for key, value in (constants or {}).items():
+        m = _KEY.match(str(key))
+        if not m:
+            raise UsageError("constants", f"{key!r} is not a constant register (c#, i#, b#)")
+        file, index = m.group(1), int(m.group(2))
+        if index >= _LIMITS[file]:
+            raise UsageError("constants", f"{key} is beyond the {file}# file "
+                             f"({_LIMITS[file]} registers)")
+        if file == "b":
+            table["b"][index] = (bool(np.asarray(value).reshape(-1)[0]),)
+            continue
+        vals = np.asarray(value, dtype=np.float64).reshape(-1)
+        if vals.size > 4:
+            raise UsageError("constants", f"{key} takes up to 4 values, not {vals.size}")
+        vals = list(vals) + [0.0] * (4 - vals.size)
+        table[file][index] = tuple(vals)
+    return table
+
+
+def upload_constants(prog, bindings: Bindings, table) -> None:
+    for reg, var in bindings.constants.items():
+        if var.name not in prog:
+            continue  # removed by the linker: nothing reads it
+        uniform = prog[var.name]
+        m = _KEY.match(reg)
+        if m:  # one uniform per register
+            file, rows = m.group(1), [int(m.group(2))]
+        else:
+            file, rows = reg, list(range(max(1, uniform.array_length)))
+        data = [_row(file, table[file].get(i), f"{file}{i}" in bindings.baked) for i in rows]
+        if file == "b":
+            buf = np.array([d[0] for d in data], dtype=np.int32)
+        elif file == "i" or var.type.startswith("ivec") or var.type == "int":
+            buf = np.array(data, dtype=np.int32)[:, :var.components]
+        else:
+            buf = np.array(data, dtype=np.float32)[:, :var.components]
+        uniform.write(np.ascontiguousarray(buf).tobytes())
+
+
+def _row(file: str, value, baked: bool):
+    if value is None or baked:
+        return (False,) if file == "b" else (0, 0, 0, 0)
+    if file == "i":
+        return tuple(int(round(v)) for v in value)
+    return value
+
+
+def bind_samplers(prog, bindings: Bindings, textures, make_texture) -> list:
+    """Upload each s# the shader samples; returns the GL textures (keep them alive)."""
+    textures = dict(textures or {})
+    for key in textures:
+        if not re.fullmatch(r"s\d+", str(key)):
+            raise UsageError("textures", f"{key!r} is not a sampler register (s0..s15)")
+    made = []
+    for unit, (index, var) in enumerate(sorted(bindings.samplers.items())):
+        if var.name not in prog:
+            continue
+        prog[var.name].value = unit
+        tex = textures.get(f"s{index}")
+        if tex is None:
+            # An unbound unit reads (0, 0, 0, 1) on llvmpipe, like D3D9 with no texture set.
+            continue
+        made.append((unit, make_texture(tex, f"textures['s{index}']")))
+    # Bind only after all are made: making one binds it to unit 0 to set its parameters.
+    for unit, gl_tex in made:
+        gl_tex.use(location=unit)
+    return [t for _, t in made]

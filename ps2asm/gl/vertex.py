@@ -1,0 +1,58 @@
+"""Vertex shaders on llvmpipe through transform feedback: every output, bit for bit.
+
+An FBO is bound first: without one, llvmpipe's transform feedback silently captures zeros.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .context import context, moderngl_module
+from .interface import Bindings
+from .textures import make_texture
+from .uniforms import bind_samplers, upload_constants
+
+
+def run_vertex(source: str, bindings: Bindings, inputs: dict[str, np.ndarray], lanes: int,
+               table, textures) -> dict[str, np.ndarray]:
+    ctx = context()
+    mgl = moderngl_module()
+    regs = sorted(bindings.outputs)
+    names = [bindings.outputs[r] for r in regs]
+    sizes = [bindings.output_vars[r].components if r in bindings.output_vars
+             else (1 if bindings.outputs[r] == "gl_PointSize" else 4) for r in regs]
+    prog = ctx.program(vertex_shader=source, varyings=names)
+    upload_constants(prog, bindings, table)
+    keep = bind_samplers(prog, bindings, textures, make_texture)
+    fbo = ctx.framebuffer([ctx.texture((1, 1), 4, dtype="f4")])
+    buffers, capture = [], None
+    try:
+        fbo.use()
+        for reg, var in sorted(bindings.inputs.items()):
+            if var.name in prog:
+                data = np.ascontiguousarray(inputs[reg][:, :var.components], dtype=np.float32)
+                buffers.append((ctx.buffer(data.tobytes()), f"{var.components}f", var.name))
+        stride = sum(sizes)
+        capture = ctx.buffer(reserve=max(1, lanes) * stride * 4)
+        if buffers:
+            vao = ctx.vertex_array(prog, buffers)
+        else:
+            vao = ctx.vertex_array(prog, [])
+        vao.transform(capture, mode=mgl.POINTS, vertices=lanes)
+        flat = np.frombuffer(capture.read(), dtype=np.float32).reshape(lanes, stride)
+        vao.release()
+    finally:
+        for b, _, _ in buffers:
+            b.release()
+        if capture is not None:
+            capture.release()
+        for t in keep + list(fbo.color_attachments):
+            t.release()
+        fbo.release()
+        prog.release()
+    outputs, col = {}, 0
+    for reg, size in zip(regs, sizes):
+        out = np.zeros((lanes, 4), np.float32)
+        out[:, :size] = flat[:, col:col + size]
+        outputs[reg] = out
+        col += size
+    return outputs
