@@ -61,8 +61,8 @@ def clip_polygon(verts: np.ndarray, attrs: np.ndarray) -> tuple[np.ndarray, np.n
                 t = d[i] / (d[i] - d[j])
                 out_v.append(verts[i] + t * (verts[j] - verts[i]))
                 out_a.append(attrs[i] + t * (attrs[j] - attrs[i]))
-        verts = np.array(out_v).reshape(-1, 4)
-        attrs = np.array(out_a).reshape(-1, attrs.shape[1])
+        verts = np.array(out_v, np.float64).reshape(len(out_v), 4)
+        attrs = np.array(out_a, np.float64).reshape(len(out_a), attrs.shape[1])
     return verts, attrs
 
 
