@@ -1,0 +1,345 @@
+"""Floating-point register formats of DX9-class hardware, and rounding to them.
+
+A :class:`Format` is data (mantissa bits, exponent bits, what happens to subnormals,
+overflow and NaN); the interpreter computes one elementary operation in
+``fmt.compute_dtype`` and then calls ``fmt.round`` on the result.
+
+Layout of every format: 1 sign bit, ``exponent_bits`` biased by ``2**(e-1) - 1`` and
+``mantissa_bits`` stored fraction bits, with the IEEE 754 encoding of zeros, subnormals,
+infinities and NaNs (the all-ones exponent is reserved even when a format turns inf or NaN
+into finite values, so ``max_finite`` and ``bits_of`` are the same for every variant).
+
+fp24 (R300-class s16e7) defaults.  ATI never published the format's special cases; what is
+known: ps_2_0 only requires "fp24 or higher", the R300 pixel pipe is described as having no
+denormals, and the ATI columns of Wine's ``fp_special_test`` show finite FLT_MAX-style
+results where IEEE hardware gives inf.  So ``FP24`` flushes subnormals to signed zero,
+saturates overflow (and inf) to +-max_finite and turns NaN into +max_finite.
+``FP24_IEEE`` is the same precision with IEEE subnormals, inf and NaN.
+
+Rounding uses integer bit tricks on a view of the input: add half an ULP (minus one, plus
+the kept LSB for ties-to-even) to the magnitude bits and clear the dropped bits.  That is
+exact for every result in the target's normal range; the rare lanes that are subnormal,
+overflow or NaN are fixed afterwards by index.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ..diagnostics import UsageError
+
+_ROUNDINGS = ("nearest_even", "toward_zero")
+_OVERFLOWS = ("inf", "saturate")
+
+# (uint dtype, stored fraction bits, sign mask) of the two IEEE storage widths we compute on
+_WIDE = {
+    np.dtype(np.float32): (np.dtype(np.uint32), 23, np.uint32(0x80000000)),
+    np.dtype(np.float64): (np.dtype(np.uint64), 52, np.uint64(0x8000000000000000)),
+}
+
+
+@dataclass(frozen=True)
+class Format:
+    """A binary floating-point format: sign, ``exponent_bits``, ``mantissa_bits`` fraction bits.
+
+    denormals  True: subnormals kept (IEEE gradual underflow); False: a result whose
+               magnitude, after rounding, is below ``min_normal`` becomes a signed zero
+               (inputs are rounded by the same call, so they flush too).
+    overflow   'inf': IEEE (a finite result beyond max_finite rounds to +-inf);
+               'saturate': no infinities: such results and +-inf become +-max_finite.
+    rounding   'nearest_even' (IEEE default) or 'toward_zero' (truncation; IEEE rules, so
+               a finite overflow gives +-max_finite).
+    nan        True: NaN stays NaN; False: the format has no NaN and a NaN result becomes
+               +max_finite (a NaN's sign carries no meaning, so none is kept).  This is what
+               ATI hardware shows for a NaN ``def`` (see ``numerics.profiles``).
+    """
+
+    name: str
+    mantissa_bits: int
+    exponent_bits: int
+    denormals: bool
+    overflow: str
+    rounding: str = "nearest_even"
+    nan: bool = True
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False,
+                         hash=False)
+
+    def __post_init__(self):
+        m, e = self.mantissa_bits, self.exponent_bits
+        if not (isinstance(m, int) and 1 <= m <= 52):
+            raise UsageError("mantissa_bits", f"must be an int in 1..52, got {m!r}")
+        if not (isinstance(e, int) and 2 <= e <= 11):
+            raise UsageError("exponent_bits", f"must be an int in 2..11, got {e!r}")
+        if self.overflow not in _OVERFLOWS:
+            raise UsageError("overflow", f"must be one of {', '.join(_OVERFLOWS)}, "
+                                         f"got {self.overflow!r}")
+        if self.rounding not in _ROUNDINGS:
+            raise UsageError("rounding", f"must be one of {', '.join(_ROUNDINGS)}, "
+                                         f"got {self.rounding!r}")
+
+    # --- derived constants ----------------------------------------------------------------
+    @property
+    def bias(self) -> int:
+        return (1 << (self.exponent_bits - 1)) - 1
+
+    @property
+    def emax(self) -> int:
+        return self.bias
+
+    @property
+    def emin(self) -> int:
+        return 1 - self.bias
+
+    @property
+    def max_finite(self) -> float:
+        return (2.0 - 2.0 ** -self.mantissa_bits) * 2.0 ** self.emax
+
+    @property
+    def min_normal(self) -> float:
+        return 2.0 ** self.emin
+
+    @property
+    def min_subnormal(self) -> float:
+        return 2.0 ** (self.emin - self.mantissa_bits)
+
+    @property
+    def epsilon(self) -> float:
+        """Distance from 1.0 to the next larger value."""
+        return 2.0 ** -self.mantissa_bits
+
+    @property
+    def total_bits(self) -> int:
+        return 1 + self.exponent_bits + self.mantissa_bits
+
+    @property
+    def dtype(self) -> np.dtype:
+        """Storage dtype: float32 holds every value of a format no wider than binary32."""
+        if self.mantissa_bits <= 23 and self.exponent_bits <= 8:
+            return np.dtype(np.float32)
+        return np.dtype(np.float64)
+
+    @property
+    def compute_dtype(self) -> np.dtype:
+        """A dtype in which one + - * / sqrt, then ``round``, is correctly rounded here.
+
+        Rounding twice (to the wide format, then to this one) equals rounding once when
+        the wide precision p' >= 2p + 2 (Figueroa); fp16 (p = 11) fits float32 (p' = 24),
+        fp24 (p = 17) needs float64.  fp32 is computed natively.  Formats wider than
+        binary32 but narrower than binary64 get float64, which is correct only up to p = 25.
+        """
+        if self.dtype == np.float64:
+            return np.dtype(np.float64)
+        p = self.mantissa_bits + 1
+        if self.mantissa_bits == 23 or 2 * p + 2 <= 24:
+            return np.dtype(np.float32)
+        return np.dtype(np.float64)
+
+    def is_exact(self) -> bool:
+        """True for the float64 reference: ``round`` is the identity."""
+        return self._native == "ref"
+
+    @cached_property
+    def _native(self) -> str | None:
+        """Which formats numpy's own casts round correctly: 'ref', 'fp32', 'fp16' or None."""
+        ieee = self.denormals and self.overflow == "inf" and self.nan \
+            and self.rounding == "nearest_even"
+        if not ieee:
+            return None
+        return {(52, 11): "ref", (23, 8): "fp32", (10, 5): "fp16"}.get(
+            (self.mantissa_bits, self.exponent_bits))
+
+    # --- rounding -------------------------------------------------------------------------
+    def round(self, x) -> np.ndarray:
+        """``x`` rounded to the nearest value of this format, as an array of ``self.dtype``.
+
+        Handles overflow, subnormals (kept or flushed), NaN, +-inf and -0 as the fields
+        say.  An array already in the storage dtype of a format numpy rounds natively
+        (fp32 from float32, ref from float64) is returned itself, not copied.
+        """
+        arr = np.asarray(x)
+        if arr.dtype not in _WIDE:
+            if arr.dtype.kind not in "fiub":
+                raise UsageError("x", f"cannot round values of dtype {arr.dtype} "
+                                      f"to {self.name}")
+            arr = arr.astype(np.float64)
+        native = self._native
+        if native is None and self.dtype == np.float64:
+            arr = arr.astype(np.float64, copy=False)   # wider than binary32: work in float64
+        if native == "ref":
+            return arr.astype(np.float64, copy=False)
+        if native == "fp32":
+            if arr.dtype == np.float32:
+                return arr
+            with np.errstate(over="ignore"):
+                return arr.astype(np.float32)
+        if native == "fp16":
+            # numpy's float->half casts are single correctly rounded RNE conversions
+            # (from float32 and from float64 alike); tests check all 65,536 halves.
+            with np.errstate(over="ignore"):
+                return arr.astype(np.float16).astype(np.float32)
+        return self._round_bits(arr)
+
+    def round_into(self, x, out: np.ndarray) -> np.ndarray:
+        """``round(x)`` written into ``out`` (any float dtype that can hold the values)."""
+        r = self.round(x)
+        if r is not out:
+            np.copyto(out, r, casting="same_kind")
+        return out
+
+    def _round_bits(self, x: np.ndarray) -> np.ndarray:
+        udt, frac, sign_mask = _WIDE[x.dtype]
+        x = np.ascontiguousarray(x)
+        b = x.view(udt)
+        k = self._consts(x.dtype)
+        a = b & udt.type(~int(sign_mask) & ((1 << (8 * udt.itemsize)) - 1))  # |x| bits
+        drop = frac - self.mantissa_bits
+        if drop > 0:
+            if self.rounding == "nearest_even":
+                t = a >> udt.type(drop)
+                t &= udt.type(1)
+                t += k["half_m1"]
+                a += t
+            a &= k["keep"]
+        big = a > k["max_bits"]          # overflow, inf and NaN lanes (rare)
+        # a - 1 wraps for a == 0, so zeros are not "tiny": this picks 0 < |r| < min_normal
+        tiny = (a - udt.type(1)) < k["min_normal_bits_m1"]
+        a |= b & sign_mask
+        r = a.view(x.dtype)
+        if tiny.any():
+            idx = np.flatnonzero(tiny)
+            r.flat[idx] = self._subnormal(x.flat[idx])
+        if big.any():
+            idx = np.flatnonzero(big)
+            r.flat[idx] = self._special(x.flat[idx])
+        if r.dtype != self.dtype:
+            r = r.astype(self.dtype)
+        return r
+
+    def _consts(self, dt: np.dtype) -> dict:
+        key = dt.str
+        if key not in self._cache:
+            udt, frac, _ = _WIDE[dt]
+            drop = frac - self.mantissa_bits
+            mask = (1 << (8 * udt.itemsize)) - 1
+            ftype = dt.type
+
+            def bits(v: float) -> int:
+                return int(np.array(ftype(v)).view(udt))
+            self._cache[key] = {
+                "half_m1": udt.type((1 << (drop - 1)) - 1 if drop > 0 else 0),
+                "keep": udt.type(mask & ~((1 << drop) - 1)),
+                "max_bits": udt.type(bits(self.max_finite) if self.max_finite <= float(
+                    np.finfo(dt).max) else bits(np.inf)),
+                "min_normal_bits_m1": udt.type(bits(self.min_normal) - 1),
+            }
+        return self._cache[key]
+
+    def _subnormal(self, v: np.ndarray) -> np.ndarray:
+        """Lanes whose rounded magnitude fell below min_normal (never zero lanes)."""
+        if not self.denormals:
+            return np.copysign(np.zeros_like(v), v)
+        w = v.astype(np.float64) / self.min_subnormal     # exact: a power-of-two scaling
+        w = np.rint(w) if self.rounding == "nearest_even" else np.trunc(w)
+        return np.copysign(w * self.min_subnormal, v)
+
+    def _special(self, v: np.ndarray) -> np.ndarray:
+        """Lanes beyond max_finite after rounding: overflow, +-inf, NaN."""
+        v = v.astype(np.float64)
+        nan = np.isnan(v)
+        out = np.copysign(np.full_like(v, self.max_finite), v)
+        if self.overflow == "inf":
+            # IEEE: round-to-nearest overflows to inf, truncation stops at max_finite
+            keep_inf = np.isinf(v) | (self.rounding == "nearest_even")
+            out = np.where(keep_inf, np.copysign(np.inf, v), out)
+        out[nan] = np.nan if self.nan else self.max_finite
+        return out
+
+    # --- misc -----------------------------------------------------------------------------
+    def __str__(self) -> str:
+        return self.name
+
+
+FP32 = Format("fp32", 23, 8, denormals=True, overflow="inf")
+FP16 = Format("fp16", 10, 5, denormals=True, overflow="inf")
+FP24 = Format("fp24", 16, 7, denormals=False, overflow="saturate", nan=False)
+FP24_IEEE = Format("fp24_ieee", 16, 7, denormals=True, overflow="inf")
+REF = Format("ref", 52, 11, denormals=True, overflow="inf")
+
+FORMATS: dict[str, Format] = {f.name: f for f in (FP32, FP24, FP16, REF, FP24_IEEE)}
+
+
+def get_format(f: "str | Format") -> Format:
+    """A format by name (``'fp32' 'fp24' 'fp16' 'ref' 'fp24_ieee'``) or the format itself."""
+    if isinstance(f, Format):
+        return f
+    if isinstance(f, str) and f in FORMATS:
+        return FORMATS[f]
+    raise UsageError("precision", f"unknown precision {f!r}; expected one of "
+                                  f"{', '.join(FORMATS)} or a Format")
+
+
+# --- bit patterns ------------------------------------------------------------------------
+def _uint_for(fmt: Format) -> np.dtype:
+    return np.dtype(np.uint32) if fmt.total_bits <= 32 else np.dtype(np.uint64)
+
+
+def bits_of(x, fmt: "str | Format") -> np.ndarray:
+    """The format's own bit pattern of ``round(x)`` (fp24: a 24-bit word, fp16: 16 bits).
+
+    uint32 for formats of up to 32 bits, uint64 otherwise.  NaN encodes as the quiet NaN
+    with the sign bit clear.
+    """
+    fmt = get_format(fmt)
+    v = np.asarray(fmt.round(x))
+    if fmt._native == "fp32":
+        return v.astype(np.float32).view(np.uint32).copy()
+    if fmt._native == "ref":
+        return v.astype(np.float64).view(np.uint64).copy()
+    udt = _uint_for(fmt)
+    m, e = fmt.mantissa_bits, fmt.exponent_bits
+    v = v.astype(np.float64)
+    av = np.abs(v)
+    sign = np.signbit(v).astype(np.uint64)
+    finite = np.isfinite(v)
+    mant, ex = np.frexp(np.where(finite, av, 0.0))      # av = mant * 2**ex, mant in [0.5, 1)
+    normal = av >= fmt.min_normal
+    E = np.where(normal, ex - 1 + fmt.bias, 0).astype(np.uint64)
+    frac_normal = np.ldexp(mant * 2.0 - 1.0, m)
+    frac_sub = np.where(finite, av, 0.0) / fmt.min_subnormal
+    M = np.where(normal, frac_normal, frac_sub).astype(np.uint64)
+    top = np.uint64((1 << e) - 1)
+    isnan = np.isnan(v)
+    E = np.where(finite, E, top)
+    M = np.where(isnan, np.uint64(1 << (m - 1)), np.where(finite, M, np.uint64(0)))
+    sign = np.where(isnan, np.uint64(0), sign)
+    out = (sign << np.uint64(m + e)) | (E << np.uint64(m)) | M
+    return out.astype(udt)
+
+
+def from_bits(bits, fmt: "str | Format") -> np.ndarray:
+    """The value of a bit pattern of ``fmt``, as ``fmt.dtype`` (exact).
+
+    The all-ones exponent decodes as inf/NaN even for formats that never produce them.
+    """
+    fmt = get_format(fmt)
+    b = np.asarray(bits)
+    if b.dtype.kind not in "ui":
+        raise UsageError("bits", f"bit patterns must be integers, got dtype {b.dtype}")
+    b = b.astype(np.uint64)
+    if fmt._native == "ref":
+        return b.view(np.float64).copy()
+    if fmt._native == "fp32":
+        return b.astype(np.uint32).view(np.float32).copy()
+    m, e = fmt.mantissa_bits, fmt.exponent_bits
+    M = (b & np.uint64((1 << m) - 1)).astype(np.float64)
+    E = ((b >> np.uint64(m)) & np.uint64((1 << e) - 1)).astype(np.int64)
+    neg = ((b >> np.uint64(m + e)) & np.uint64(1)).astype(bool)
+    top = (1 << e) - 1
+    with np.errstate(invalid="ignore"):
+        val = np.where(E == 0, M * fmt.min_subnormal,
+                       np.ldexp(1.0 + M / float(1 << m), np.clip(E, 1, top - 1) - fmt.bias))
+        val = np.where(E == top, np.where(M == 0, np.inf, np.nan), val)
+    val = np.where(neg, -val, val)
+    return val.astype(fmt.dtype)
