@@ -1,0 +1,335 @@
+"""The Lark tree → IR transformer: one method per grammar rule.
+
+Operand-level rules (``operand``, ``register``, ``address``...) only gather what was written
+(``Raw*`` records with their spans); the statement-level rules turn those into IR nodes,
+because whether an operand is a destination or a source depends on the instruction table.
+A statement with a problem records one diagnostic and becomes ``None``, so one parse reports
+every bad statement.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from lark import Token, Transformer, v_args
+
+from ..diagnostics import Diagnostic, SourceFile, Span
+from ..ir import (IDENTITY, INSTRUCTIONS, Declaration, Definition, DefinitionKind, Dst,
+                  Instruction, Profile, Program, Register, RegisterFile, RelativeAddress, Src,
+                  Swizzle, WriteMask)
+from .names import (WordProblem, declaration_suffix, instruction_modifiers, is_version_word,
+                    opcode_of, register_name, split_mnemonic)
+from .numbers import float32_value, integer_value, is_integer_literal
+
+_ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
+
+
+class _Located(Exception):
+    def __init__(self, diagnostic: Diagnostic):
+        super().__init__(diagnostic.message)
+        self.diagnostic = diagnostic
+
+
+@dataclass(frozen=True)
+class RawTerm:
+    """One ``+``-separated term inside ``[...]``: an integer or an address register."""
+
+    number: Token | None = None
+    word: Token | None = None
+    swizzle: Token | None = None
+
+
+@dataclass(frozen=True)
+class RawRegister:
+    word: Token
+    terms: tuple[RawTerm, ...] | None  # None: no brackets
+    span: Span
+
+
+@dataclass(frozen=True)
+class RawOperand:
+    register: RawRegister
+    sign: Token | None  # '-' or '!'
+    swizzle: Token | None
+    span: Span
+    complement: Token | None = None  # the '1' of ps_1_x '1 - r0'
+
+
+@dataclass(frozen=True)
+class RawValue:
+    sign: Token | None
+    token: Token  # NUMBER or NAME
+    span: Span
+
+
+@v_args(meta=True)
+class ProgramBuilder(Transformer):
+    def __init__(self, source: SourceFile):
+        super().__init__()
+        self.source = source
+        self.diagnostics: list[Diagnostic] = []
+
+    # -- helpers -----------------------------------------------------------------------
+    def _span(self, meta) -> Span:
+        return Span(self.source, meta.start_pos, meta.end_pos)
+
+    def _tok(self, token: Token) -> Span:
+        return Span(self.source, token.start_pos, token.end_pos)
+
+    def _error(self, message: str, span: Span, rule: str) -> _Located:
+        return _Located(Diagnostic(message, span, rule))
+
+    def _word_error(self, token: Token, problem: WordProblem) -> _Located:
+        end = token.end_pos if problem.end is None else token.start_pos + problem.end
+        return self._error(problem.message, Span(self.source, token.start_pos + problem.start,
+                                                 end), problem.rule)
+
+    def _statement(self, build):
+        """Run a statement builder; a problem becomes a diagnostic and the statement None."""
+        try:
+            return build()
+        except _Located as exc:
+            self.diagnostics.append(exc.diagnostic)
+            return None
+
+    # -- program -----------------------------------------------------------------------
+    def start(self, meta, children):
+        profile = next(c for c in children if isinstance(c, Profile))
+        statements = tuple(c for c in children
+                           if isinstance(c, (Instruction, Declaration, Definition)))
+        return Program(profile, statements, self._span(meta))
+
+    def version(self, meta, children):
+        # parse.py has already refused every other profile with a located diagnostic.
+        return Profile(str(children[0]).lower().replace(".", "_"))
+
+    def preprocessor(self, meta, children):
+        self.diagnostics.append(Diagnostic(
+            "preprocessor directives are not supported (run a C preprocessor first)",
+            self._span(meta), "preprocessor"))
+
+    def coissued(self, meta, children):
+        self.diagnostics.append(Diagnostic(
+            "co-issue ('+') exists only in ps_1_x; vs_2_0 and ps_2_0 run one instruction at a "
+            "time", self._tok(children[0]), "coissue"))
+
+    def predicated(self, meta, children):
+        start = meta.start_pos
+        end = children[0].span.end + 1 if isinstance(children[0], RawOperand) else start + 1
+        self.diagnostics.append(Diagnostic(
+            "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",
+            Span(self.source, start, end), "predication"))
+
+    # -- statements --------------------------------------------------------------------
+    def instruction(self, meta, children):
+        return self._statement(lambda: self._instruction(meta, children[0], children[1:]))
+
+    def _instruction(self, meta, word: Token, operands: list):
+        base, parts = split_mnemonic(str(word))
+        try:
+            if is_version_word(str(word)):
+                raise WordProblem("the version line must be the first statement, and come "
+                                  "only once", "misplaced-version")
+            if base.text == "dcl":
+                suffix = declaration_suffix(parts)
+                self._check_count("dcl", operands, 1, meta, "(the register declared)")
+                return Declaration(self._dst(operands[0]), suffix.usage, suffix.usage_index,
+                                   suffix.sampler_type, suffix.partial, suffix.centroid,
+                                   self._span(meta))
+            if base.text in ("def", "defi", "defb"):
+                raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
+                                  base.end, len(word))
+            opcode = opcode_of(base)
+            modifiers = instruction_modifiers(opcode.value, parts)
+        except WordProblem as problem:
+            raise self._word_error(word, problem) from None
+        info = INSTRUCTIONS[opcode]
+        sources = len(info.roles)
+        roles = (f"(a destination and {sources} source{'s' * (sources != 1)})"
+                 if info.has_dst and sources else "")
+        self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, roles)
+        dst = self._dst(operands[0]) if info.has_dst else None
+        srcs = tuple(self._src(op) for op in operands[int(info.has_dst):])
+        return Instruction(opcode, dst, srcs, saturate="sat" in modifiers,
+                           partial="pp" in modifiers, centroid="centroid" in modifiers,
+                           span=self._span(meta), opcode_span=self._tok(word))
+
+    def _check_count(self, name: str, operands: list, expected: int, meta, roles: str) -> None:
+        if len(operands) == expected:
+            return
+        span = self._span(meta)
+        if len(operands) > expected:
+            span = operands[expected].span.cover(operands[-1].span)
+        plural = "s" * (expected != 1)
+        roles = f" {roles}" if roles else ""
+        raise self._error(f"'{name}' takes {expected} operand{plural}{roles}, found "
+                          f"{len(operands)}", span, "operand-count")
+
+    def definition(self, meta, children):
+        return self._statement(lambda: self._definition(meta, children[0], children[1],
+                                                        children[2:]))
+
+    def _definition(self, meta, keyword: Token, target: RawOperand, values: list[RawValue]):
+        kind = DefinitionKind(str(keyword).lower())
+        expected = 1 if kind is DefinitionKind.BOOL else 4
+        if len(values) != expected:
+            span = self._span(meta)
+            if len(values) > expected:
+                span = values[expected].span.cover(values[-1].span)
+            noun = "value" if expected == 1 else "values"
+            raise self._error(f"'{kind.value}' takes a register and {expected} {noun}, found "
+                              f"{len(values)}", span, "operand-count")
+        dst = self._dst(target)
+        if not dst.mask.is_full:
+            raise self._error(f"'{kind.value}' defines a whole register: no write mask",
+                              self._tok(target.swizzle), "write-mask")
+        convert = {DefinitionKind.FLOAT: self._float_value, DefinitionKind.INT: self._int_value,
+                   DefinitionKind.BOOL: self._bool_value}[kind]
+        return Definition(kind, dst.register, tuple(convert(v) for v in values),
+                          self._span(meta))
+
+    def _float_value(self, value: RawValue) -> float:
+        text = str(value.token)
+        negative = value.sign is not None
+        if value.token.type == "NUMBER":
+            number = float32_value(text)
+        elif text.lower() == "inf":
+            number = math.inf
+        elif text.lower() == "nan":
+            return math.nan  # one canonical quiet NaN; a sign on it is dropped
+        else:
+            raise self._error(f"'def' takes numbers, found '{text}'", value.span, "number")
+        return -number if negative else number
+
+    def _int_value(self, value: RawValue) -> int:
+        text = str(value.token)
+        if value.token.type != "NUMBER" or not is_integer_literal(text):
+            raise self._error(f"'defi' takes integers, found '{text}'", value.span, "number")
+        number = integer_value(text, negative=value.sign is not None)
+        if number is None:
+            raise self._error(f"'{text}' does not fit a 32-bit integer", value.span, "number")
+        return number
+
+    def _bool_value(self, value: RawValue) -> bool:
+        text = str(value.token).lower()
+        if value.sign is not None or text not in ("true", "false"):
+            raise self._error(f"'defb' takes true or false, found '{str(value.token)}'",
+                              value.span, "number")
+        return text == "true"
+
+    # -- operands ----------------------------------------------------------------------
+    def _dst(self, op: RawOperand) -> Dst:
+        if op.complement is not None or op.sign is not None:
+            raise self._error("a destination takes no source modifier", op.span, "destination")
+        if op.register.terms is not None:
+            raise self._error("a destination cannot be indexed or relatively addressed",
+                              op.register.span, "destination")
+        register, _ = self._register(op.register)
+        mask = self._letters(op.swizzle, WriteMask.parse, "write-mask")
+        return Dst(register, mask if mask is not None else WriteMask(), op.span)
+
+    def _src(self, op: RawOperand) -> Src:
+        if op.complement is not None:
+            raise self._error("the complement modifier '1 - r' exists only in ps_1_x",
+                              op.span, "foreign-modifier")
+        register, relative = self._register(op.register)
+        negate = op.sign is not None
+        if op.sign is not None:
+            is_bool = register.file is RegisterFile.CONST_BOOL
+            if str(op.sign) == "!" and not is_bool:
+                raise self._error("'!' negates a boolean register (b#); use '-' here",
+                                  self._tok(op.sign), "negate")
+            if str(op.sign) == "-" and is_bool:
+                raise self._error("a boolean register is negated with '!', not '-'",
+                                  self._tok(op.sign), "negate")
+        swizzle = self._letters(op.swizzle, Swizzle.parse, "swizzle")
+        return Src(register, swizzle if swizzle is not None else IDENTITY, negate, relative,
+                   op.span)
+
+    def _letters(self, token: Token | None, parse, rule: str):
+        if token is None:
+            return None
+        letters = str(token)[1:]
+        if not letters:
+            what = "swizzle" if rule == "swizzle" else "write mask"
+            raise self._error(f"empty {what} after '.'", self._tok(token), rule)
+        try:
+            return parse(letters)
+        except ValueError as exc:
+            raise self._error(str(exc), self._tok(token), rule) from None
+
+    def _name(self, token: Token):
+        try:
+            return register_name(str(token))
+        except WordProblem as problem:
+            raise self._word_error(token, problem) from None
+
+    def _register(self, raw: RawRegister) -> tuple[Register, RelativeAddress | None]:
+        name = self._name(raw.word)
+        if raw.terms is None:
+            if name.index is None:
+                raise self._error(f"'{raw.word}' needs a register number",
+                                  self._tok(raw.word), "register-index")
+            return Register(name.file, name.index), None
+        if name.index is None and name.file is not RegisterFile.CONST:
+            raise self._error(f"'{raw.word}[...]' needs a register number; only the constant "
+                              "file may be written c[...]", raw.span, "relative-address")
+        index, address = name.index or 0, None
+        for term in raw.terms:
+            if term.number is not None:
+                text = str(term.number)
+                value = integer_value(text) if is_integer_literal(text) else None
+                if value is None:
+                    raise self._error(f"a relative-address offset is an integer, found '{text}'",
+                                      self._tok(term.number), "relative-address")
+                index += value
+                continue
+            if address is not None:
+                raise self._error("a relative address uses one address register",
+                                  self._tok(term.word), "relative-address")
+            address = self._address_register(term)
+        if index >= _ANY_INDEX_LIMIT:
+            raise self._error(f"register index {index} is too large", raw.span, "register-index")
+        return Register(name.file, index), address
+
+    def _address_register(self, term: RawTerm) -> RelativeAddress:
+        name = self._name(term.word)
+        if name.file is RegisterFile.LOOP:
+            if term.swizzle is not None:
+                raise self._error("aL is a scalar register: it takes no swizzle",
+                                  self._tok(term.swizzle), "relative-address")
+            return RelativeAddress(Register(RegisterFile.LOOP))
+        if name.file is not RegisterFile.ADDR or name.index is None:
+            raise self._error(f"relative addressing uses a0 (a0.x to a0.w) or aL, not "
+                              f"'{term.word}'", self._tok(term.word), "relative-address")
+        swizzle = self._letters(term.swizzle, Swizzle.parse, "swizzle")
+        return RelativeAddress(Register(RegisterFile.ADDR, name.index),
+                               swizzle if swizzle is not None else IDENTITY)
+
+    # -- operand-level rules: record what was written ----------------------------------
+    def operand(self, meta, children):
+        sign = children[0] if isinstance(children[0], Token) else None
+        register = children[1] if sign is not None else children[0]
+        rest = children[2:] if sign is not None else children[1:]
+        return RawOperand(register, sign, rest[0] if rest else None, self._span(meta))
+
+    def complement(self, meta, children):
+        number, _minus, register = children[:3]
+        swizzle = children[3] if len(children) > 3 else None
+        return RawOperand(register, None, swizzle, self._span(meta), complement=number)
+
+    def register(self, meta, children):
+        terms = tuple(children[1]) if len(children) > 1 else None
+        return RawRegister(children[0], terms, self._span(meta))
+
+    def address(self, meta, children):
+        return tuple(children)
+
+    def address_term(self, meta, children):
+        if children[0].type == "NUMBER":
+            return RawTerm(number=children[0])
+        return RawTerm(word=children[0], swizzle=children[1] if len(children) > 1 else None)
+
+    def def_value(self, meta, children):
+        sign = children[0] if len(children) > 1 else None
+        return RawValue(sign, children[-1], self._span(meta))
