@@ -24,43 +24,55 @@ def _module(shader, target, emulate, profile):
     return emit(shader, target, emulate=emulate, profile=profile)
 
 
-def lane_inputs(inputs, stage: str) -> tuple[dict[str, np.ndarray], tuple[int, ...], int]:
-    """Inputs as (lanes, 4) float32 (missing components 0, w 1) and the lead shape."""
-    arrays, lead = {}, None
+def lane_inputs(inputs, stage: str, shape=None):
+    """Inputs as (lanes, 4) float32, the lead shape and the lane count.
+
+    The interpreter's conventions: the last axis holds 1-4 components (missing ones read
+    0, 0, 0, 1); a 1-D array or a number is one vector shared by all lanes; lead shapes
+    broadcast (with ``shape`` too).
+    """
+    full = {}
     for key, value in (inputs or {}).items():
         key = str(key)
         if not _INPUT.match(key) or (stage == "vertex" and key[0] != "v"):
             raise UsageError("inputs", f"{key!r} is not an input register of a {stage} shader")
-        arr = np.asarray(value, dtype=np.float32)
-        if arr.ndim == 0 or arr.shape[-1] > 4:
+        try:
+            arr = np.asarray(value, dtype=np.float32)
+        except (TypeError, ValueError):
+            raise UsageError("inputs", f"{key} is not an array of numbers") from None
+        if arr.ndim == 0:
+            arr = arr.reshape(1)
+        if arr.shape[-1] > 4:
             raise UsageError("inputs", f"{key} must be shaped (..., 1-4), not {arr.shape}")
-        if lead is None:
-            lead = arr.shape[:-1]
-        elif arr.shape[:-1] != lead:
-            raise UsageError("inputs", f"{key} has lead shape {arr.shape[:-1]}, "
-                             f"the others {lead}")
-        full = np.zeros(arr.shape[:-1] + (4,), np.float32)
-        full[..., 3] = 1.0
-        full[..., :arr.shape[-1]] = arr
-        arrays[key] = full.reshape(-1, 4)
-    lead = (1,) if lead is None else lead
+        padded = np.zeros(arr.shape[:-1] + (4,), np.float32)
+        padded[..., 3] = 1.0
+        padded[..., :arr.shape[-1]] = arr
+        full[key] = padded
+    try:
+        lead = np.broadcast_shapes(*(a.shape[:-1] for a in full.values()),
+                                   *(() if shape is None else (tuple(shape),)))
+    except ValueError:
+        raise UsageError("inputs", "the inputs' lead shapes do not broadcast: " + ", ".join(
+            f"{k} {a.shape[:-1]}" for k, a in full.items())) from None
+    lead = lead or (1,)
     lanes = int(np.prod(lead, dtype=np.int64))
+    arrays = {k: np.broadcast_to(a, lead + (4,)).reshape(-1, 4) for k, a in full.items()}
     return arrays, lead, lanes
 
 
 def run_glsl(shader, inputs=None, constants=None, textures=None, *, target="glsl330",
-             emulate=None, profile=None) -> RunResult:
+             emulate=None, profile=None, shape=None) -> RunResult:
     """Run ``shader`` (a Shader, or a GlslModule-like with .source/.stage/.interface) on GL.
 
     Arguments mean what they mean for ``Shader.run``; inputs a shader declares but the
-    caller leaves out read (0, 0, 0, 1).
+    caller leaves out read (0, 0, 0, 1); ``shape`` is the lane shape when no input gives one.
     """
     module = _module(shader, target, emulate, profile)
     stage = module.stage
     if stage not in ("vertex", "fragment"):
         raise UsageError("shader", f"unknown stage {stage!r}")
     bindings = bind(module.source, stage, getattr(module, "interface", None))
-    arrays, lead, lanes = lane_inputs(inputs, stage)
+    arrays, lead, lanes = lane_inputs(inputs, stage, shape)
     for reg in bindings.inputs:
         if reg not in arrays:
             default = np.zeros((lanes, 4), np.float32)

@@ -60,6 +60,13 @@ def test_grid_is_power_of_two_wide(lanes, expect):
     assert grid(lanes) == expect
 
 
+def test_shared_vectors_broadcast_and_missing_components_read_0001(gl_renderer):
+    t0 = np.arange(6 * 2, dtype=np.float32).reshape(6, 2)  # x, y given: z = 0, w = 1
+    res = run_glsl(frag(F330), {"t0": t0, "t1": (1, 2, 3, 4)}, {"c2": (1, 1, 1, 1)})
+    want = np.concatenate([t0, np.zeros((6, 1)), np.ones((6, 1))], axis=1) + [1, 2, 3, 4]
+    np.testing.assert_array_equal(res["oC0"], want.astype(np.float32))
+
+
 def test_lanes_beyond_one_draw(gl_renderer, monkeypatch):
     # Shrink the grid so a small run needs several draws; lane order must survive the chunks.
     import ps2asm.gl.pixel as pixel
@@ -203,7 +210,7 @@ def test_vertex_outputs_through_transform_feedback(gl_renderer):
 def test_bad_arguments_are_usage_errors(gl_renderer):
     with pytest.raises(UsageError, match="constants"):
         run_glsl(frag(F330), {"t0": np.zeros((2, 4))}, {"q1": (1, 2, 3, 4)})
-    with pytest.raises(UsageError, match="inputs"):
+    with pytest.raises(UsageError, match="broadcast"):
         run_glsl(frag(F330), {"t0": np.zeros((2, 4)), "t1": np.zeros((3, 4))})
     with pytest.raises(UsageError, match="inputs"):
         run_glsl(frag(F330), {"oC0": np.zeros((2, 4))})
