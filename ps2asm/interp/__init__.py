@@ -1,0 +1,85 @@
+"""The register-accurate SIMD interpreter: ``run(shader, inputs, constants, textures, ...)``.
+
+    res = ps2asm.parse(text).run(inputs={"t0": uv}, constants={"c0": (3, 0, 0, 0)},
+                                 textures={"s0": ps2asm.Texture(atlas)}, precision="fp24")
+    res["oC0"], res.killed, res.trace
+
+See ``inputs.py`` for the argument conventions, ``kernels.py`` for the arithmetic and the
+profile rules, ``engine.py`` for precision and tiling, ``trace.py`` for trace records.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from ..ir import RegisterFile
+from .result import RunResult
+from .trace import TraceRecord, format_trace
+
+__all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
+
+_SCALAR_OUTPUTS = (RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT)
+
+
+def resolve_profile(profile=None, precision=None):
+    """(HardwareProfile, (full, partial, vertex) formats) for ``run``'s two arguments."""
+    from ..numerics.formats import get_format
+    from ..numerics.profiles import get_profile
+    try:
+        prof = get_profile(profile=profile, precision=precision)
+    except UsageError:
+        raise
+    except (KeyError, ValueError, TypeError) as exc:
+        raise UsageError("profile", str(exc)) from None
+    return prof, (get_format(prof.full), get_format(prof.partial), get_format(prof.vertex))
+
+
+def run(shader, inputs=None, constants=None, textures=None, *, precision=None, profile=None,
+        trace=None, target_format=None, shape=None) -> RunResult:
+    """Run a validated shader over every lane of ``inputs`` at once.
+
+    ``shape``: the lane shape when no input gives one (e.g. a shader that reads only
+    constants), broadcast with the inputs' lead shapes.  Returns a ``RunResult`` whose outputs
+    have shape ``lead + (4,)`` (float32; float64 for precision 'ref').
+    """
+    from ..shader import Shader
+    from .engine import Plan
+    from .inputs import check_arguments
+    from .lanes import quantise_target
+    from .trace import Tracer
+
+    if not isinstance(shader, Shader):
+        raise UsageError("shader", f"expected a ps2asm.Shader, got {type(shader).__name__}")
+    if shader.info is None:
+        raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
+    prof, formats = resolve_profile(profile, precision)
+    args = check_arguments(shader, inputs, constants, textures, trace, target_format, shape)
+    plan = Plan(shader, prof, formats, args)
+
+    n = args.lanes
+    outputs = {reg: np.zeros((n, 4), plan.out_dtype) for reg in plan.outputs}
+    killed = np.zeros(n, bool)
+    tracer = Tracer(args.trace_lanes) if args.trace_lanes else None
+    for start, count, quad in plan.tiles():
+        st = plan.new_state(start, count, quad)
+        traced = tracer is not None and tracer.enter_tile(start, count)
+        plan.run_tile(st, tracer if traced else None)
+        for reg, rows in st.outputs.items():
+            vals = rows.T
+            if reg.file is RegisterFile.RENDER_TARGET:
+                vals = quantise_target(vals, args.target_format, plan.out_dtype)
+            outputs[reg][start:start + count] = vals
+        if st.killed is not None:
+            killed[start:start + count] = st.killed
+    for reg in plan.outputs:
+        if reg.file in _SCALAR_OUTPUTS:
+            outputs[reg][:, 1:] = 0  # scalar outputs: the value is in component 0
+    lead = args.lead
+    return RunResult(
+        outputs={str(reg): arr.reshape(lead + (4,)) for reg, arr in outputs.items()},
+        killed=killed.reshape(lead),
+        precision=plan.reg_fmt.name,
+        profile=getattr(prof, "name", str(profile)),
+        engine="interp",
+        trace=tracer.records if tracer is not None else None,
+    )

@@ -1,0 +1,112 @@
+"""vs_2_0 static flow control, resolved once per run into a straight instruction schedule.
+
+All SM2 flow control is static: ``if b#``, ``rep i#``, ``loop aL, i#`` and ``callnz l#, b#``
+depend only on the boolean and integer constants, which are the same for every lane.  So
+the engine never masks lanes: it walks the program once with the run's constants and gets
+the list of (instruction index, aL) pairs every lane executes, in order.
+
+Rules (sm2-reference §6.4): ``rep`` runs its body i#.x times (0 runs it never); ``loop``
+sets aL = i#.y, runs i#.x times and adds i#.z after each pass (a separate counter, so a
+step other than 1 works); ``call`` runs from ``label l#`` to that routine's ``ret``; the
+first top-level ``ret`` (or the end of the program) ends ``main``.
+"""
+from __future__ import annotations
+
+from ..diagnostics import UsageError
+from ..ir import Instruction, Opcode
+
+# D3D9 caps the executed instruction count (MaxVShaderInstructionsExecuted >= 65535)
+MAX_EXECUTED = 65535
+
+FLOW_OPCODES = frozenset({
+    Opcode.IF, Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP, Opcode.LOOP,
+    Opcode.ENDLOOP, Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL, Opcode.RET,
+})
+
+
+class _Return(Exception):
+    """Unwinds a subroutine (or main) at its ``ret``."""
+
+
+def _match_blocks(instructions):
+    """For each opener, the index of its ``else`` (ifs only) and its closer."""
+    closers: dict[int, int] = {}
+    elses: dict[int, int] = {}
+    labels: dict[int, int] = {}
+    stack: list[int] = []
+    for pc, ins in enumerate(instructions):
+        op = ins.opcode
+        if op in (Opcode.IF, Opcode.REP, Opcode.LOOP):
+            stack.append(pc)
+        elif op is Opcode.ELSE:
+            elses[stack[-1]] = pc
+        elif op in (Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
+            closers[stack.pop()] = pc
+        elif op is Opcode.LABEL:
+            labels[ins.srcs[0].register.index] = pc
+    return closers, elses, labels
+
+
+def _bool(src, bools) -> bool:
+    value = bool(bools.get(src.register.index, False))
+    return value != src.negate
+
+
+def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> list:
+    """The executed sequence as ``(instruction index, aL or None)`` pairs.
+
+    ``ints`` maps i# index -> 4 ints, ``bools`` b# index -> bool (missing ones are 0/False).
+    """
+    closers, elses, labels = _match_blocks(instructions)
+    out: list[tuple[int, int | None]] = []
+
+    def run(pc: int, stop: int, aL):
+        while pc < stop:
+            ins = instructions[pc]
+            op = ins.opcode
+            if op is Opcode.IF:
+                end = closers[pc]
+                alt = elses.get(pc)
+                if _bool(ins.srcs[0], bools):
+                    run(pc + 1, alt if alt is not None else end, aL)
+                elif alt is not None:
+                    run(alt + 1, end, aL)
+                pc = end + 1
+            elif op is Opcode.REP:
+                end = closers[pc]
+                count = ints.get(ins.srcs[0].register.index, (0, 0, 0, 0))[0]
+                for _ in range(max(0, int(count))):
+                    run(pc + 1, end, aL)
+                pc = end + 1
+            elif op is Opcode.LOOP:
+                end = closers[pc]
+                count, start, step = ints.get(ins.srcs[1].register.index, (0, 0, 0, 0))[:3]
+                counter = int(start)
+                for _ in range(max(0, int(count))):
+                    run(pc + 1, end, counter)
+                    counter += int(step)
+                pc = end + 1
+            elif op in (Opcode.CALL, Opcode.CALLNZ):
+                if op is Opcode.CALL or _bool(ins.srcs[1], bools):
+                    try:
+                        run(labels[ins.srcs[0].register.index] + 1, len(instructions), aL)
+                    except _Return:
+                        pass
+                pc += 1
+            elif op is Opcode.RET:
+                raise _Return
+            elif op is Opcode.LABEL:
+                return  # main ran into a subroutine without a ret: main ends here
+            else:
+                if op not in FLOW_OPCODES:
+                    out.append((pc, aL))
+                    if len(out) > MAX_EXECUTED:
+                        raise UsageError("constants", "with these i#/b# values the program executes "
+                                         f"more than {MAX_EXECUTED} instructions")
+                pc += 1
+
+    try:
+        run(0, len(instructions), None)
+    except _Return:
+        pass
+    return out

@@ -1,0 +1,259 @@
+"""Checking and normalising ``run``'s arguments; every mistake is a ``UsageError``.
+
+Conventions (documented for users):
+
+* ``inputs``: ``{"t0": array, "v1": array, ...}``.  The LAST axis of an array is always the
+  component axis (1 to 4 components); the axes before it are the lane ("lead") shape.  So
+  per-lane scalars have shape ``lead + (1,)``; a 1-D array of at most 4 numbers (or a plain
+  number) is one vector shared by every lane.  All inputs broadcast to one lead shape, and
+  the outputs have shape ``lead + (4,)``.  Components an input does not give read as
+  (0, 0, 0, 1) (x, y, z = 0, w = 1), and so does a declared input that is not passed at all
+  (D3D9's default for vertex elements and colour inputs; Wine's uninitialised-varying test
+  for texture coordinates).
+* ``constants``: ``{"c0": (x, y, z, w) | fewer numbers (the rest 0) | one number (the
+  rest 0), "i0": (count, start, step, 0), "b0": True}``.  ``def`` in the shader overrides
+  the value given here (D3D9).  Unset registers read 0 / False.
+* ``textures``: ``{"s0": Texture | ndarray | None}``; ``None`` asks for an unbound sampler
+  (reads (0, 0, 0, 1)); a declared sampler left out is an error.
+* ``trace``: a lane index or a list of them (into the flattened lead shape), or ``(x, y)``
+  (column, row) tuples for a 2-D lead shape.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from ..ir import Register, RegisterFile
+
+_NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
+_FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,
+          "i": RegisterFile.CONST_INT, "b": RegisterFile.CONST_BOOL, "s": RegisterFile.SAMPLER}
+# register counts per model (sm2-reference §2.1, §3.1)
+_COUNTS = {
+    "ps_2_0": {"v": 2, "t": 8, "c": 32, "s": 16},
+    "vs_2_0": {"v": 16, "c": 256, "i": 16, "b": 16},
+}
+TARGET_FORMATS = (None, "rgba8", "rgba16f", "rgba32f")
+
+
+@dataclass
+class RunArguments:
+    lead: tuple[int, ...]
+    inputs: dict[Register, np.ndarray]   # broadcast to lead + (k,)
+    floats: dict[int, tuple]             # API float constants (before def)
+    ints: dict[int, tuple]
+    bools: dict[int, bool]
+    textures: dict[int, object]          # s# -> Texture or None (unbound)
+    trace_lanes: list[int] | None
+    target_format: str | None
+
+    @property
+    def lanes(self) -> int:
+        return int(np.prod(self.lead, dtype=np.int64))
+
+
+def _register(name, argument: str, profile: str, allowed: str) -> Register:
+    if not isinstance(name, str):
+        raise UsageError(argument, f"register names are strings like 'c0', not {name!r}")
+    m = _NAME.match(name)
+    if not m or m.group(1) not in allowed:
+        kinds = ", ".join(f"{k}#" for k in allowed)
+        raise UsageError(f"{argument}[{name!r}]", f"not a register name here (expected {kinds})")
+    letter, index = m.group(1), int(m.group(2))
+    count = _COUNTS[profile].get(letter)
+    if count is None:
+        raise UsageError(f"{argument}[{name!r}]", f"{profile} has no {letter}# registers")
+    if index >= count:
+        raise UsageError(f"{argument}[{name!r}]",
+                         f"{profile} has {letter}0..{letter}{count - 1} only")
+    return Register(_FILES[letter], index)
+
+
+def _numeric_array(value, arg: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value)
+    except Exception:
+        raise UsageError(arg, f"expected a numeric array, got {type(value).__name__}") from None
+    if arr.dtype.kind not in "fiu":
+        raise UsageError(arg, f"expected a numeric array, got dtype {arr.dtype}")
+    return arr
+
+
+def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
+    if inputs is None:
+        return {}
+    if not isinstance(inputs, dict):
+        raise UsageError("inputs", f"expected a dict of register name -> array, got "
+                         f"{type(inputs).__name__}")
+    allowed = "vt" if profile == "ps_2_0" else "v"
+    out = {}
+    for name, value in inputs.items():
+        reg = _register(name, "inputs", profile, allowed)
+        arg = f"inputs[{name!r}]"
+        if reg not in info.inputs:
+            raise UsageError(arg, f"the shader declares no {name}")
+        arr = _numeric_array(value, arg)
+        if arr.ndim == 0:
+            arr = arr.reshape(1)
+        k = arr.shape[-1]
+        if not 1 <= k <= 4:
+            hint = " (for one component per lane use shape (..., 1))" if arr.ndim == 1 else ""
+            raise UsageError(arg, f"the last axis holds the components and must have 1 to 4 "
+                             f"entries, not {k}{hint}")
+        if arr.ndim == 1 and arr.size > 4:
+            raise UsageError(arg, "a 1-D input is one vector of 1-4 components")
+        out[reg] = arr
+    return out
+
+
+def lead_shape(inputs: dict, shape) -> tuple[int, ...]:
+    shapes = [a.shape[:-1] for a in inputs.values()]
+    if shape is not None:
+        try:
+            shape = tuple(int(s) for s in (shape if isinstance(shape, (tuple, list)) else (shape,)))
+        except (TypeError, ValueError):
+            raise UsageError("shape", f"expected a tuple of lane counts, got {shape!r}") from None
+        if any(s < 0 for s in shape):
+            raise UsageError("shape", f"lane counts must be >= 0, got {shape}")
+        shapes.append(shape)
+    try:
+        return tuple(np.broadcast_shapes(*shapes)) if shapes else ()
+    except ValueError:
+        desc = ", ".join(f"{str(r)}: {a.shape}" for r, a in inputs.items())
+        raise UsageError("inputs", f"the lane shapes do not broadcast together ({desc})") from None
+
+
+def _float_constant(value, arg: str) -> tuple:
+    if isinstance(value, bool) or (isinstance(value, np.ndarray) and value.dtype == bool):
+        raise UsageError(arg, "a float constant takes numbers, not booleans")
+    arr = _numeric_array(value, arg)
+    if arr.ndim > 1 or arr.size > 4 or arr.size == 0:
+        raise UsageError(arg, f"expected 1 to 4 numbers, got shape {arr.shape} "
+                         "(per-lane constants are not supported)")
+    vals = [float(v) for v in arr.reshape(-1)]
+    return tuple(vals + [0.0] * (4 - len(vals)))
+
+
+def _int_constant(value, arg: str) -> tuple:
+    seq = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
+    vals = []
+    for v in seq:
+        if isinstance(v, bool) or not isinstance(v, (numbers.Integral, numbers.Real)) or \
+                not math.isfinite(float(v)) or float(v) != int(v):
+            raise UsageError(arg, f"integer constants take whole numbers, got {v!r}")
+        vals.append(int(v))
+    if not 1 <= len(vals) <= 4:
+        raise UsageError(arg, f"expected 1 to 4 integers (count, start, step, 0), got {len(vals)}")
+    vals += [0] * (4 - len(vals))
+    count, start, step = vals[:3]
+    if not 0 <= count <= 255:
+        raise UsageError(arg, f"the count (x) must be 0..255, got {count}")
+    if not 0 <= start <= 255:
+        raise UsageError(arg, f"the start (y) must be 0..255, got {start}")
+    if not -128 <= step <= 127:
+        raise UsageError(arg, f"the step (z) must be -128..127, got {step}")
+    return tuple(vals)
+
+
+def check_constants(constants, profile: str):
+    floats, ints, bools = {}, {}, {}
+    if constants is None:
+        return floats, ints, bools
+    if not isinstance(constants, dict):
+        raise UsageError("constants", f"expected a dict of register name -> value, got "
+                         f"{type(constants).__name__}")
+    allowed = "c" if profile == "ps_2_0" else "cib"
+    for name, value in constants.items():
+        reg = _register(name, "constants", profile, allowed)
+        arg = f"constants[{name!r}]"
+        if reg.file is RegisterFile.CONST:
+            floats[reg.index] = _float_constant(value, arg)
+        elif reg.file is RegisterFile.CONST_INT:
+            ints[reg.index] = _int_constant(value, arg)
+        else:
+            if not isinstance(value, (bool, np.bool_)) and value not in (0, 1):
+                raise UsageError(arg, f"boolean constants take True or False, got {value!r}")
+            bools[reg.index] = bool(value)
+    return floats, ints, bools
+
+
+def check_textures(textures, info, profile: str) -> dict[int, object]:
+    from .textures import Texture
+    given = {}
+    if textures is not None:
+        if not isinstance(textures, dict):
+            raise UsageError("textures", f"expected a dict of sampler name -> Texture, got "
+                             f"{type(textures).__name__}")
+        if profile != "ps_2_0" and textures:
+            raise UsageError("textures", "vs_2_0 has no samplers")
+        for name, value in textures.items():
+            reg = _register(name, "textures", profile, "s")
+            arg = f"textures[{name!r}]"
+            if reg.index not in info.samplers:
+                raise UsageError(arg, f"the shader declares no {name}")
+            kind = str(info.samplers[reg.index])
+            if value is not None and not isinstance(value, Texture):
+                if not isinstance(value, np.ndarray):
+                    raise UsageError(arg, f"expected a Texture, an ndarray or None, got "
+                                     f"{type(value).__name__}")
+                value = Texture(value, kind=kind)
+            if value is not None and value.kind != kind:
+                raise UsageError(arg, f"{name} is declared {kind} but the texture is {value.kind}")
+            given[reg.index] = value
+    for index, kind in info.samplers.items():
+        if index not in given:
+            raise UsageError("textures", f"the shader samples s{index} (dcl_{kind}); pass "
+                             f"textures={{'s{index}': ...}}, or None for an unbound sampler")
+    return given
+
+
+def check_trace(trace, lead: tuple) -> list[int] | None:
+    if trace is None:
+        return None
+    entries = trace if isinstance(trace, list) else [trace]
+    lanes = int(np.prod(lead, dtype=np.int64))
+    out = []
+    for e in entries:
+        if isinstance(e, tuple):
+            if len(lead) != 2 or len(e) != 2 or not all(isinstance(v, numbers.Integral) for v in e):
+                raise UsageError("trace", f"an (x, y) tuple needs a 2-D lane shape, got {e!r} "
+                                 f"for lanes {lead}")
+            x, y = int(e[0]), int(e[1])
+            if not (0 <= x < lead[1] and 0 <= y < lead[0]):
+                raise UsageError("trace", f"pixel {e} is outside the {lead[1]}x{lead[0]} image")
+            out.append(y * lead[1] + x)
+        elif isinstance(e, numbers.Integral) and not isinstance(e, bool):
+            if not 0 <= int(e) < lanes:
+                raise UsageError("trace", f"lane {e} is outside 0..{lanes - 1}")
+            out.append(int(e))
+        else:
+            raise UsageError("trace", f"expected a lane index or an (x, y) tuple, got {e!r}")
+    return out
+
+
+def check_target_format(target_format):
+    if target_format not in TARGET_FORMATS:
+        raise UsageError("target_format", f"expected one of rgba8, rgba16f, rgba32f or None, "
+                         f"got {target_format!r}")
+    return target_format
+
+
+def check_arguments(shader, inputs, constants, textures, trace, target_format, shape=None):
+    info = shader.info
+    profile = str(shader.profile)
+    ins = check_inputs(inputs, info, profile)
+    lead = lead_shape(ins, shape)
+    floats, ints, bools = check_constants(constants, profile)
+    return RunArguments(
+        lead=lead,
+        inputs={r: np.broadcast_to(a, lead + a.shape[-1:]) for r, a in ins.items()},
+        floats=floats, ints=ints, bools=bools,
+        textures=check_textures(textures, info, profile),
+        trace_lanes=check_trace(trace, lead),
+        target_format=check_target_format(target_format),
+    )

@@ -1,0 +1,386 @@
+"""Arithmetic semantics of every SM2 instruction, as a table keyed by opcode.
+
+A kernel receives the instruction's sources already read (swizzle and negate applied), each
+as four per-component arrays in the run's compute dtype (``None`` for components the
+instruction does not consume), and the destination's masked components.  It returns four
+entries, ``None`` where it writes nothing.  Every *intermediate* elementary step is rounded
+in the instruction's format (``a.r``); the *final* step is left unrounded because the engine
+applies ``_sat`` and rounds to the destination's format when it writes the register.
+
+Fixed evaluation orders (the GLSL emitter writes the same ones):
+  dot products  ((x0*y0 + x1*y1) + x2*y2) + x3*y3, every product and partial sum rounded
+  dp2add        (x0*y0 + x1*y1) + z
+  mad           round(round(a*b) + c), never fused
+  lrp           s2 + s0*(s1 - s2): t = round(s1 - s2), u = round(s0*t), d = s2 + u
+  crs           d.x = round(s0.y*s1.z) - round(s0.z*s1.y) (and cyclically)
+  nrm           f = dp3(s, s); k = rsq(f) rounded; d = s * k on all masked components
+  pow exp_log   e = round(log2|a|) (log-of-0 rule), m = round(b*e), d = exp2(m)
+Profile rules (compiled once per run, never branched on per lane):
+  mul_zero 'legacy': 0*x = 0 for any x (inf, NaN) in mul, mad, dp*, m*x*, lrp and crs products
+  rcp_zero/rsq_zero 'inf' | 'flt_max': the value of rcp(+-0) / rsq(0); rcp keeps the zero's
+                sign unless profile.rcp_zero_signed is False
+  log_zero 'inf' | 'flt_max': log(0) = -inf or -FLT_MAX (also logp)
+  nrm_zero 'nan' (IEEE 0*inf) | 'zero' (all components 0) | 'flt_max' (k = FLT_MAX)
+  cmp_nan 'src2' (s0 >= 0 ? s1 : s2) | 'src1' (s0 < 0 ? s2 : s1)
+  minmax 'd3d9' (s0 < s1 ? s0 : s1, NaN picks s1) | 'ieee' (IEEE minNum/maxNum: NaN loses)
+FLT_MAX of a profile means the largest finite value of the instruction's format (FLT_MAX
+itself does not fit fp24 or fp16).  Transcendentals (rsq, exp, log, pow, sincos, lit's power)
+are evaluated in float64 and then rounded, so they are within about half an ulp of the exact
+value in every format.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..ir import Opcode
+
+KERNELS: dict[Opcode, Callable] = {}
+
+# lit clamps its exponent to +-127.9961 (8.8 fixed point, D3D9 docs)
+LIT_POWER_LIMIT = 127.9961
+
+
+def kernel(*opcodes: Opcode):
+    """Register a kernel for one or more opcodes (filled once at import)."""
+    def register(fn):
+        for op in opcodes:
+            if op in KERNELS:
+                raise RuntimeError(f"two kernels for {op}")
+            KERNELS[op] = fn
+        return fn
+    return register
+
+
+class Arith:
+    """What a kernel needs to know about one instruction: its format and the profile."""
+
+    __slots__ = ("fmt", "profile", "cdt", "maxf", "legacy")
+
+    def __init__(self, fmt, profile, cdt):
+        self.fmt = fmt
+        self.profile = profile
+        self.cdt = np.dtype(cdt)
+        self.maxf = self.cdt.type(min(float(profile.flt_max), float(fmt.max_finite)))
+        self.legacy = profile.mul_zero == "legacy"
+
+    def r(self, x):
+        """Round one elementary step to the format, staying in the compute dtype."""
+        return np.asarray(self.fmt.round(x), dtype=self.cdt)
+
+    def wide(self, x):
+        """float64 view of a value for the transcendental evaluations."""
+        return np.asarray(x, dtype=np.float64)
+
+    def mul(self, a, b):
+        """a*b, unrounded; legacy profiles give 0 whenever either factor is 0."""
+        if self.legacy:
+            return np.where((a == 0) | (b == 0), self.cdt.type(0), a * b)
+        return a * b
+
+
+def _dot(a: Arith, s0, s1, comps):
+    """((x0*y0 + x1*y1) + x2*y2) + x3*y3 with every product and partial sum rounded.
+
+    The final sum is returned unrounded (the engine rounds it on the write); a one-term
+    "dot" returns the unrounded product.
+    """
+    acc = a.mul(s0[comps[0]], s1[comps[0]])
+    for c in comps[1:]:
+        acc = a.r(acc) + a.r(a.mul(s0[c], s1[c]))
+    return acc
+
+
+def _replicate(value, mask):
+    out = [None] * 4
+    for c in mask:
+        out[c] = value
+    return out
+
+
+def _per_component(fn, mask, *srcs):
+    out = [None] * 4
+    for c in mask:
+        out[c] = fn(*(s[c] for s in srcs))
+    return out
+
+
+def _scalar(s):
+    """The component a scalar instruction reads (the engine puts it at index 3)."""
+    return s[3]
+
+
+# --- per-component arithmetic -------------------------------------------------------------
+
+@kernel(Opcode.MOV, Opcode.MOVA)
+def k_mov(a, s, mask):
+    return _per_component(lambda x: x, mask, s[0])
+
+
+@kernel(Opcode.ADD)
+def k_add(a, s, mask):
+    return _per_component(lambda x, y: x + y, mask, s[0], s[1])
+
+
+@kernel(Opcode.SUB)
+def k_sub(a, s, mask):
+    return _per_component(lambda x, y: x - y, mask, s[0], s[1])
+
+
+@kernel(Opcode.MUL)
+def k_mul(a, s, mask):
+    return _per_component(a.mul, mask, s[0], s[1])
+
+
+@kernel(Opcode.MAD)
+def k_mad(a, s, mask):
+    return _per_component(lambda x, y, z: a.r(a.mul(x, y)) + z, mask, s[0], s[1], s[2])
+
+
+@kernel(Opcode.ABS)
+def k_abs(a, s, mask):
+    return _per_component(np.abs, mask, s[0])
+
+
+def _min(a):
+    if a.profile.minmax == "ieee":
+        return np.fmin
+    return lambda x, y: np.where(x < y, x, y)
+
+
+def _max(a):
+    if a.profile.minmax == "ieee":
+        return np.fmax
+    return lambda x, y: np.where(x >= y, x, y)
+
+
+@kernel(Opcode.MIN)
+def k_min(a, s, mask):
+    return _per_component(_min(a), mask, s[0], s[1])
+
+
+@kernel(Opcode.MAX)
+def k_max(a, s, mask):
+    return _per_component(_max(a), mask, s[0], s[1])
+
+
+@kernel(Opcode.SLT)
+def k_slt(a, s, mask):
+    return _per_component(lambda x, y: (x < y).astype(a.cdt), mask, s[0], s[1])
+
+
+@kernel(Opcode.SGE)
+def k_sge(a, s, mask):
+    return _per_component(lambda x, y: (x >= y).astype(a.cdt), mask, s[0], s[1])
+
+
+@kernel(Opcode.SGN)
+def k_sgn(a, s, mask):
+    # the two scratch operands are ignored: their contents are undefined afterwards anyway
+    return _per_component(np.sign, mask, s[0])
+
+
+@kernel(Opcode.CMP)
+def k_cmp(a, s, mask):
+    if a.profile.cmp_nan == "src1":
+        return _per_component(lambda x, y, z: np.where(x < 0, z, y), mask, s[0], s[1], s[2])
+    return _per_component(lambda x, y, z: np.where(x >= 0, y, z), mask, s[0], s[1], s[2])
+
+
+@kernel(Opcode.FRC)
+def k_frc(a, s, mask):
+    return _per_component(lambda x: x - np.floor(x), mask, s[0])
+
+
+@kernel(Opcode.LRP)
+def k_lrp(a, s, mask):
+    return _per_component(lambda f, x, y: y + a.r(a.mul(f, a.r(x - y))), mask, s[0], s[1], s[2])
+
+
+# --- dot products and macros ----------------------------------------------------------------
+
+@kernel(Opcode.DP3)
+def k_dp3(a, s, mask):
+    return _replicate(_dot(a, s[0], s[1], (0, 1, 2)), mask)
+
+
+@kernel(Opcode.DP4)
+def k_dp4(a, s, mask):
+    return _replicate(_dot(a, s[0], s[1], (0, 1, 2, 3)), mask)
+
+
+@kernel(Opcode.DP2ADD)
+def k_dp2add(a, s, mask):
+    return _replicate(a.r(_dot(a, s[0], s[1], (0, 1))) + _scalar(s[2]), mask)
+
+
+def _matrix(comps):
+    def k(a, s, mask):
+        rows = s[1]  # the engine passes the matrix operand as a list of rows
+        out = [None] * 4
+        for c in mask:
+            out[c] = _dot(a, s[0], rows[c], comps)
+        return out
+    return k
+
+
+KERNELS[Opcode.M4X4] = KERNELS[Opcode.M4X3] = _matrix((0, 1, 2, 3))
+KERNELS[Opcode.M3X4] = KERNELS[Opcode.M3X3] = KERNELS[Opcode.M3X2] = _matrix((0, 1, 2))
+
+
+# --- scalar and transcendental ------------------------------------------------------------
+
+@kernel(Opcode.RCP)
+def k_rcp(a, s, mask):
+    x = _scalar(s[0])
+    one = a.cdt.type(1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = one / x
+    signed = getattr(a.profile, "rcp_zero_signed", True)
+    if a.profile.rcp_zero == "flt_max":
+        d = np.where(x == 0, np.copysign(a.maxf, x) if signed else a.maxf, d)
+    elif not signed:
+        d = np.where(x == 0, a.cdt.type(np.inf), d)
+    return _replicate(d, mask)
+
+
+def _rsq(a, x):
+    """1/sqrt(|x|) in float64 (rounded by the caller), with the profile's value for 0."""
+    w = np.abs(a.wide(x))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = 1.0 / np.sqrt(w)
+    if a.profile.rsq_zero == "flt_max":
+        d = np.where(w == 0, float(a.maxf), d)
+    return d
+
+
+@kernel(Opcode.RSQ)
+def k_rsq(a, s, mask):
+    return _replicate(_rsq(a, _scalar(s[0])), mask)
+
+
+@kernel(Opcode.EXP, Opcode.EXPP)
+def k_exp(a, s, mask):
+    with np.errstate(over="ignore"):
+        return _replicate(np.exp2(a.wide(_scalar(s[0]))), mask)
+
+
+def _log(a, x):
+    w = np.abs(a.wide(x))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.log2(w)
+    if a.profile.log_zero == "flt_max":
+        d = np.where(w == 0, -float(a.maxf), d)
+    return d
+
+
+@kernel(Opcode.LOG, Opcode.LOGP)
+def k_log(a, s, mask):
+    return _replicate(_log(a, _scalar(s[0])), mask)
+
+
+@kernel(Opcode.POW)
+def k_pow(a, s, mask):
+    base, e = _scalar(s[0]), _scalar(s[1])
+    with np.errstate(all="ignore"):
+        if a.profile.pow_mode == "exp_log":
+            lg = a.r(_log(a, base))
+            d = np.exp2(a.wide(a.r(e * lg)))
+        else:
+            d = np.power(np.abs(a.wide(base)), a.wide(e))
+    return _replicate(d, mask)
+
+
+@kernel(Opcode.NRM)
+def k_nrm(a, s, mask):
+    v = s[0]
+    f = a.r(_dot(a, v, v, (0, 1, 2)))
+    zero_rule = a.profile.nrm_zero
+    with np.errstate(all="ignore"):
+        k = a.r(1.0 / np.sqrt(np.abs(a.wide(f))))  # IEEE: inf at 0, then the nrm rule
+        if zero_rule == "flt_max":
+            k = np.where(f == 0, a.maxf, k)
+        out = [None] * 4
+        for c in mask:
+            d = v[c] * k
+            if zero_rule == "zero":
+                d = np.where(f == 0, a.cdt.type(0), d)
+            out[c] = d
+    return out
+
+
+@kernel(Opcode.SINCOS)
+def k_sincos(a, s, mask):
+    # the SM2 constant operands (Taylor coefficients) are ignored: cos/sin are evaluated
+    # directly; components outside .xy are undefined by the docs and left untouched
+    x = a.wide(_scalar(s[0]))
+    out = [None] * 4
+    if 0 in mask:
+        out[0] = np.cos(x)
+    if 1 in mask:
+        out[1] = np.sin(x)
+    return out
+
+
+@kernel(Opcode.CRS)
+def k_crs(a, s, mask):
+    x, y = s[0], s[1]
+    out = [None] * 4
+    for c in mask:
+        if c == 3:
+            continue  # crs never writes w
+        i, j = (c + 1) % 3, (c + 2) % 3
+        out[c] = a.r(a.mul(x[i], y[j])) - a.r(a.mul(x[j], y[i]))
+    return out
+
+
+@kernel(Opcode.DST)
+def k_dst(a, s, mask):
+    x, y = s[0], s[1]
+    vals = {0: None, 1: None, 2: x[2] if 2 in mask else None, 3: y[3] if 3 in mask else None}
+    if 0 in mask:
+        vals[0] = np.ones(1, a.cdt)
+    if 1 in mask:
+        vals[1] = a.mul(x[1], y[1])
+    return [vals[c] if c in mask else None for c in range(4)]
+
+
+@kernel(Opcode.LIT)
+def k_lit(a, s, mask):
+    v = s[0]
+    out = [None] * 4
+    zero = a.cdt.type(0)
+    if 0 in mask:
+        out[0] = np.ones(1, a.cdt)
+    if 3 in mask:
+        out[3] = np.ones(1, a.cdt)
+    if 1 in mask:
+        out[1] = np.where(v[0] > 0, v[0], zero)
+    if 2 in mask:
+        p = np.clip(a.wide(v[3]), -LIT_POWER_LIMIT, LIT_POWER_LIMIT)
+        with np.errstate(all="ignore"):
+            power = np.power(a.wide(v[1]), p)
+        out[2] = np.where((v[0] > 0) & (v[1] > 0), power, 0.0)
+    return out
+
+
+@kernel(Opcode.NOP)
+def k_nop(a, s, mask):
+    return [None] * 4
+
+
+def mova_round(x):
+    """a0 = round to nearest, ties away from zero (Wine's floor(|x| + 0.5) * sign(x)).
+
+    NaN gives 0; values beyond the int32 range saturate.  a0 is an integer register.
+    """
+    w = np.asarray(x, dtype=np.float64)
+    r = np.sign(w) * np.floor(np.abs(w) + 0.5)
+    r = np.nan_to_num(r, nan=0.0, posinf=2**31 - 1, neginf=-2**31)
+    return np.clip(r, -2**31, 2**31 - 1).astype(np.int32)
+
+
+def saturate(x):
+    """_sat: clamp to [0, 1]; NaN becomes 0 (GPU min/max semantics)."""
+    return np.fmin(np.fmax(x, 0), 1)

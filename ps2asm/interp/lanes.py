@@ -1,0 +1,61 @@
+"""Moving lane data in and out of tiles: input slices, default components, render targets."""
+from __future__ import annotations
+
+import numpy as np
+
+DEFAULT_COMPONENTS = (0.0, 0.0, 0.0, 1.0)  # what components an input does not give read as
+
+
+def _tile_slice(arr, lead, start, count, quad):
+    """``(count, k)`` values of lanes ``start .. start+count`` without copying the rest."""
+    k = arr.shape[-1]
+    if not lead:
+        return arr.reshape(1, k)
+    if all(st == 0 or n == 1 for st, n in zip(arr.strides[:-1], arr.shape[:-1])):  # the same value in every lane
+        return arr[(0,) * len(lead)].reshape(1, k)
+    if quad is not None:
+        w = lead[1]
+        r0 = start // w
+        return arr[r0:r0 + quad[0]].reshape(-1, k)
+    if arr.flags.c_contiguous:
+        return arr.reshape(-1, k)[start:start + count]
+    idx = np.unravel_index(np.arange(start, start + count), lead)
+    return arr[idx]
+
+
+def load_input(arr, lead, start, count, quad, fmt, cdt, color: bool):
+    """A ``(4, n)`` input register (``(4, 1)`` when uniform), rounded to its format.
+
+    ``color``: a ps colour input is quantised to 8-bit UNORM first (profile colour_input_bits).
+    """
+    if arr is None:
+        vals = np.array(DEFAULT_COMPONENTS, cdt).reshape(4, 1)
+    else:
+        x = _tile_slice(arr, lead, start, count, quad)
+        k = x.shape[-1]
+        vals = np.empty((4, x.shape[0]), cdt)
+        vals[:k] = x.T
+        for c in range(k, 4):
+            vals[c] = DEFAULT_COMPONENTS[c]
+    with np.errstate(all="ignore"):
+        if color:
+            vals = quantise_unorm8(vals)
+        return np.asarray(fmt.round(vals), cdt)
+
+
+def quantise_unorm8(x):
+    """An 8-bit UNORM channel: NaN -> 0, clamp to [0, 1], round(x * 255) / 255."""
+    x = np.nan_to_num(np.asarray(x), nan=0.0)
+    return np.rint(np.clip(x, 0, 1) * 255) / 255
+
+
+def quantise_target(values, target_format, out_dtype):
+    """What a render target of ``target_format`` stores for the colour ``values``."""
+    if target_format is None:
+        return values
+    with np.errstate(all="ignore"):
+        if target_format == "rgba8":
+            return quantise_unorm8(values).astype(out_dtype)
+        if target_format == "rgba16f":
+            return values.astype(np.float16).astype(out_dtype)
+        return values.astype(np.float32).astype(out_dtype)

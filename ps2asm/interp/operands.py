@@ -1,0 +1,135 @@
+"""Compiled source reads and destination writes: closures over one tile's register state.
+
+Registers are stored component-major, one ``(4, lanes)`` array per register, in the run's
+compute dtype, so that a swizzle is a choice of rows (no copy) and a write mask writes only
+the masked rows.  Constants are uniform: a constant component is a ``(1,)`` array that
+broadcasts against the lanes (relative addressing through ``a0`` gives per-lane values).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..ir import Register, RegisterFile, Src
+
+
+class TileState:
+    """The registers of one tile of lanes while a program runs over it."""
+
+    __slots__ = ("n", "temps", "inputs", "outputs", "a0", "aL", "killed", "quad")
+
+    def __init__(self, n, temps, inputs, outputs, quad):
+        self.n = n
+        self.temps = temps          # (count, 4, n)
+        self.inputs = inputs        # Register -> (4, n) or (4, 1)
+        self.outputs = outputs      # Register -> (4, n)
+        self.a0 = None              # (4, n) int32 once mova ran
+        self.aL = None              # the loop counter (uniform), set per executed step
+        self.killed = None          # (n,) bool once texkill ran
+        self.quad = quad            # (rows, width) when lanes are whole rows of an image
+
+
+class ConstantFile:
+    """The float constant file of one run: API values overridden by ``def``, rounded."""
+
+    def __init__(self, table: np.ndarray):
+        self.table = table  # (size, 4) in the compute dtype
+        self.size = table.shape[0]
+        self.zero = np.zeros(1, table.dtype)
+        # (1,)-shaped views, one per component, so reads never allocate
+        self.rows = [[table[i, c:c + 1] for c in range(4)] for i in range(self.size)]
+        self.neg_rows: dict[int, list] = {}
+
+    def row(self, index: int, negate: bool):
+        if not 0 <= index < self.size:
+            return [self.zero] * 4  # out-of-range reads give 0
+        if not negate:
+            return self.rows[index]
+        if index not in self.neg_rows:
+            self.neg_rows[index] = [-v for v in self.rows[index]]
+        return self.neg_rows[index]
+
+
+def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None):
+    """A function ``state -> [4 arrays or None]``: the source after swizzle and negate.
+
+    ``positions`` are the result-side components the instruction consumes; the others are
+    ``None``.  ``round_fn`` (for ``_pp`` instructions) rounds each value to the instruction's
+    narrower format as it is read.
+    """
+    reg = src.register
+    swz = src.swizzle.components
+    neg = src.negate
+    pos = tuple(sorted(set(positions)))
+    reg_comps = {p: swz[p] for p in pos}
+
+    def finish(values):
+        out = [None] * 4
+        cache = {}
+        for p, c in reg_comps.items():
+            if c not in cache:
+                v = values[c]
+                if round_fn is not None:
+                    v = round_fn(v)
+                cache[c] = v
+            out[p] = cache[c]
+        return out
+
+    if not pos:
+        return lambda st: [None] * 4
+
+    f = reg.file
+    if f is RegisterFile.CONST and src.relative is None:
+        fixed = finish(consts.row(reg.index, neg))
+        return lambda st: fixed
+    if f is RegisterFile.CONST:
+        return _relative_reader(src, consts, finish)
+    if f is RegisterFile.TEMP:
+        i = reg.index
+        if neg:
+            return lambda st: finish(_neg_rows(st.temps[i], reg_comps))
+        return lambda st: finish(st.temps[i])
+    if f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+        if neg:
+            return lambda st: finish(_neg_rows(st.inputs[reg], reg_comps))
+        return lambda st: finish(st.inputs[reg])
+    raise AssertionError(f"{reg} is not a readable value register")  # the validator rules it out
+
+
+def _neg_rows(rows, reg_comps):
+    used = set(reg_comps.values())
+    return [(-rows[c] if c in used else None) for c in range(4)]
+
+
+def _relative_reader(src: Src, consts: ConstantFile, finish):
+    rel = src.relative
+    base = src.register.index
+    neg = src.negate
+    table = consts.table
+    size = consts.size
+    if rel.register.file is RegisterFile.LOOP:
+        # aL is uniform across lanes: one row of the constant file (zeros out of range)
+        return lambda st: finish(consts.row(base + st.aL, neg))
+    comp = rel.component
+
+    def read(st):
+        if st.a0 is None:
+            idx = np.full(st.n, base, np.int64)
+        else:
+            idx = st.a0[comp].astype(np.int64) + base
+        valid = (idx >= 0) & (idx < size)
+        rows = table[np.clip(idx, 0, size - 1)]  # (n, 4)
+        rows[~valid] = 0
+        if neg:
+            rows = -rows
+        return finish([rows[:, c] for c in range(4)])
+
+    return read
+
+
+def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=None):
+    """The macro-matrix operand: ``rows`` consecutive registers from ``src``, no swizzle."""
+    readers = []
+    for k in range(rows):
+        reg = Register(src.register.file, src.register.index + k)
+        readers.append(make_reader(Src(reg, relative=src.relative), comps, consts, round_fn))
+    return lambda st: [r(st) for r in readers]

@@ -1,0 +1,135 @@
+"""texld / texldp / texldb / texkill for the engine, and screen-space derivatives.
+
+Level of detail: when the lanes form an image (lead shape (H, W)), derivatives are finite
+differences inside 2x2 quads, as GPUs take them: d/dx pairs columns (0,1), (2,3), ... and
+d/dy pairs rows (0,1), (2,3), ...; both lanes of a pair get the same difference.  An odd last
+column (row) pairs with its left (upper) neighbour; a single column (row) has derivative 0.
+2D and volume lookups get ``Texture.lod_from_derivatives``; cube lookups (and lanes that are
+not an image) use lod = None, the base level.  ``texldb`` adds s0.w to that LOD (to 0 when
+there is none).  ``texldp`` divides the coordinates by s0.w first (each quotient rounded),
+and the derivatives are those of the divided coordinates.  A lookup's result is rounded to
+the destination format.  ``texkill`` kills a lane if any of x, y, z, w < 0 (NaN does not).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..ir import INSTRUCTIONS, Opcode, components_read, format_instruction
+from .operands import make_reader
+
+
+def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
+    """(d/dx, d/dy) of per-lane ``values`` laid out as ``quad = (rows, width)``."""
+    rows, width = quad
+    v = values.reshape(rows, width)
+    dx = np.zeros_like(v)
+    dy = np.zeros_like(v)
+    if width >= 2:
+        pairs = width // 2
+        d = v[:, 1:2 * pairs:2] - v[:, 0:2 * pairs:2]
+        dx[:, 0:2 * pairs:2] = d
+        dx[:, 1:2 * pairs:2] = d
+        if width % 2:
+            dx[:, -1] = v[:, -1] - v[:, -2]
+    if rows >= 2:
+        pairs = rows // 2
+        d = v[1:2 * pairs:2] - v[0:2 * pairs:2]
+        dy[0:2 * pairs:2] = d
+        dy[1:2 * pairs:2] = d
+        if rows % 2:
+            dy[-1] = v[-1] - v[-2]
+    return dx.reshape(-1), dy.reshape(-1)
+
+
+class TextureOp:
+    """A compiled texld* instruction (same interface as engine.CompiledOp)."""
+
+    def __init__(self, index, ins, plan, fmt, arith):
+        info = INSTRUCTIONS[ins.opcode]
+        self.index = index
+        self.ins = ins
+        self.text = format_instruction(ins)
+        self.line = ins.span.line if ins.span is not None else None
+        self.fmt = fmt
+        self.arith = arith
+        self.sampler = ins.srcs[1].register.index
+        self.texture = plan.args.textures.get(self.sampler)
+        kind = str(plan.info.samplers[self.sampler])
+        self.kind = kind
+        self.ncoord = 2 if kind == "2d" else 3
+        narrow = arith.r if fmt is not plan.reg_fmt else None
+        comps = components_read(info, 0, (0, 1, 2, 3), self.ncoord)
+        self.readers = [make_reader(ins.srcs[0], comps, plan.consts, narrow),
+                        lambda st: [None] * 4]
+        self.cdt = plan.cdt
+        self.dst = ins.dst.register.index
+        self.dst_rows = lambda st: st.temps[self.dst]
+
+    def read(self, st):
+        return [r(st) for r in self.readers]
+
+    def __call__(self, st):
+        self.apply(st, self.read(st))
+
+    def apply(self, st, srcs):
+        s = srcs[0]
+        a = self.arith
+        op = self.ins.opcode
+        n = st.n
+        coords = [np.broadcast_to(s[c], (n,)) for c in range(self.ncoord)]
+        if op is Opcode.TEXLDP:
+            w = s[3]
+            with np.errstate(all="ignore"):
+                coords = [np.broadcast_to(a.r(c / w), (n,)) for c in coords]
+        if self.texture is None:
+            res = np.zeros((n, 4), self.cdt)
+            res[:, 3] = 1
+        else:
+            lod = self._lod(coords, st)
+            if op is Opcode.TEXLDB:
+                bias = np.broadcast_to(s[3], (n,)).astype(np.float64)
+                lod = bias if lod is None else lod + bias
+            res = self.texture.sample(np.stack(coords, axis=-1), lod=lod, out_dtype=self.cdt)
+        dst = st.temps[self.dst]
+        with np.errstate(all="ignore"):
+            for c in range(4):
+                dst[c][...] = self.fmt.round(res[:, c])
+
+    def _lod(self, coords, st):
+        if st.quad is None or self.kind == "cube":
+            return None
+        tex = self.texture
+        du = quad_derivatives(np.asarray(coords[0], np.float64), st.quad)
+        dv = quad_derivatives(np.asarray(coords[1], np.float64), st.quad)
+        extra = {}
+        if self.kind == "volume":
+            dw = quad_derivatives(np.asarray(coords[2], np.float64), st.quad)
+            extra = dict(dwdx=dw[0], dwdy=dw[1], depth=tex.depth)
+        return tex.lod_from_derivatives(du[0], dv[0], du[1], dv[1], tex.width, tex.height,
+                                        **extra)
+
+
+class KillOp:
+    """texkill: marks lanes killed; the program still runs to the end for every lane."""
+
+    def __init__(self, index, ins, plan, fmt, arith):
+        self.index = index
+        self.ins = ins
+        self.text = format_instruction(ins)
+        self.line = ins.span.line if ins.span is not None else None
+        self.fmt = fmt
+        self.arith = arith
+        self.readers = [make_reader(ins.srcs[0], (0, 1, 2, 3), plan.consts)]
+        self.dst_rows = None
+
+    def read(self, st):
+        return [r(st) for r in self.readers]
+
+    def __call__(self, st):
+        self.apply(st, self.read(st))
+
+    def apply(self, st, srcs):
+        s = srcs[0]
+        kill = (s[0] < 0) | (s[1] < 0) | (s[2] < 0) | (s[3] < 0)
+        kill = np.broadcast_to(kill, (st.n,))
+        st.killed = kill.copy() if st.killed is None else (st.killed | kill)
