@@ -44,7 +44,8 @@ def harness_vertex_shader(bindings: Bindings) -> str:
         quals = var.interpolation
         prec = "highp " if bindings.is_es else ""
         lines.append(f"{attr} vec4 ps2asm_in_{reg};")
-        lines.append(f"{quals + ' ' if quals else ''}{vary} {prec}{var.type} {var.name};")
+        layout = f"layout(location = {var.location}) " if var.location is not None else ""
+        lines.append(f"{layout}{quals + ' ' if quals else ''}{vary} {prec}{var.type} {var.name};")
         swz = {1: ".x", 2: ".xy", 3: ".xyz"}.get(var.components, "")
         body.append(f"    {var.name} = ps2asm_in_{reg}{swz};")
     return "\n".join(lines + ["void main() {"] + body + ["}", ""])

@@ -20,8 +20,17 @@ def _module(shader, target, emulate, profile):
     """A GlslModule-like object: the emitter's, or one the caller built by hand."""
     if hasattr(shader, "source") and hasattr(shader, "stage") and isinstance(shader.source, str):
         return shader
-    from ..glsl import emit  # only when given a Shader: hand-written GLSL needs no emitter
-    return emit(shader, target, emulate=emulate, profile=profile)
+    return emitter()(shader, target, emulate=emulate, profile=profile)
+
+
+def emitter():
+    """``ps2asm.glsl.emit``, imported only when a Shader is given (hand-written GLSL needs
+    no emitter)."""
+    try:
+        from ..glsl import emit
+    except ImportError:
+        from ..glsl.emitter import emit
+    return emit
 
 
 def lane_inputs(inputs, stage: str, shape=None):

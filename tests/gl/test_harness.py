@@ -216,3 +216,14 @@ def test_bad_arguments_are_usage_errors(gl_renderer):
         run_glsl(frag(F330), {"oC0": np.zeros((2, 4))})
     with pytest.raises(UsageError, match="textures"):
         run_glsl(frag(F330), {"t0": np.zeros((2, 4))}, textures={"t0": np.zeros((2, 2, 4))})
+
+
+def test_located_varyings_get_a_matching_harness_output(gl_renderer):
+    src = """#version 450
+layout(location = 3) in vec4 v_t0;
+layout(location = 0) out vec4 ps_oC0;
+void main() { ps_oC0 = v_t0 + 1.0; }
+"""
+    t0 = np.linspace(0, 1, 40, dtype=np.float32).reshape(10, 4)
+    res = run_glsl(frag(src), {"t0": t0})
+    np.testing.assert_array_equal(res["oC0"], t0 + np.float32(1))

@@ -1,0 +1,61 @@
+"""Run one shader on both engines: the interpreter and its emitted GLSL on llvmpipe."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ps2asm.gl import run_glsl
+
+FP32_TARGETS = ("glsl110", "glsl330", "glsl450", "es100", "es300")
+# GLSL 1.10 and ES 1.00 have no bit casts, so the emitter cannot round to fp16/fp24 there.
+EMULATING_TARGETS = ("glsl330", "glsl450", "es300")
+
+
+def shader_file(root, name):
+    import ps2asm
+    try:
+        # Lenient: these properties are about the engines agreeing, not about the validator.
+        return ps2asm.load(root / "shaders" / name, lenient=True)
+    except ImportError as exc:  # a part written in parallel has not landed yet
+        pytest.skip(f"cannot load {name} yet: {exc}")
+
+
+_MODULES: dict = {}  # (id(shader), target, emulate, profile) -> (shader, module)
+
+
+def _module(shader, target, emulate, profile):
+    key = (id(shader), target, emulate, str(profile))
+    if key not in _MODULES:  # the shader is kept in the value, so its id stays unique
+        try:
+            from ps2asm.gl.runner import emitter
+            emit = emitter()
+        except ImportError as exc:
+            pytest.skip(f"the GLSL emitter is not importable yet: {exc}")
+        _MODULES[key] = (shader, emit(shader, target, emulate=emulate, profile=profile))
+    return _MODULES[key][1]
+
+
+def both(shader, inputs, constants, textures, *, target, precision="fp32", profile="ieee",
+         emulate=None):
+    """(interpreter RunResult, GL RunResult) for the same arguments."""
+    ref = shader.run(inputs, constants, textures, precision=precision, profile=profile)
+    module = _module(shader, target, emulate, profile)
+    gl = run_glsl(module, inputs, constants, textures, target=target, emulate=emulate,
+                  profile=profile)
+    return ref, gl
+
+
+def bits(a) -> np.ndarray:
+    """float32 bit patterns with every NaN made one pattern (NaN payloads are not compared)."""
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    out = a.view(np.uint32).copy()
+    out[np.isnan(a)] = 0x7FC00000
+    return out
+
+
+def first_differences(a, b, lanes=5) -> str:
+    """A readable list of the first lanes where two (..., 4) arrays differ in bits."""
+    a2, b2 = a.reshape(-1, 4), b.reshape(-1, 4)
+    bad = np.nonzero((bits(a2) != bits(b2)).any(axis=1))[0]
+    rows = [f"lane {i}: interp {a2[i].tolist()} gl {b2[i].tolist()}" for i in bad[:lanes]]
+    return f"{bad.size} lanes differ; " + "; ".join(rows)
