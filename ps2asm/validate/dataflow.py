@@ -3,8 +3,9 @@
 The state is the set of (register, component) pairs written on every path so far:
 * after if/else a component counts as written only if both branches (or, without else, the
   code before the if) wrote it;
-* a rep/loop body may run zero times, so after the block only what was written before it
-  counts (inside the body, the body's own earlier writes count);
+* a rep/loop body may run zero or more times, so after the block only what was written
+  before it (and not made undefined inside it) counts; inside the body, the body's own
+  earlier writes count;
 * a subroutine is analysed at each call with the caller's state; after ``call`` its writes
   count, after ``callnz`` (conditional) they do not.  Uncalled subroutines are analysed with
   nothing written.
@@ -26,6 +27,7 @@ class DataFlow:
     def __init__(self, structure: Structure, ctx: Context):
         self.structure, self.ctx = structure, ctx
         self.analysed: set[int] = set()
+        self.muted = False  # no reports while a loop's entry state is being found
 
     def run(self) -> None:
         self._walk(self.structure.main.body, frozenset(), in_loop=False, routine=None)
@@ -42,9 +44,23 @@ class DataFlow:
                 orelse = self._walk(node.orelse, state, in_loop, routine) \
                     if node.orelse is not None else state
                 state = then & orelse
-            else:  # rep / loop: the body may not run at all
-                self._walk(node.then, state, in_loop or node.ins.opcode is Opcode.LOOP, routine)
+            else:
+                state = self._loop(node, state, in_loop, routine)
         return state
+
+    def _loop(self, node: Block, before: State, in_loop: bool, routine) -> State:
+        """A rep/loop body runs zero or more times: its entry state is what holds before
+        the loop and after every pass (found silently, then checked once)."""
+        inner = in_loop or node.ins.opcode is Opcode.LOOP
+        entry, muted = before, self.muted
+        self.muted = True
+        for _ in range(8):  # the state only shrinks (sincos/sgn), so this settles quickly
+            after = before & self._walk(node.then, entry, inner, routine)
+            if after == entry:
+                break
+            entry = after
+        self.muted = muted
+        return before & self._walk(node.then, entry, inner, routine)
 
     def _step(self, step: Step, state: State, in_loop: bool, routine) -> State:
         ins, pos = step.ins, step.position
@@ -61,6 +77,8 @@ class DataFlow:
 
     def _check_reads(self, ins: Instruction, pos: int, state: State, in_loop: bool,
                      routine) -> None:
+        if self.muted:
+            return
         rep = self.ctx.reporter
         info = ins.info
         coord = self.ctx.coord_count(ins) if ins.opcode in (Opcode.TEXLD, Opcode.TEXLDP,

@@ -1,0 +1,17 @@
+"""Helpers for testing shaders with ps2asm; submodules load on first use.
+
+``ps2asm.testing.strategies``: Hypothesis strategies (``programs``, ``program_inputs``).
+"""
+from importlib import import_module
+
+_LAZY = {"programs": "strategies", "program_inputs": "strategies", "strategies": None}
+
+
+def __getattr__(name):
+    if name == "run_glsl":  # the GL runner (ps2asm.gl); moderngl loads on the first run
+        return import_module(f"{__name__}.glrun").run_glsl
+    # Lazy so that importing ps2asm.testing does not need Hypothesis installed.
+    if name in _LAZY:
+        module = import_module(f"{__name__}.strategies")
+        return module if _LAZY[name] is None else getattr(module, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

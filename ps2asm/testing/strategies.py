@@ -1,0 +1,465 @@
+"""Public Hypothesis strategies: valid SM2 programs and inputs to run them with.
+
+``programs(profile="ps_2_0", *, max_instructions=8, allow_texture=True, allow_flow=True,
+ops=None)`` draws a ``ps2asm.ir.Program`` that ``ps2asm.validate.validate`` accepts (strict
+mode), built constructively so that no draw is rejected:
+
+* declarations: ps ``dcl t#`` (full or partial masks), ``dcl v#``, ``dcl_2d/_cube/_volume s#``;
+  vs ``dcl_position v0``, ``dcl_normal v1``, ``dcl_texcoordN v#``;
+* ``def`` of some of c0-c7 (float32 values in [-2, 2]); c0-c7 are the constants the body
+  reads, so callers pass c0-c7 (``program_inputs`` does); ``sincos`` uses c8/c9 defined as
+  D3DSINCOSCONST1/2; vs flow control uses ``defi``/``defb``;
+* a straight-line body of up to ``max_instructions`` instructions from the profile's
+  arithmetic set (macros, ``sincos``, ``dp2add``, ``cmp``, ``lrp``, scalar ops with
+  replicate swizzles ...), texture lookups on declared samplers (at most 3 per program, which
+  keeps the dependent-read order <= 3), ``texkill``; legal swizzles (the ps_2_0 whitelist),
+  masks, negate, ``_sat``/``_pp`` (ps), reading only temp components written before;
+* vs only: ``rep``/``loop``/``if``(``else``) blocks one level deep with ``allow_flow``,
+  relative addressing ``c#[a0.c + n]`` after ``mova`` and ``c#[aL + n]`` inside loops
+  (indices may leave the constant file: such reads return 0);
+* the outputs, always with ``mov``: ps ``mov oC0, src``; vs ``mov oPos, src``, then oT0..oTn-1
+  (masks .x/.xy/.xyz/.xyzw) and maybe oD0/oD1.
+
+``ops`` restricts the body to a set of Opcodes (e.g. the exactly rounded ones); the output
+writes still use ``mov``.  ``allow_texture=False`` leaves out samplers, lookups and texkill.
+Not drawn: subroutines (call/label), oDepth, oC1-3, oFog/oPts.  ``sincos`` arguments are not
+range-reduced to [-pi, pi].
+
+``program_inputs(program, lanes=4)`` draws ``{"inputs", "constants", "textures"}`` for
+``Shader.run(**drawn)``: float32 arrays of shape (lanes, 4) in [-2, 2] for every declared
+v#/t# (ps colours v# in [0, 1]), c0-c9 in [-2, 2], i#/b# used by flow control, and a
+4x4 (cube 6x4x4, volume 4x4x4) RGBA float32 texture in [0, 1] per declared sampler.
+"""
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from ..diagnostics import UsageError
+from ..ir import (FULL_MASK, INSTRUCTIONS, IDENTITY, TEXTURE_LOOKUPS, Declaration, Definition,
+                  DefinitionKind, Dst, Instruction, Kind, Opcode, Profile, Program, Register,
+                  RegisterFile, RelativeAddress, Result, Role, SamplerType, Src, Swizzle, Usage,
+                  WriteMask, components_read, to_float32)
+
+R = RegisterFile
+BODY_CONSTANTS = 8  # c0..c7
+SINCOS_CONSTANTS = (8, 9)
+SINCOS_VALUES = ((-1.5500992e-06, -2.1701389e-05, 0.0026041667, 0.00026041668),
+                 (-0.020833334, -0.125, 1.0, 0.5))
+MAX_LOOKUPS = 3
+TEMPS = 6  # fewer than the 12 available, so that values get reused
+_MASKS = [WriteMask(b) for b in (15, 1, 2, 4, 8, 3, 5, 9, 6, 10, 12, 7, 11, 13, 14)]
+_PS_SWIZZLES = [IDENTITY] + [Swizzle.replicate(c) for c in range(4)] + \
+    [Swizzle((1, 2, 0, 3)), Swizzle((2, 0, 1, 3)), Swizzle((3, 2, 1, 0))]
+_LIMITS = {Profile.PS_2_0: (63, 32), Profile.VS_2_0: (200, 0)}  # leave room for the outputs
+_FLOW_BLOCKS = 4
+
+
+def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, ...]:
+    """Opcodes ``programs`` may draw for the body, simplest (mov) first."""
+    out = []
+    for op, info in INSTRUCTIONS.items():
+        if not info.available(profile) or info.kind is Kind.FLOW:
+            continue
+        if info.kind is Kind.TEXTURE and not allow_texture:
+            continue
+        out.append(op)
+    out.sort(key=lambda op: (op is not Opcode.MOV, op is Opcode.NOP))
+    return tuple(out)
+
+
+def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool = True,
+             allow_flow: bool = True, ops=None) -> st.SearchStrategy[Program]:
+    """A strategy of valid programs; see the module docstring."""
+    try:
+        prof = Profile(str(profile))
+    except ValueError:
+        raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
+    if not isinstance(max_instructions, int) or max_instructions < 0:
+        raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
+    usable = body_opcodes(prof, allow_texture)
+    if ops is not None:
+        try:
+            wanted = {Opcode(str(op)) for op in ops}
+        except ValueError as exc:
+            raise UsageError("ops", str(exc)) from None
+        usable = tuple(op for op in usable if op in wanted)
+    return _programs(prof, max_instructions, allow_texture, allow_flow and prof.is_vertex,
+                     usable)
+
+
+@st.composite
+def _programs(draw, profile, max_instructions, allow_texture, allow_flow, usable):
+    gen = _Generator(draw, profile, usable, allow_texture)
+    gen.declare()
+    count = draw(st.integers(0, max_instructions))
+    blocks = 0
+    while count > 0:
+        if allow_flow and blocks < _FLOW_BLOCKS and count >= 2 and draw(st.integers(0, 3)) == 0:
+            count -= gen.flow_block(min(count - 1, 3))
+            blocks += 1
+        else:
+            gen.emit_one()
+            count -= 1
+    gen.outputs()
+    return gen.program()
+
+
+class _Generator:
+    """The state of one draw: what is declared, defined and written so far."""
+
+    def __init__(self, draw, profile: Profile, usable, allow_texture: bool):
+        self.draw, self.profile, self.usable = draw, profile, usable
+        self.allow_texture = allow_texture and profile.is_pixel
+        self.written: dict[int, frozenset[int]] = {}  # temp -> components written
+        self.a0: frozenset[int] = frozenset()
+        self.in_loop = False  # inside loop...endloop: aL is readable
+        self.in_repeat = False  # inside rep or loop
+        self.inputs: dict[Register, WriteMask] = {}
+        self.samplers: dict[int, SamplerType] = {}
+        self.decls: list[Declaration] = []
+        self.defs: dict[Register, Definition] = {}
+        self.body: list[Instruction] = []
+        self.arith = self.tex = self.lookups = 0
+
+    # -- declarations and definitions -------------------------------------------------------
+    def declare(self) -> None:
+        draw = self.draw
+        if self.profile.is_pixel:
+            for n in range(draw(st.integers(0, 3))):
+                mask = draw(st.sampled_from([FULL_MASK, WriteMask(3), WriteMask(7), WriteMask(1)]))
+                self._declare(Register(R.TEXCOORD, n), mask)
+            for n in range(draw(st.integers(0, 2))):
+                self._declare(Register(R.INPUT, n), FULL_MASK)
+            if self.allow_texture and any(op in TEXTURE_LOOKUPS for op in self.usable):
+                for n in range(draw(st.integers(1, 2))):
+                    kind = draw(st.sampled_from(list(SamplerType)))
+                    self.samplers[n] = kind
+                    self.decls.append(Declaration(Dst(Register(R.SAMPLER, n)), sampler_type=kind))
+        else:
+            usages = [(Usage.POSITION, 0), (Usage.NORMAL, 0), (Usage.TEXCOORD, 0),
+                      (Usage.TEXCOORD, 1), (Usage.COLOR, 0)]
+            for n in range(draw(st.integers(1, 4))):
+                usage, index = usages[n]
+                self._declare(Register(R.INPUT, n), FULL_MASK, usage, index)
+        for n in sorted(draw(st.sets(st.integers(0, BODY_CONSTANTS - 1), max_size=3))):
+            values = tuple(draw(st.lists(_floats(), min_size=4, max_size=4)))
+            self._define(DefinitionKind.FLOAT, Register(R.CONST, n), values)
+
+    def _declare(self, reg, mask, usage=None, index=0) -> None:
+        self.inputs[reg] = mask
+        self.decls.append(Declaration(Dst(reg, mask), usage=usage, usage_index=index))
+
+    def _define(self, kind, reg, values) -> None:
+        self.defs[reg] = Definition(kind, reg, tuple(values))
+
+    # -- sources ----------------------------------------------------------------------------
+    def _readable(self):
+        """(register, components available) for value reads, constants first."""
+        out = [(Register(R.CONST, n), frozenset(range(4))) for n in range(BODY_CONSTANTS)]
+        out += [(reg, frozenset(m.components)) for reg, m in self.inputs.items()]
+        out += [(Register(R.TEMP, n), c) for n, c in sorted(self.written.items()) if c]
+        return out
+
+    def _swizzles(self, role: Role, positions, avail, plain: bool) -> list[Swizzle] | None:
+        """Legal swizzles reading only available components (None: impossible)."""
+        if not avail:
+            return None
+        if plain:
+            return [IDENTITY] if set(positions) <= avail else None
+        if role is Role.SCALAR:
+            return [Swizzle.replicate(c) for c in sorted(avail)]
+        if role is not Role.VALUE:
+            return [IDENTITY] if set(positions) <= avail else None
+        if self.profile.is_pixel:
+            fits = [s for s in _PS_SWIZZLES if all(s[p] in avail for p in positions)]
+            return fits or None
+        return []  # vs: any swizzle, drawn component by component in _source
+
+    def _source(self, role: Role, positions, ports: dict, files=None,
+                plain: bool = False) -> Src | None:
+        """A source reading ``positions`` through a legal swizzle from registers that hold
+        them, keeping to one c#/v#/t# per instruction (``ports``).  ``plain``: identity
+        swizzle, no negate, no relative address."""
+        draw = self.draw
+        plain = plain or role not in (Role.VALUE, Role.SCALAR)
+        options = []
+        for reg, avail in self._readable():
+            if files is not None and reg.file not in files:
+                continue
+            taken = ports.get(reg.file)
+            if reg.file is not R.TEMP and taken is not None and taken != (reg, None):
+                continue
+            swz = self._swizzles(role, positions, avail, plain)
+            if swz is not None:
+                options.append((reg, avail, swz))
+        if not options:
+            return None
+        reg, avail, swizzles = draw(st.sampled_from(options))
+        if swizzles:
+            swizzle = draw(st.sampled_from(swizzles))
+        elif set(range(4)) <= avail and draw(st.booleans()):
+            swizzle = IDENTITY
+        else:
+            comps = sorted(avail)
+            swizzle = Swizzle(tuple(draw(st.sampled_from(comps)) for _ in range(4)))
+        negate = not plain and draw(st.booleans())
+        relative = None
+        if reg.file is R.CONST and not plain and \
+                ports.get(R.CONST) is None and (self.a0 or self.in_loop) and draw(st.booleans()):
+            relative = self._relative()
+        ports[reg.file] = (reg, relative)
+        return Src(reg, swizzle, negate, relative)
+
+    def _relative(self) -> RelativeAddress:
+        draw = self.draw
+        choices = (["aL"] if self.in_loop else []) + sorted(self.a0)
+        pick = draw(st.sampled_from(choices))
+        if pick == "aL":
+            return RelativeAddress(Register(R.LOOP))
+        return RelativeAddress(Register(R.ADDR, 0), Swizzle.replicate(pick))
+
+    # -- instructions -----------------------------------------------------------------------
+    def emit_one(self) -> None:
+        ops = [op for op in self.usable if self._fits(op)]
+        if self.in_repeat:
+            # sgn/sincos make components undefined; in a loop body that would reach the
+            # next pass's earlier reads
+            ops = [op for op in ops if op not in (Opcode.SGN, Opcode.SINCOS)]
+        ins = None
+        if ops:
+            ins = self._instruction(self.draw(st.sampled_from(ops)))
+        if ins is None and Opcode.MOV in self.usable and self._fits(Opcode.MOV):
+            ins = self._instruction(Opcode.MOV)
+        if ins is not None:
+            self._append(ins)
+
+    def _fits(self, op: Opcode) -> bool:
+        info = INSTRUCTIONS[op]
+        arith_limit, tex_limit = _LIMITS[self.profile]
+        cost = info.slots(self.profile)
+        if info.kind is Kind.TEXTURE:
+            if op in TEXTURE_LOOKUPS and (self.lookups >= MAX_LOOKUPS or not self.samplers):
+                return False
+            return self.tex + cost <= tex_limit
+        return self.arith + cost <= arith_limit
+
+    def _append(self, ins: Instruction) -> None:
+        info = ins.info
+        cost = info.slots(self.profile)
+        if info.kind is Kind.TEXTURE:
+            self.tex += cost
+        else:
+            self.arith += cost
+        self.lookups += ins.opcode in TEXTURE_LOOKUPS
+        self.body.append(ins)
+        self._record_writes(ins)
+
+    def _record_writes(self, ins: Instruction) -> None:
+        if ins.opcode is Opcode.SGN:
+            for scratch in ins.srcs[1:]:
+                self.written.pop(scratch.register.index, None)
+        dst = ins.dst
+        if dst is None:
+            return
+        comps = frozenset(dst.mask.components)
+        if dst.register.file is R.ADDR:
+            self.a0 |= comps
+        elif dst.register.file is R.TEMP:
+            old = self.written.get(dst.register.index, frozenset())
+            if ins.opcode is Opcode.SINCOS:
+                old = old - ({0, 1, 2} - comps)
+            self.written[dst.register.index] = old | comps
+
+    def _modifiers(self, info, dst: Register | None) -> dict:
+        if not self.profile.is_pixel:
+            return {}
+        sat = info.saturate_ok and dst is not None and self.draw(st.booleans())
+        return {"saturate": sat, "partial": self.draw(st.booleans())}
+
+    def _mask(self, info) -> WriteMask:
+        if info.dst_masks is not None:
+            return WriteMask.parse(self.draw(st.sampled_from(list(info.dst_masks))))
+        scalar_op = info.result is Result.REPLICATE and all(r is Role.SCALAR for r in info.roles)
+        if self.profile.is_vertex and scalar_op:
+            return WriteMask(1 << self.draw(st.integers(0, 3)))
+        return self.draw(st.sampled_from(_MASKS))
+
+    def _temp(self, avoid=()) -> Register:
+        choices = [n for n in range(TEMPS) if n not in avoid]
+        return Register(R.TEMP, self.draw(st.sampled_from(choices)))
+
+    def _instruction(self, op: Opcode) -> Instruction | None:
+        info = INSTRUCTIONS[op]
+        if op is Opcode.NOP:
+            return Instruction(op)
+        if op in TEXTURE_LOOKUPS:
+            return self._lookup(op)
+        if op is Opcode.TEXKILL:
+            src = self._source(Role.KILL, (0, 1, 2, 3), {}, files=(R.TEMP, R.TEXCOORD))
+            return None if src is None else Instruction(op, None, (src,), **self._modifiers(info, None))
+        mask = self._mask(info)
+        ports: dict = {}
+        srcs: list[Src | None] = [None] * len(info.roles)
+        order = sorted(range(len(info.roles)), key=lambda i: info.roles[i] is not Role.MATRIX)
+        for i in order:
+            role = info.roles[i]
+            if role is Role.MATRIX:
+                base = self.draw(st.integers(0, BODY_CONSTANTS - info.matrix_rows))
+                srcs[i] = Src(Register(R.CONST, base))
+                ports[R.CONST] = (srcs[i].register, None)
+            elif role is Role.SINCOS_CONST:
+                srcs[i] = self._sincos_constant(i)
+            elif role is Role.SCRATCH:
+                continue
+            else:
+                positions = components_read(info, i, mask.components)
+                srcs[i] = self._source(role, positions, ports, plain=i in info.no_swizzle)
+                if srcs[i] is None:
+                    return None
+        avoid = {srcs[j].register.index for j in info.dst_not_src
+                 if srcs[j].register.file is R.TEMP}
+        if op is Opcode.MOVA:
+            dst = Register(R.ADDR, 0)
+        else:
+            dst = self._temp(avoid)
+        if op is Opcode.SGN:
+            first = self._temp({dst.index})
+            second = self._temp({dst.index, first.index})
+            srcs[1], srcs[2] = Src(first), Src(second)
+        return Instruction(op, Dst(dst, mask), tuple(srcs), **self._modifiers(info, dst))
+
+    def _sincos_constant(self, i: int) -> Src:
+        reg = Register(R.CONST, SINCOS_CONSTANTS[i - 1])
+        self._define(DefinitionKind.FLOAT, reg, SINCOS_VALUES[i - 1])
+        return Src(reg)
+
+    def _lookup(self, op: Opcode) -> Instruction | None:
+        info = INSTRUCTIONS[op]
+        sampler = self.draw(st.sampled_from(sorted(self.samplers)))
+        need = components_read(info, 0, (0, 1, 2, 3), self.samplers[sampler].coordinate_count)
+        coord = self._source(Role.COORD, need, {}, files=(R.TEMP, R.TEXCOORD))
+        if coord is None:
+            return None
+        mods = self._modifiers(info, None)
+        mods["centroid"] = self.draw(st.booleans())
+        return Instruction(op, Dst(self._temp()), (coord, Src(Register(R.SAMPLER, sampler))),
+                           **mods)
+
+    # -- vs flow control --------------------------------------------------------------------
+    def flow_block(self, inner: int) -> int:
+        """Emit one rep/loop/if block with up to ``inner`` instructions; returns how many
+        instructions of the budget it used."""
+        draw = self.draw
+        kind = draw(st.sampled_from([Opcode.REP, Opcode.LOOP, Opcode.IF]))
+        n = draw(st.integers(1, inner))
+        saved = (dict(self.written), self.a0, self.in_loop)
+        if kind is Opcode.IF:
+            reg = Register(R.CONST_BOOL, draw(st.integers(0, 3)))
+            self._define(DefinitionKind.BOOL, reg, (draw(st.booleans()),))
+            self.body.append(Instruction(kind, None, (Src(reg, negate=draw(st.booleans())),)))
+            for _ in range(n):
+                self.emit_one()
+            if draw(st.booleans()):
+                then = (self.written, self.a0)
+                self.written, self.a0 = dict(saved[0]), saved[1]
+                self.body.append(Instruction(Opcode.ELSE))
+                for _ in range(draw(st.integers(0, 2))):
+                    self.emit_one()
+                self._meet(*then)  # after if/else: what both branches wrote
+                self.body.append(Instruction(Opcode.ENDIF))
+                return n + 1
+            self.body.append(Instruction(Opcode.ENDIF))
+        else:
+            reg = Register(R.CONST_INT, draw(st.integers(0, 3)))
+            count = draw(st.integers(0, 3))
+            if kind is Opcode.LOOP:
+                values = (count, draw(st.integers(0, 3)), draw(st.integers(-1, 1)), 0)
+                self.body.append(Instruction(kind, None, (Src(Register(R.LOOP)), Src(reg))))
+                self.in_loop = True
+            else:
+                values = (count, 0, 0, 0)
+                self.body.append(Instruction(kind, None, (Src(reg),)))
+            self._define(DefinitionKind.INT, reg, values)
+            self.in_repeat = True
+            for _ in range(n):
+                self.emit_one()
+            self.in_repeat = False
+            self.body.append(Instruction(FLOW_CLOSER[kind]))
+        # a loop body may not run, and an if without else may be skipped: keep what held
+        # before and still holds after
+        self._meet(saved[0], saved[1])
+        self.in_loop = saved[2]
+        return n
+
+    def _meet(self, written: dict, a0: frozenset) -> None:
+        self.written = {k: v & self.written[k] for k, v in written.items() if k in self.written}
+        self.a0 = self.a0 & a0
+
+    # -- outputs ----------------------------------------------------------------------------
+    def outputs(self) -> None:
+        draw = self.draw
+        if self.profile.is_pixel:
+            src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
+            self.body.append(Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET, 0)), (src,),
+                                         partial=draw(st.booleans())))
+            return
+        src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
+        self.body.append(Instruction(Opcode.MOV, Dst(Register(R.POSITION_OUT)), (src,)))
+        for n in range(draw(st.integers(0, 2))):
+            mask = WriteMask(draw(st.sampled_from([1, 3, 7, 15])))
+            self._output(Register(R.TEXCOORD_OUT, n), mask)
+        for n in range(draw(st.integers(0, 2))):
+            self._output(Register(R.COLOR_OUT, n), draw(st.sampled_from(_MASKS)))
+
+    def _output(self, reg: Register, mask: WriteMask) -> None:
+        src = self._source(Role.VALUE, mask.components, {})
+        self.body.append(Instruction(Opcode.MOV, Dst(reg, mask), (src,)))
+
+    def program(self) -> Program:
+        return Program(self.profile, tuple(self.decls) + tuple(self.defs.values()) +
+                       tuple(self.body))
+
+
+FLOW_CLOSER = {Opcode.REP: Opcode.ENDREP, Opcode.LOOP: Opcode.ENDLOOP}
+
+
+def _floats():
+    return st.floats(-2, 2, width=32, allow_subnormal=False).map(to_float32)
+
+
+@st.composite
+def program_inputs(draw, program: Program, lanes: int = 4) -> dict:
+    """Inputs, constants and textures for ``Shader.run(**drawn)``; see the module docstring."""
+    if not isinstance(program, Program):
+        raise UsageError("program", f"expected a Program, got {type(program).__name__}")
+    if not isinstance(lanes, int) or lanes < 1:
+        raise UsageError("lanes", f"expected an int >= 1, got {lanes!r}")
+    inputs, constants, textures = {}, {}, {}
+    for dcl in program.declarations:
+        reg = dcl.register
+        if reg.file is R.SAMPLER:
+            kind = dcl.sampler_type or SamplerType.TWO_D
+            shape = {SamplerType.TWO_D: (4, 4, 4), SamplerType.CUBE: (6, 4, 4, 4),
+                     SamplerType.VOLUME: (4, 4, 4, 4)}[kind]
+            textures[str(reg)] = draw(_array(shape, 0.0, 1.0))
+        else:
+            low = 0.0 if program.profile.is_pixel and reg.file is R.INPUT else -2.0
+            inputs[str(reg)] = draw(_array((lanes, 4), low, 2.0))
+    for n in range(BODY_CONSTANTS + len(SINCOS_CONSTANTS)):
+        constants[f"c{n}"] = tuple(float(v) for v in draw(_array((4,), -2.0, 2.0)))
+    for ins in program.instructions:
+        for src in ins.srcs:
+            reg = src.register
+            if reg.file is R.CONST_INT:
+                constants.setdefault(str(reg), (draw(st.integers(0, 3)), draw(st.integers(0, 3)),
+                                                draw(st.integers(-1, 1)), 0))
+            elif reg.file is R.CONST_BOOL:
+                constants.setdefault(str(reg), draw(st.booleans()))
+    return {"inputs": inputs, "constants": constants, "textures": textures}
+
+
+def _array(shape, low: float, high: float):
+    return hnp.arrays(np.float32, shape,
+                      elements=st.floats(low, high, width=32, allow_subnormal=False))
