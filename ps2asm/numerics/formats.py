@@ -193,19 +193,23 @@ class Format:
         x = np.ascontiguousarray(x)
         b = x.view(udt)
         k = self._consts(x.dtype)
-        a = b & udt.type(~int(sign_mask) & ((1 << (8 * udt.itemsize)) - 1))  # |x| bits
+        one = udt.type(1)
+        a = np.bitwise_and(b, k["abs"])                  # |x| bits; one temporary (t) reused
+        t = np.empty_like(a)
         drop = frac - self.mantissa_bits
         if drop > 0:
             if self.rounding == "nearest_even":
-                t = a >> udt.type(drop)
-                t &= udt.type(1)
-                t += k["half_m1"]
-                a += t
-            a &= k["keep"]
-        big = a > k["max_bits"]          # overflow, inf and NaN lanes (rare)
+                np.right_shift(a, k["drop"], out=t)
+                np.bitwise_and(t, one, out=t)
+                np.add(t, k["half_m1"], out=t)
+                np.add(a, t, out=a)
+            np.bitwise_and(a, k["keep"], out=a)
+        big = np.greater(a, k["max_bits"])   # overflow, inf and NaN lanes (rare)
         # a - 1 wraps for a == 0, so zeros are not "tiny": this picks 0 < |r| < min_normal
-        tiny = (a - udt.type(1)) < k["min_normal_bits_m1"]
-        a |= b & sign_mask
+        np.subtract(a, one, out=t)
+        tiny = np.less(t, k["min_normal_bits_m1"])
+        np.bitwise_and(b, sign_mask, out=t)
+        np.bitwise_or(a, t, out=a)
         r = a.view(x.dtype)
         if tiny.any():
             idx = np.flatnonzero(tiny)
@@ -228,6 +232,8 @@ class Format:
             def bits(v: float) -> int:
                 return int(np.array(ftype(v)).view(udt))
             self._cache[key] = {
+                "abs": udt.type(mask >> 1),
+                "drop": udt.type(max(drop, 0)),
                 "half_m1": udt.type((1 << (drop - 1)) - 1 if drop > 0 else 0),
                 "keep": udt.type(mask & ~((1 << drop) - 1)),
                 "max_bits": udt.type(bits(self.max_finite) if self.max_finite <= float(
@@ -246,7 +252,8 @@ class Format:
 
     def _special(self, v: np.ndarray) -> np.ndarray:
         """Lanes beyond max_finite after rounding: overflow, +-inf, NaN."""
-        v = v.astype(np.float64)
+        with np.errstate(invalid="ignore"):      # signalling NaN inputs
+            v = v.astype(np.float64)
         nan = np.isnan(v)
         out = np.copysign(np.full_like(v, self.max_finite), v)
         if self.overflow == "inf":
