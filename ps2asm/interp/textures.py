@@ -480,7 +480,13 @@ class Texture:
     def sample(self, coords, lod=None, out_dtype=np.float32) -> np.ndarray:
         """Texel values (n, 4) at ``coords`` ((n, 2) for 2d, (n, 3) for cube and volume; extra
         columns are ignored).  ``lod`` is the per-lane level of detail (or None: 0); the
-        state's lod bias is added and the result clamped to [max_mip_level, levels - 1]."""
+        state's lod bias is added and the result clamped to [max_mip_level, levels - 1].
+
+        Level choice: mip_filter 'none' reads level max_mip_level; 'point' the nearest level
+        (ties toward the more detailed one, ``ceil(lod + 1/2) - 1`` as OpenGL has it);
+        'linear' blends floor(lod) and floor(lod) + 1.  A lod <= 0 (magnification) lands on
+        max_mip_level.  The result is an (n, 4) array stored channel-major (``out[:, c]`` is
+        contiguous)."""
         need = 2 if self.kind == "2d" else 3
         c = np.asarray(coords)
         if c.ndim != 2 or c.shape[1] < need:
@@ -497,7 +503,9 @@ class Texture:
         if out_dtype.kind != "f":
             raise _bad(f"out_dtype must be a float type, got {out_dtype}", "out_dtype")
         work = np.dtype(np.float64) if out_dtype == np.float64 else np.dtype(np.float32)
-        out = np.empty((n, 4), dtype=out_dtype)
+        # Channel-major memory: each out[:, c] is contiguous, which is how the accumulator
+        # works and how the interpreter reads the result (one register component at a time).
+        out = np.empty((4, n), dtype=out_dtype).T
         # Chunks keep the temporaries in cache (and their memory bounded): numpy's fresh
         # multi-megabyte arrays otherwise cost a page fault per 4 KiB on every operation.
         for start in range(0, n, _CHUNK):
@@ -508,7 +516,8 @@ class Texture:
         return out
 
     def _sample_chunk(self, coords, lod, work) -> np.ndarray:
-        """One chunk of lanes -> (4, n) channel-major values in ``work`` (fast broadcasting)."""
+        """One chunk of lanes -> (n, 4) values in ``work``; filtered ones are accumulated
+        channel-major ((4, n), so per-lane weights broadcast along contiguous rows)."""
         n = coords.shape[0]
         c = _sanitize(coords)
         st = self.state
@@ -518,10 +527,13 @@ class Texture:
         else:
             axes, layer = tuple(c[:, k] for k in range(c.shape[1])), 0
             modes = (st.address_u, st.address_v, st.address_w)[:c.shape[1]]
+        plan = self._mip_plan(lod, n)
+        if st.filter == "point" and len(plan) == 1 and "border" not in modes:
+            return self._point(axes, modes, layer, plan[0][0], work)
         acc = np.zeros((4, n), dtype=work)
         tmp = np.empty((4, n), dtype=work)
         border_w = None
-        for level, scale in self._mip_plan(lod, n):
+        for level, scale in plan:
             if scale is not None:
                 scale = np.asarray(scale).astype(work)
             bw = self._accumulate(acc, tmp, axes, modes, layer, level, scale, work)
@@ -561,6 +573,31 @@ class Texture:
                     weight = inside.astype(work) if weight is None else np.where(inside, weight, 0)
                 self._add_tap(acc, tmp, row + x, weight)
         return border_w
+
+    def _point(self, axes, modes, layer, level, work):
+        """The common single-tap case, without the channel-major accumulator: (n, 4)."""
+        idx = self._level_index(axes, modes, layer, level)
+        if self.format == "rgba8":
+            out = np.take(self._store, idx).view(np.uint8).reshape(-1, 4).astype(work)
+            out /= work.type(255)
+            return out
+        return np.take(self._store, idx, axis=0).astype(work)
+
+    def _level_index(self, axes, modes, layer, level):
+        if isinstance(level, np.ndarray):
+            off, w, h, d = self._off[level], self._w[level], self._h[level], self._d[level]
+        else:
+            off, w, h, d = (int(a[level]) for a in (self._off, self._w, self._h, self._d))
+        sizes = (w, h, d)
+        j = [_axis_taps(axes[k], sizes[k], modes[k], False, None)[0][0] for k in range(len(axes))]
+        z = j[2] if len(j) == 3 else layer
+        idx = j[1] * w
+        idx += j[0]
+        if not (isinstance(z, int) and z == 0):
+            idx += z * (h * w)
+        if not (isinstance(off, int) and off == 0):
+            idx += off
+        return idx
 
     def _add_tap(self, acc, tmp, idx, weight):
         if self.format == "rgba8":

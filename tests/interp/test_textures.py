@@ -477,3 +477,26 @@ def test_callers_array_is_copied():
     img[...] = 0
     assert img.flags.writeable
     assert tex.level_data(0).any()
+
+
+@pytest.mark.parametrize("kind, shape, mip_filter", [("cube", (6, 8, 8, 4), "point"),
+                                                     ("cube", (6, 8, 8, 4), "linear"),
+                                                     ("volume", (8, 4, 8, 4), "linear")])
+def test_cube_and_volume_mip_chains(kind, shape, mip_filter):
+    rng = np.random.default_rng(22)
+    data = rng.integers(0, 256, shape, dtype=np.uint8)
+    tex = Texture(data, kind=kind, mipmaps=True, filter="linear", mip_filter=mip_filter,
+                  address=("wrap", "mirror", "clamp"))
+    assert tex.levels == 4
+    chain = [tex.level_data(k) for k in range(tex.levels)]  # contents: see test_box_filtered_chain
+    c = rng.uniform(-1.5, 1.5, (200, 3)).astype(np.float32)
+    lod = rng.uniform(-1, 4, 200)
+    ref, mag = ref_sample(chain, kind, c.astype(np.float64), tex.state, lod)
+    assert_close(tex.sample(c, lod), ref, mag)
+
+
+def test_zero_lanes_and_channel_major_result():
+    tex = Texture(rgba8_image(4, 4), filter="linear")
+    assert tex.sample(np.zeros((0, 2))).shape == (0, 4)
+    res = tex.sample(coords2d(10))
+    assert res.shape == (10, 4) and res[:, 2].flags.contiguous
