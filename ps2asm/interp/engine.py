@@ -203,6 +203,11 @@ class Plan:
         return TileState(count, temps, self.load_inputs(start, count, quad), outputs, quad)
 
     def run_tile(self, st, tracer=None):
+        # inf/NaN arithmetic is the subject matter here, not an error: no numpy warnings
+        with np.errstate(all="ignore"):
+            self._run_tile(st, tracer)
+
+    def _run_tile(self, st, tracer):
         ops = self.ops
         if tracer is None:
             for index, aL in self.schedule:

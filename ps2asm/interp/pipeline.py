@@ -1,0 +1,65 @@
+"""Glue between the stages as D3D9's fixed-function parts do it (for harnesses and users).
+
+* ``varyings(vs_result, vs_shader, profile)``: the pixel shader inputs a vs run hands over:
+  oD0/oD1 -> v0/v1 clamped to [0, 1] (SM <= 2 colour varyings; NaN -> 0), oT# -> t#
+  unclamped.  Components the vertex shader never wrote read as D3D9 drivers give them
+  (Wine's test_uninitialized_varyings): diffuse (1, 1, 1, 1); specular and texture
+  coordinates 0 with w = 1.  Profiles with ``varying_inf_to_nan`` turn an infinite texture
+  coordinate into NaN, which is what interpolating with IEEE arithmetic does to it on a
+  triangle edge (inf * 0).
+* ``fixed_function_color(vs_result, vs_shader)``: no pixel shader bound and no texture: the
+  pixel colour is saturate(oD0) (with the same defaults).
+* ``a8r8g8b8(rgba)``: the 0xAARRGGBB word an A8R8G8B8 render target stores.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..ir import Register, RegisterFile
+from .kernels import saturate
+from .lanes import quantise_unorm8
+
+_DIFFUSE_DEFAULT = (1.0, 1.0, 1.0, 1.0)
+_OTHER_DEFAULT = (0.0, 0.0, 0.0, 1.0)
+
+
+def _with_defaults(vs_result, vs_shader, reg: Register, default) -> np.ndarray:
+    written = vs_shader.info.outputs_written.get(reg)
+    lead = vs_result.shape
+    out = np.empty(lead + (4,), np.float64)
+    out[...] = default
+    if written is not None and str(reg) in vs_result:
+        vals = vs_result[str(reg)]
+        for c in written.components:
+            out[..., c] = vals[..., c]
+    return out
+
+
+def varyings(vs_result, vs_shader, profile=None) -> dict[str, np.ndarray]:
+    """Pixel shader ``inputs`` for every colour and texture-coordinate varying."""
+    from . import resolve_profile
+    prof, _ = resolve_profile(profile)
+    out = {}
+    for i in range(2):
+        default = _DIFFUSE_DEFAULT if i == 0 else _OTHER_DEFAULT
+        v = _with_defaults(vs_result, vs_shader, Register(RegisterFile.COLOR_OUT, i), default)
+        out[f"v{i}"] = saturate(v)
+    for i in range(8):
+        t = _with_defaults(vs_result, vs_shader, Register(RegisterFile.TEXCOORD_OUT, i),
+                           _OTHER_DEFAULT)
+        if prof.varying_inf_to_nan:
+            t = np.where(np.isinf(t), np.nan, t)
+        out[f"t{i}"] = t
+    return out
+
+
+def fixed_function_color(vs_result, vs_shader) -> np.ndarray:
+    """saturate(oD0): the colour of the fixed-function pixel stage with no texture."""
+    return saturate(_with_defaults(vs_result, vs_shader, Register(RegisterFile.COLOR_OUT, 0),
+                                   _DIFFUSE_DEFAULT))
+
+
+def a8r8g8b8(rgba) -> np.ndarray:
+    """Pack colours (..., 4) as A8R8G8B8 words: NaN -> 0, clamp, round(x * 255)."""
+    q = np.rint(quantise_unorm8(np.asarray(rgba, np.float64)) * 255).astype(np.uint32)
+    return (q[..., 3] << 24) | (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
