@@ -1,0 +1,55 @@
+"""GLSL back end: SM2 programs -> GLSL 1.10 / 3.30 / 4.50 / ES 1.00 / ES 3.00, the
+interface of each shader, and glslang validation.
+
+    mod = ps2asm.glsl.emit(shader, "glsl450", emulate=None, profile=None)
+    mod.source, mod.interface.to_json(), mod.line_map
+    ps2asm.glsl.validate_glsl(mod)   # -> [Diagnostic], located at asm lines
+
+Naming table (stable; hosts and the GL runner rely on it):
+
+  DX9 register          GLSL name                       notes
+  c# (vs / ps)          vs_c[#] / ps_c[#]               uniform vec4 array, only as long as the
+                                                        highest non-def'd c# read + 1; with
+                                                        relative addressing the whole file
+                                                        (vs 256, ps 32)
+  i#, b# (vs)           vs_i[#] (ivec4), vs_b[#] (bool) uniform arrays, same length rule
+  def/defi/defb         baked into the code             listed in Interface.baked; not uploaded
+  s# (ps)               ps_s#                           sampler2D / samplerCube / sampler3D;
+                                                        texture unit #, layout(binding=#) in 450
+  v# (vs input)         vs_v#                           attribute / in, location = # (>= 3.30)
+  oPos, oPts (vs)       gl_Position, gl_PointSize
+  oT# (vs) / t# (ps)    v_t#                            one name for both ends of the link
+  oD# (vs) / v# (ps)    v_d#                            (location # / 8+# / 10 in glsl450)
+  oFog (vs)             v_fog                           float
+  oC# (ps)              ps_oC#                          layout(location=#) out vec4 (3.30, 4.50,
+                                                        ES 3.00); gl_FragColor / gl_FragData[#]
+                                                        in 1.10 and ES 1.00
+  oDepth (ps)           gl_FragDepth                    (.x of the register)
+  posFixup              uniform vec4 (option)           d3d9_position_fixup=True only
+  r#, a0, aL, o*        r#, a0 (ivec4), aL (int),       module-scope registers; outputs are
+                        o_Pos, o_T#, o_C# ...           copied to the GLSL outputs at the end
+
+Semantics follow the interpreter (``ps2asm.interp.kernels``) term for term: dot products are
+written out left to right, every instruction's intermediate steps are explicit, selects
+(min/max/cmp/sat/sgn/slt/sge) are per-component ternaries, rcp/rsq/log/pow/nrm carry the
+profile's zero rules, ``mova`` rounds half away from zero exactly, relative reads outside the
+constant file give vec4(0), texkill tests all four components, texldp divides explicitly.
+glsl450 puts ``precise`` on every register and intermediate so nothing is folded or fused;
+it is the target meant to be bit-identical to the interpreter on llvmpipe for + - * /
+sqrt, selects, floor and the emulated rounding.  Not bit-identical by construction (ULP
+bounds in the agreement tests): exp2, log2, sin, cos, pow (llvmpipe: <= 3, mostly exact,
+mostly exact, <= 32 float32 ulp) and rsq/nrm (1.0/sqrt rounds twice where the interpreter
+rounds a float64 value once: <= 1 ulp), and fp24 emulation (float32 steps then fp24
+rounding: <= 1 fp24 ulp on double-rounding ties, see ``precision``).
+
+Vulkan: glsl450 output also compiles as Vulkan GLSL with ``glslangValidator -V -R --aml
+--amb`` (relaxed rules: loose uniforms are allowed and get auto-mapped locations/bindings);
+``validate_glsl`` does exactly that and runs ``spirv-val`` on the result.
+"""
+from .emitter import EMULATIONS, GlslModule, emit
+from .glslang import validate_glsl, validate_many
+from .interface import Interface
+from .targets import TARGETS, Target, get_target
+
+__all__ = ["EMULATIONS", "GlslModule", "Interface", "TARGETS", "Target", "emit", "get_target",
+           "validate_glsl", "validate_many"]

@@ -1,0 +1,218 @@
+"""Assemble the emitted GLSL text: declarations, globals, helpers, main, subroutines, and
+the interface description that goes with them."""
+from __future__ import annotations
+
+from ..ir import Register, RegisterFile, SamplerType
+from .interface import (BakedConstant, ConstantArray, ExtraUniform, Interface, SamplerBinding,
+                        StageInput, StageOutput)
+from .literals import vec4_literal
+from .resources import (CONSTANT_FILE_SIZE, constant_array_name, register_variable,
+                        sampler_name, varying_location, varying_name)
+
+_SAMPLER_TYPES = {SamplerType.TWO_D: "sampler2D", SamplerType.CUBE: "samplerCube",
+                  SamplerType.VOLUME: "sampler3D"}
+_LETTERS = "xyzw"
+
+
+def _letters(comps) -> str:
+    return "".join(_LETTERS[c] for c in sorted(comps))
+
+
+class _Text:
+    """Lines with the asm line / span each one came from."""
+
+    def __init__(self):
+        self.rows: list[tuple[str, int | None, object]] = []
+
+    def add(self, text: str, asm_line=None, span=None):
+        for ln in text.split("\n"):
+            self.rows.append((ln, asm_line, span))
+
+    def extend(self, rows):
+        self.rows.extend(rows)
+
+
+def assemble(em, main_rows, labels, sub_rows):
+    from .emitter import GlslModule
+    t = em.target
+    prog = em.program
+    res = em.res
+    vertex = em.is_vertex
+    stage = "vertex" if vertex else "fragment"
+    out = _Text()
+    out.add(t.version_line)
+    if t.es:
+        out.add("precision highp float;\nprecision highp int;")
+        if not vertex:
+            out.add("precision highp sampler2D;\nprecision highp samplerCube;")
+            if t.name == "es300":
+                out.add("precision highp sampler3D;")
+    out.add(f"// {prog.profile.value} -> {t.name} by ps2asm ({em.filename})")
+
+    # --- constant files ----------------------------------------------------------------
+    constants, baked = [], []
+    for reg, d in sorted(em.definitions.items()):
+        used = (reg.file is RegisterFile.CONST and (reg.index in res.constants or res.relative)) \
+            or (reg.file is RegisterFile.CONST_INT and reg.index in res.ints) \
+            or (reg.file is RegisterFile.CONST_BOOL and reg.index in res.bools)
+        if used:
+            baked.append(BakedConstant(str(reg), tuple(d.values)))
+    for file, gtype, indices in (("c", "vec4", res.constants), ("i", "ivec4", res.ints),
+                                 ("b", "bool", res.bools)):
+        regfile = {"c": RegisterFile.CONST, "i": RegisterFile.CONST_INT,
+                   "b": RegisterFile.CONST_BOOL}[file]
+        live = sorted(k for k in indices if Register(regfile, k) not in em.definitions)
+        relative = file == "c" and res.relative
+        if not live and not relative:
+            continue
+        length = CONSTANT_FILE_SIZE[prog.profile.value] if relative else live[-1] + 1
+        name = constant_array_name(prog.profile, file)
+        out.add(f"uniform {gtype} {name}[{length}];")
+        constants.append(ConstantArray(name, file, gtype, length, tuple(live), relative))
+
+    # --- samplers ----------------------------------------------------------------------
+    samplers = []
+    for index, kind in sorted(res.samplers.items()):
+        gtype = _SAMPLER_TYPES[kind]
+        name = sampler_name(index)
+        layout = f"layout(binding = {index}) " if t.bindings else ""
+        out.add(f"{layout}uniform {gtype} {name};")
+        samplers.append(SamplerBinding(name, f"s{index}", index, kind.value, gtype))
+
+    extra = []
+    if em.fixup and vertex:
+        out.add("uniform vec4 posFixup;")
+        extra.append(ExtraUniform("posFixup", "vec4", "D3D9 position fix-up: y *= posFixup.y "
+                                  "(flip), xy += posFixup.zw * w, z = 2z - w"))
+
+    # --- inputs ------------------------------------------------------------------------
+    inputs = []
+    for reg, comps in sorted(res.inputs.items()):
+        name = em.input_variable(reg)
+        dcl = em.info.inputs.get(reg)
+        if vertex:
+            loc = reg.index
+            decl = f"layout(location = {loc}) in" if t.modern_io else "attribute"
+            inputs.append(StageInput(name, str(reg), "vec4", _letters(comps),
+                                     loc if t.modern_io else None,
+                                     dcl.usage.value if dcl is not None and dcl.usage else None,
+                                     dcl.usage_index if dcl is not None else None))
+        else:
+            loc = varying_location(reg) if t.varying_locations else None
+            centroid = dcl is not None and dcl.centroid and t.modern_io
+            decl = ("centroid in" if centroid else "in") if t.modern_io else "varying"
+            if loc is not None:
+                decl = f"layout(location = {loc}) {decl}"
+            inputs.append(StageInput(name, str(reg), "vec4", _letters(comps), loc))
+        out.add(f"{decl} vec4 {name};")
+
+    # --- outputs -----------------------------------------------------------------------
+    outputs, copies = [], []
+    for reg, comps in sorted(res.outputs.items()):
+        var = register_variable(reg)
+        gname, gtype, loc = _output_binding(em, reg, t, vertex, out)
+        outputs.append(StageOutput(gname, str(reg), gtype, _letters(comps), loc))
+        copies.extend(_output_copy(em, reg, gname, var))
+
+    # --- registers as globals ----------------------------------------------------------
+    p = "precise " if t.precise else ""
+    regs = [f"r{i}" for i in sorted(res.temps)] + \
+        [register_variable(reg) for reg in sorted(res.outputs)]
+    for r in regs:
+        out.add(f"{p}vec4 {r};")
+    if res.uses_a0:
+        out.add("ivec4 a0;")
+    if res.uses_aL:
+        out.add("int aL;")
+
+    # --- helpers (requested while the body was generated) ------------------------------
+    if res.relative:
+        em._helpers["d3d_c_rel"] = _relative_fetch(em, constants)
+    for name, text in em._helpers.items():
+        out.add(text.rstrip("\n"))
+    for label in labels:
+        out.add(f"void sub_l{label}();")
+
+    out.add("void main() {")
+    for r in regs:
+        out.add(f"    {r} = vec4(0.0);")
+    if res.uses_a0:
+        out.add("    a0 = ivec4(0);")
+    if res.uses_aL:
+        out.add("    aL = 0;")
+    out.extend(main_rows)
+    for ln in copies:
+        out.add("    " + ln)
+    out.add("}")
+    out.extend(sub_rows)
+    source = "\n".join(r[0] for r in out.rows) + "\n"
+    line_map = {i + 1: r[1] for i, r in enumerate(out.rows) if r[1] is not None}
+    spans = {i + 1: r[2] for i, r in enumerate(out.rows) if r[2] is not None}
+    notes = []
+    if not t.precise:
+        notes.append("no `precise` in this target: the GLSL compiler may fold or fuse "
+                     "arithmetic (x*0, x-x, a*b+c); glsl450 is the bit-exact target")
+    interface = Interface(stage, t.name, t.version_line, prog.profile.value,
+                          tuple(constants), tuple(baked), tuple(samplers), tuple(inputs),
+                          tuple(outputs), tuple(extra), em.emulate, em.numerics_name,
+                          tuple(notes))
+    return GlslModule(source, interface, stage, t.name, line_map, spans, em.filename)
+
+
+def _output_binding(em, reg: Register, t, vertex: bool, out: _Text):
+    f = reg.file
+    if vertex:
+        if f is RegisterFile.POSITION_OUT:
+            return "gl_Position", "vec4", None
+        if f is RegisterFile.POINT_SIZE_OUT:
+            return "gl_PointSize", "float", None
+        name = varying_name(reg)
+        gtype = "float" if f is RegisterFile.FOG_OUT else "vec4"
+        loc = varying_location(reg) if t.varying_locations else None
+        decl = "out" if t.modern_io else "varying"
+        if loc is not None:
+            decl = f"layout(location = {loc}) {decl}"
+        out.add(f"{decl} {gtype} {name};")
+        return name, gtype, loc
+    if f is RegisterFile.DEPTH_OUT:
+        if not t.depth_output:
+            em.fail_target(f"target {t.name} cannot write oDepth (gl_FragDepth needs "
+                           "EXT_frag_depth in ES 1.00)")
+        return "gl_FragDepth", "float", None
+    if not t.modern_io:
+        if reg.index > 0 and not t.multiple_render_targets:
+            em.fail_target(f"target {t.name} cannot write {reg} (several render targets "
+                           "need EXT_draw_buffers in ES 1.00)")
+        several = any(r.file is RegisterFile.RENDER_TARGET and r.index > 0
+                      for r in em.res.outputs)
+        return (f"gl_FragData[{reg.index}]" if several else "gl_FragColor"), "vec4", None
+    name = f"ps_oC{reg.index}"
+    out.add(f"layout(location = {reg.index}) out vec4 {name};")
+    return name, "vec4", reg.index
+
+
+def _output_copy(em, reg: Register, gname: str, var: str) -> list[str]:
+    f = reg.file
+    if f in (RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT, RegisterFile.DEPTH_OUT):
+        return [f"{gname} = {var}.x;"]
+    if f is RegisterFile.POSITION_OUT and em.fixup:
+        # Wine's / MojoShader's posFixup: D3D9 pixel centres and 0 <= z <= w clip space
+        return [f"{gname} = {var};",
+                f"{gname}.y = {gname}.y * posFixup.y;",
+                f"{gname}.xy = {gname}.xy + posFixup.zw * {gname}.w;",
+                f"{gname}.z = {gname}.z * 2.0 - {gname}.w;"]
+    return [f"{gname} = {var};"]
+
+
+def _relative_fetch(em, constants) -> str:
+    """``d3d_c_rel(i)``: c[i] for a relative index; def'd rows win, out of range reads 0."""
+    arr = next(c for c in constants if c.file == "c")
+    lines = ["vec4 d3d_c_rel(int i) {"]
+    for reg, d in sorted(em.definitions.items()):
+        if reg.file is RegisterFile.CONST:
+            lines.append(f"    if (i == {reg.index}) return "
+                         f"{vec4_literal(d.values, em.target)};")
+    lines.append(f"    if (i < 0 || i >= {arr.length}) return vec4(0.0);")
+    lines.append(f"    return {arr.name}[i];")
+    lines.append("}")
+    return "\n".join(lines) + "\n"

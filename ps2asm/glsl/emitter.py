@@ -1,0 +1,284 @@
+"""``emit``: a validated SM2 program -> one GLSL shader and its interface.
+
+Layout of the emitted text: version and precision lines, the uniforms / samplers / inputs /
+outputs the program uses, the registers as globals (``precise`` in glsl450, so nothing is
+folded or fused), helper functions, subroutine prototypes, ``main``, subroutines.  Every
+line that comes from an instruction ends with ``// asm line N: <asm text>``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..diagnostics import Diagnostic, ShaderError, Span, UsageError
+from ..ir import (Definition, Instruction, Opcode, Program, Register,
+                  RegisterFile, SamplerType, format_instruction)
+from . import declarations
+from .helpers import helper_source
+from .interface import Interface
+from .operands import InstructionContext
+from .precision import needs_rounding, rounding_function_name, rounding_helper
+from .resources import (constant_array_name, input_name, register_variable, sampler_name,
+                        scan)
+from .rules import RULES
+from .targets import Target, get_target
+
+EMULATIONS = ("fp16", "fp24")
+
+
+@dataclass(frozen=True)
+class GlslModule:
+    source: str
+    interface: Interface
+    stage: str  # 'vertex' | 'fragment'
+    target: str
+    line_map: dict[int, int]  # GLSL line -> asm source line
+    spans: dict[int, Span] = field(default_factory=dict, repr=False, compare=False)
+    filename: str = "<program>"
+
+    def asm_line(self, glsl_line: int) -> int | None:
+        return self.line_map.get(glsl_line)
+
+    def span_of(self, glsl_line: int) -> Span | None:
+        """Source span of the asm statement a GLSL line comes from (None if it has none)."""
+        return self.spans.get(glsl_line)
+
+
+def emit(shader, target: str = "glsl330", *, emulate: str | None = None,
+         profile: str | None = None, d3d9_position_fixup: bool = False) -> GlslModule:
+    """Translate a validated ``Shader`` (or an IR ``Program``) to GLSL for ``target``.
+
+    ``emulate`` ('fp16' | 'fp24') rounds like the interpreter at that precision (targets with
+    bit casts only); ``profile`` names the numerics profile (default 'ieee');
+    ``d3d9_position_fixup`` adds the ``posFixup`` uniform and D3D9's clip-space conventions.
+    Raises ``ShaderError`` for what a target cannot express, ``UsageError`` for bad arguments.
+    """
+    return Emitter(shader, target, emulate, profile, d3d9_position_fixup).run()
+
+
+def _validated(shader):
+    from ..shader import Shader, from_program
+    if isinstance(shader, Program):
+        return from_program(shader)
+    if isinstance(shader, Shader):
+        return shader.validated()
+    raise UsageError("shader", f"expected a ps2asm.Shader or an IR Program, not "
+                     f"{type(shader).__name__}")
+
+
+class Emitter:
+    def __init__(self, shader, target, emulate, profile, fixup):
+        self.shader = _validated(shader)
+        self.program: Program = self.shader.program
+        self.info = self.shader.info
+        self.filename = self.shader.filename
+        self.target: Target = get_target(target)
+        if emulate is not None and emulate not in EMULATIONS:
+            raise UsageError("emulate", f"expected one of {', '.join(EMULATIONS)} or None, "
+                             f"not {emulate!r}")
+        self.emulate = emulate
+        self.profile_name = profile
+        self.fixup = bool(fixup)
+        self.is_vertex = self.program.profile.is_vertex
+        self.numerics, self.full_format, self.partial_format = self._formats()
+        self.sampler_types = dict(self.info.samplers)
+        self.res = scan(self.program, self.sampler_types)
+        self.definitions: dict[Register, Definition] = dict(self.info.definitions)
+        self._helpers: dict[str, str] = {}
+        self.indent = 1
+        self._flow_counter = 0
+        self._span = None  # span of the instruction being emitted (for diagnostics)
+
+    # --- numerics -------------------------------------------------------------------------
+    def _formats(self):
+        try:
+            from ..numerics import get_profile
+        except ImportError:
+            if self.emulate is not None or self.profile_name not in (None, "ieee"):
+                raise UsageError("profile", "the numerics layer (ps2asm.numerics) is not "
+                                 "available") from None
+            return None, None, None
+        # the same resolution as the interpreter's run(profile=, precision=)
+        prof = get_profile(self.profile_name, self.emulate)
+        if self.is_vertex:
+            full = partial = prof.vertex
+        else:
+            full = prof.full
+            partial = prof.partial if prof.honour_partial else prof.full
+        full = full if needs_rounding(full) else None
+        partial = partial if needs_rounding(partial) else None
+        return prof, full, partial
+
+    def instruction_format(self, ins: Instruction):
+        return self.partial_format if ins.partial else self.full_format
+
+    @property
+    def numerics_name(self) -> str:
+        return getattr(self.numerics, "name", "ieee")
+
+    def fail_target(self, message: str):
+        raise ShaderError(Diagnostic(message, self._span, "glsl-target",
+                                     filename=self.filename))
+
+    def rounding(self, fmt) -> str:
+        if not self.target.bit_casts:
+            self.fail_target(f"target {self.target.name} cannot emulate {fmt.name} rounding "
+                             "(it has no floatBitsToUint/uintBitsToFloat); use glsl330, "
+                             "glsl450 or es300")
+        name = rounding_function_name(fmt)
+        if name not in self._helpers:
+            self._helpers[name] = rounding_helper(fmt, self.target)
+        return name
+
+    def full_read(self, expr: str) -> str:
+        """A constant as the interpreter loads it: rounded to the full format."""
+        if self.full_format is None:
+            return expr
+        return f"{self.rounding(self.full_format)}({expr})"
+
+    def input_read(self, reg: Register) -> str:
+        """An input as the interpreter loads it: ps colours quantised to 8-bit UNORM when
+        the profile says so, then rounded to the register's format (partial for dcl_pp)."""
+        expr = self.input_variable(reg)
+        if not self.is_vertex and reg.file is RegisterFile.INPUT and \
+                getattr(self.numerics, "color_input_bits", None) == 8:
+            snap = "roundEven" if self.target.modern_io else "floor"  # ties are measure-zero
+            half = "" if self.target.modern_io else " + 0.5"
+            expr = f"({snap}({self.helper('d3d_sat')}({expr}) * 255.0{half}) / 255.0)"
+        dcl = self.info.inputs.get(reg)
+        fmt = self.partial_format if dcl is not None and dcl.partial else self.full_format
+        return expr if fmt is None else f"{self.rounding(fmt)}({expr})"
+
+    def write_rounding(self, ins: Instruction, value: str) -> str:
+        fmt = self.instruction_format(ins)
+        return value if fmt is None else f"{self.rounding(fmt)}({value})"
+
+    # --- names ----------------------------------------------------------------------------
+    def helper(self, name: str) -> str:
+        if name not in self._helpers:
+            self._helpers[name] = helper_source(name, self.target)
+        return name
+
+    def constant_array(self, file: str) -> str:
+        return constant_array_name(self.program.profile, file)
+
+    def baked_constant(self, reg: Register):
+        d = self.definitions.get(reg)
+        return None if d is None else d.values
+
+    def relative_fetch(self) -> str:
+        return "d3d_c_rel"
+
+    def input_variable(self, reg: Register) -> str:
+        return input_name(self.program.profile, reg)
+
+    def register_variable(self, reg: Register) -> str:
+        return register_variable(reg)
+
+    def sampler(self, index: int) -> str:
+        return sampler_name(index)
+
+    def sampler_type(self, index: int) -> SamplerType:
+        return self.sampler_types.get(index, SamplerType.TWO_D)
+
+    def int_constant(self, index: int) -> str:
+        d = self.definitions.get(Register(RegisterFile.CONST_INT, index))
+        if d is not None:
+            return "ivec4(" + ", ".join(str(int(v)) for v in d.values) + ")"
+        return f"{self.constant_array('i')}[{index}]"
+
+    def bool_constant(self, src) -> str:
+        d = self.definitions.get(Register(RegisterFile.CONST_BOOL, src.register.index))
+        text = ("true" if d.values[0] else "false") if d is not None else \
+            f"{self.constant_array('b')}[{src.register.index}]"
+        return f"!{text}" if src.negate else text
+
+    # --- flow control ---------------------------------------------------------------------
+    def flow_statement(self, ins: Instruction) -> list[str]:
+        op = ins.opcode
+        self._flow_counter += 1
+        n = self._flow_counter
+        if op is Opcode.IF:
+            return [f"if ({self.bool_constant(ins.srcs[0])}) {{"]
+        if op is Opcode.ELSE:
+            return ["} else {"]
+        if op in (Opcode.ENDIF, Opcode.ENDREP):
+            return ["}"]
+        if op is Opcode.ENDLOOP:
+            i = self._loop_stack.pop()
+            return [f"    aL += {i}.z;", "}"]
+        if op is Opcode.REP:
+            count = f"{self.int_constant(ins.srcs[0].register.index)}.x"
+            return self._counted_loop(f"rep{n}", count)
+        if op is Opcode.LOOP:
+            i = self.int_constant(ins.srcs[1].register.index)
+            self._loop_stack.append(i)
+            return [f"aL = {i}.y;"] + self._counted_loop(f"loop{n}", f"{i}.x")
+        if op is Opcode.CALL:
+            return [f"sub_l{ins.srcs[0].register.index}();"]
+        if op is Opcode.CALLNZ:
+            return [f"if ({self.bool_constant(ins.srcs[1])}) "
+                    f"sub_l{ins.srcs[0].register.index}();"]
+        return []  # label and ret shape the functions; they emit no statement
+
+    def _counted_loop(self, var: str, count: str) -> list[str]:
+        if self.target.constant_loop_bounds:
+            # ES 1.00 appendix A: a constant bound (rep/loop counts are 0..255) and a break
+            return [f"for (int {var} = 0; {var} < 255; ++{var}) {{",
+                    f"    if ({var} >= {count}) break;"]
+        return [f"for (int {var} = 0; {var} < {count}; ++{var}) {{"]
+
+    # --- the body -------------------------------------------------------------------------
+    def _routines(self):
+        """(main instructions, [(label, instructions)]): split at the top-level rets."""
+        routines: list[tuple[int | None, list]] = [(None, [])]
+        for ins in self.program.instructions:
+            if ins.opcode is Opcode.LABEL:
+                routines.append((ins.srcs[0].register.index, []))
+            elif ins.opcode is not Opcode.RET:
+                routines[-1][1].append(ins)
+        return routines[0][1], routines[1:]
+
+    def _asm_line(self, ins: Instruction) -> int:
+        if ins.span is not None:
+            return ins.span.line
+        return self.program.statements.index(ins) + 2  # line in the canonical printout
+
+    def _body(self, instructions, out: list) -> None:
+        """Append (text, asm line, span) rows for a routine's instructions."""
+        for ins in instructions:
+            op = ins.opcode
+            if op in (Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
+                self.indent -= 1
+            self._span = ins.span
+            ctx = InstructionContext(self, ins)
+            RULES[op](ctx)
+            lines = ctx.lines
+            block = ctx._locals > 0 and op not in RULES_WITHOUT_BLOCK
+            if block:
+                lines = ["{"] + ["    " + ln for ln in lines] + ["}"]
+            comment = f"  // asm line {self._asm_line(ins)}: {format_instruction(ins)}"
+            for ln in lines:
+                out.append(("    " * self.indent + ln + comment, self._asm_line(ins), ins.span))
+            if op in (Opcode.IF, Opcode.ELSE, Opcode.REP, Opcode.LOOP):
+                self.indent += 1
+
+    def run(self) -> GlslModule:
+        self._loop_stack: list[str] = []
+        main, subs = self._routines()
+        main_rows: list = []
+        self.indent = 1
+        self._body(main, main_rows)
+        sub_rows: list = []
+        for label, body in subs:
+            sub_rows.append((f"void sub_l{label}() {{", None, None))
+            self.indent = 1
+            self._body(body, sub_rows)
+            sub_rows.append(("}", None, None))
+        return declarations.assemble(self, main_rows, [label for label, _ in subs], sub_rows)
+
+
+# flow statements open or close GLSL blocks themselves: never wrap them in { }
+RULES_WITHOUT_BLOCK = frozenset({Opcode.IF, Opcode.ELSE, Opcode.ENDIF, Opcode.REP,
+                                 Opcode.ENDREP, Opcode.LOOP, Opcode.ENDLOOP})
+
+__all__ = ["EMULATIONS", "GlslModule", "emit"]

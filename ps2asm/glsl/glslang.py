@@ -1,0 +1,163 @@
+"""Run glslangValidator (and spirv-val for glsl450) on emitted GLSL; errors become
+located diagnostics at the asm line the GLSL line came from.
+
+glslang prints diagnostics on stdout as ``ERROR: <string>:<line>: <message>``, string 0 for
+one file; it takes the version from the ``#version`` line and the stage from ``-S``.  One
+process per file costs 10-110 ms, so ``validate_many`` compiles many files of one stage in
+one call (glslang treats several file arguments as one program to link, so the files are
+compiled as separate invocations of ``--stdin``-free temp files in one directory, one
+process per stage and target group with ``-l`` off: each file is its own compilation unit).
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+
+from ..diagnostics import Diagnostic, Severity
+
+GLSLANG = "glslangValidator"
+SPIRV_VAL = "spirv-val"
+_STAGE_FLAG = {"vertex": "vert", "fragment": "frag"}
+_MESSAGE = re.compile(r"^(ERROR|WARNING): (?:[^:\n]*):(\d+): (.*)$", re.M)
+
+
+def _missing(tool: str) -> list[Diagnostic]:
+    return [Diagnostic(f"{tool} is not installed (Debian: apt install "
+                       f"{'glslang-tools' if tool == GLSLANG else 'spirv-tools'}); the GLSL "
+                       "could not be validated", rule="glslang-missing", filename=tool)]
+
+
+def _located(module, line: int, message: str, severity=Severity.ERROR) -> Diagnostic:
+    """A glslang message at GLSL ``line``, moved to its asm statement where there is one."""
+    asm = module.line_map.get(line) if module is not None else None
+    span = module.span_of(line) if module is not None else None
+    where = f"GLSL line {line}" + (f", asm line {asm}" if asm is not None else "")
+    name = module.filename if module is not None else "<glsl>"
+    return Diagnostic(f"glslang: {message} ({where})", span, "glslang", severity,
+                      filename=name)
+
+
+def _parse_output(text: str, module) -> list[Diagnostic]:
+    out = []
+    for m in _MESSAGE.finditer(text):
+        sev = Severity.ERROR if m.group(1) == "ERROR" else Severity.WARNING
+        if sev is Severity.ERROR or "extension" not in m.group(3):
+            out.append(_located(module, int(m.group(2)), m.group(3).strip(), sev))
+    return out
+
+
+def validate_glsl(module_or_source, stage: str | None = None, target: str | None = None, *,
+                  spirv: bool | None = None) -> list[Diagnostic]:
+    """glslang diagnostics for one shader (empty list: accepted).
+
+    ``module_or_source`` is a ``GlslModule`` (stage and target taken from it) or GLSL text
+    (then ``stage`` is required).  For glsl450 the shader is also compiled to Vulkan SPIR-V
+    (``-V -R --aml --amb``) and checked with spirv-val unless ``spirv=False``.
+    """
+    return validate_many([(module_or_source, stage, target)], spirv=spirv)[0]
+
+
+def validate_many(items, *, spirv: bool | None = None) -> list[list[Diagnostic]]:
+    """Validate many shaders with one glslang process per (stage, mode) group.
+
+    ``items``: ``GlslModule`` objects or ``(module_or_source, stage, target)`` tuples.
+    Returns one diagnostic list per item, in order.
+    """
+    norm = []
+    for item in items:
+        if not isinstance(item, tuple):
+            item = (item, None, None)
+        obj, stage, target = item
+        module = None if isinstance(obj, str) else obj
+        source = obj if isinstance(obj, str) else obj.source
+        stage = stage or (module.stage if module is not None else None)
+        target = target or (module.target if module is not None else None)
+        if stage not in _STAGE_FLAG:
+            from ..diagnostics import UsageError
+            raise UsageError("stage", f"expected 'vertex' or 'fragment', not {stage!r}")
+        norm.append((module, source, stage, target))
+    results: list[list[Diagnostic]] = [[] for _ in norm]
+    if not norm:
+        return results
+    if shutil.which(GLSLANG) is None:
+        return [_missing(GLSLANG) for _ in norm]
+    with tempfile.TemporaryDirectory(prefix="ps2asm-glsl-") as tmp:
+        groups: dict[tuple, list[int]] = {}
+        for i, (module, source, stage, target) in enumerate(norm):
+            path = os.path.join(tmp, f"s{i}.{_STAGE_FLAG[stage]}")
+            with open(path, "w") as fh:
+                fh.write(source)
+            vulkan = (target == "glsl450") and spirv is not False
+            groups.setdefault((stage, False), []).append(i)
+            if vulkan:
+                groups.setdefault((stage, True), []).append(i)
+        for (stage, vulkan), idxs in groups.items():
+            _run_group(tmp, stage, vulkan, idxs, norm, results)
+    return results
+
+
+def _run_group(tmp, stage, vulkan, idxs, norm, results) -> None:
+    """One glslang process for many files: each file is printed, then its messages."""
+    files = [os.path.join(tmp, f"s{i}.{_STAGE_FLAG[stage]}") for i in idxs]
+    # without -l every file is compiled on its own; the link step is skipped (-l would
+    # link all the files into one program)
+    cmd = [GLSLANG, "-S", _STAGE_FLAG[stage]]
+    if vulkan:
+        cmd += ["-V", "-R", "--aml", "--amb", "-o", os.path.join(tmp, "%s.spv")]
+    outputs = _per_file_outputs(cmd, files)
+    for i, path in zip(idxs, files):
+        module = norm[i][0]
+        diags = _parse_output(outputs.get(path, ""), module)
+        if vulkan and not any(d.severity is Severity.ERROR for d in diags):
+            diags += _spirv_val(path, tmp, module)
+        if vulkan:
+            diags = [_vulkan_note(d) for d in diags]
+        results[i].extend(diags)
+
+
+def _per_file_outputs(cmd, files) -> dict[str, str]:
+    """Run glslang on each file; batch where its output can be split per file."""
+    out: dict[str, str] = {}
+    if "-V" in cmd:
+        # -V with -o writes one module per run: one process per file
+        for path in files:
+            spv = path + ".spv"
+            c = [a if a != cmd[cmd.index("-o") + 1] else spv for a in cmd] + [path]
+            proc = subprocess.run(c, capture_output=True, text=True)
+            out[path] = proc.stdout + proc.stderr
+        return out
+    proc = subprocess.run(cmd + files, capture_output=True, text=True)
+    # glslang prints each file's name on a line of its own before that file's messages
+    current = None
+    names = set(files)
+    for line in (proc.stdout + proc.stderr).splitlines():
+        if line.strip() in names:
+            current = line.strip()
+            continue
+        if current is not None:
+            out[current] = out.get(current, "") + line + "\n"
+    return out
+
+
+def _spirv_val(path: str, tmp: str, module) -> list[Diagnostic]:
+    spv = path + ".spv"
+    if not os.path.exists(spv):
+        return []
+    if shutil.which(SPIRV_VAL) is None:
+        return _missing(SPIRV_VAL)
+    proc = subprocess.run([SPIRV_VAL, spv], capture_output=True, text=True)
+    if proc.returncode == 0:
+        return []
+    name = module.filename if module is not None else "<glsl>"
+    return [Diagnostic(f"spirv-val: {(proc.stdout + proc.stderr).strip()}", None,
+                       "spirv-val", filename=name)]
+
+
+def _vulkan_note(d: Diagnostic) -> Diagnostic:
+    if d.rule != "glslang":
+        return d
+    return Diagnostic(d.message.replace("glslang: ", "glslang (Vulkan SPIR-V): ", 1), d.span,
+                      d.rule, d.severity, d.filename)

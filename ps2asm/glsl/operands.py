@@ -1,0 +1,173 @@
+"""One instruction's view of the emitter: source expressions, elementary steps, the write.
+
+Rules in ``rules.py`` build GLSL expression text through this object, so that swizzles,
+negation, relative addressing, the profile's special rules and precision emulation are
+spelled in one place.  Rules return the *unrounded* final step; ``write`` applies ``_sat``,
+rounds to the destination's format and assigns through the write mask (the interpreter's
+engine does the same, ``ps2asm.interp.kernels``).
+"""
+from __future__ import annotations
+
+from ..diagnostics import Diagnostic, ShaderError
+from ..ir import COMPONENTS, Instruction, Register, RegisterFile, Src
+from .literals import FLT_MAX, float_literal, vec4_literal
+
+
+class InstructionContext:
+    def __init__(self, emitter, ins: Instruction):
+        self.em = emitter
+        self.ins = ins
+        self.target = emitter.target
+        self.profile = emitter.numerics
+        self.fmt = emitter.instruction_format(ins)  # None: no rounding (float32)
+        self.read_fmt = self.fmt if ins.partial and self.fmt is not emitter.full_format else None
+        self.lines: list[str] = []
+        self._locals = 0
+        self._materialized: dict[int, str] = {}
+        self.p = "precise " if self.target.precise else ""
+
+    # --- errors -----------------------------------------------------------------------
+    def fail(self, message: str, rule: str = "glsl-target"):
+        raise ShaderError(Diagnostic(message, self.ins.span, rule,
+                                     filename=self.em.filename))
+
+    # --- numbers ----------------------------------------------------------------------
+    def lit(self, value: float) -> str:
+        return float_literal(value, self.target)
+
+    @property
+    def maxf(self) -> str:
+        """The profile's FLT_MAX: the largest finite value of the instruction's format."""
+        limit = float(getattr(self.profile, "flt_max", FLT_MAX) or FLT_MAX)
+        if self.fmt is not None and getattr(self.fmt, "max_finite", None) is not None:
+            limit = min(limit, float(self.fmt.max_finite))
+        return self.lit(min(limit, FLT_MAX))
+
+    @property
+    def inf(self) -> str:
+        return self.lit(float("inf"))
+
+    def rule(self, name: str, default: str) -> str:
+        return str(getattr(self.profile, name, default))
+
+    # --- elementary steps -------------------------------------------------------------
+    def r(self, expr: str) -> str:
+        """Round one intermediate step to the instruction's format (no-op for float32)."""
+        if self.fmt is None:
+            return expr
+        return f"{self.em.rounding(self.fmt)}({expr})"
+
+    def mul(self, a: str, b: str) -> str:
+        if self.rule("mul_zero", "ieee") == "legacy":
+            return f"{self.em.helper('d3d_lmul')}({a}, {b})"
+        return f"({a} * {b})"
+
+    def call(self, helper: str, *args: str) -> str:
+        return f"{self.em.helper(helper)}({', '.join(args)})"
+
+    def local(self, expr: str, glsl_type: str = "float") -> str:
+        """Bind an intermediate to a fresh local (precise in glsl450), return its name."""
+        name = f"q{self._locals}"
+        self._locals += 1
+        self.lines.append(f"{self.p}{glsl_type} {name} = {expr};")
+        return name
+
+    # --- sources ----------------------------------------------------------------------
+    def register_value(self, reg: Register, src: Src | None = None) -> str:
+        """vec4 expression of a register before swizzle/negate (rounded when emulating)."""
+        em = self.em
+        f = reg.file
+        if f is RegisterFile.CONST:
+            if src is not None and src.relative is not None:
+                rel = src.relative
+                index = "aL" if rel.register.file is RegisterFile.LOOP else \
+                    f"a0.{COMPONENTS[rel.component]}"
+                if reg.index:
+                    index = f"{index} + {reg.index}"
+                return em.full_read(f"{em.relative_fetch()}({index})")
+            baked = em.baked_constant(reg)
+            if baked is not None:
+                return em.full_read(vec4_literal(baked, self.target))
+            return em.full_read(f"{em.constant_array('c')}[{reg.index}]")
+        if f is RegisterFile.TEMP:
+            return f"r{reg.index}"
+        if f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+            return em.input_read(reg)
+        self.fail(f"register {reg} cannot be read here")
+
+    def src(self, i: int) -> str:
+        """Source i as a vec4 expression: swizzle, negate, and _pp rounding applied."""
+        src = self.ins.srcs[i]
+        expr = self.register_value(src.register, src)
+        if not src.swizzle.is_identity:
+            expr = f"{expr}.{_expand(src)}"
+        if src.negate:
+            expr = f"(-{expr})"
+        if self.read_fmt is not None:
+            expr = f"{self.em.rounding(self.read_fmt)}({expr})"
+        return expr
+
+    def vec(self, i: int) -> str:
+        """Source i bound to a local vec4 (for rules that pick components)."""
+        if i not in self._materialized:
+            self._materialized[i] = self.local(self.src(i), "vec4")
+        return self._materialized[i]
+
+    def comp(self, i: int, c: int) -> str:
+        """Result-side component c of source i (after the swizzle)."""
+        return f"{self.vec(i)}.{COMPONENTS[c]}"
+
+    def scalar(self, i: int) -> str:
+        """The replicate component a scalar instruction reads (the swizzle's last one)."""
+        src = self.ins.srcs[i]
+        expr = self.register_value(src.register, src)
+        expr = f"{expr}.{COMPONENTS[src.swizzle.scalar_component]}"
+        if src.negate:
+            expr = f"(-{expr})"
+        if self.read_fmt is not None:
+            expr = f"{self.em.rounding(self.read_fmt)}({expr})"
+        return self.local(expr)
+
+    def matrix_row(self, k: int) -> str:
+        """Row k of a macro's matrix operand (src1 + k), bound to a local vec4."""
+        src = self.ins.srcs[1]
+        reg = Register(src.register.file, src.register.index + k)
+        expr = self.register_value(reg, Src(reg, relative=src.relative))
+        if self.read_fmt is not None:
+            expr = f"{self.em.rounding(self.read_fmt)}({expr})"
+        return self.local(expr, "vec4")
+
+    def dot(self, a: str, b: str, comps) -> str:
+        """((a0*b0 + a1*b1) + a2*b2) + a3*b3, written out (llvmpipe's dot() sums in
+        reverse), every product and partial sum rounded but the last."""
+        acc = self.mul(f"{a}.{COMPONENTS[comps[0]]}", f"{b}.{COMPONENTS[comps[0]]}")
+        for c in comps[1:]:
+            term = self.mul(f"{a}.{COMPONENTS[c]}", f"{b}.{COMPONENTS[c]}")
+            acc = f"({self.r(acc)} + {self.r(term)})"
+        return acc
+
+    # --- the write --------------------------------------------------------------------
+    def write(self, value: str, scalar: bool = False) -> None:
+        """Assign value (vec4, or a float replicated) through the destination mask."""
+        dst = self.ins.dst
+        mask = dst.mask.components
+        if scalar:
+            value = self.local(value)
+            value = f"vec4({value})"
+        if self.ins.saturate:
+            value = self.call("d3d_sat", value)
+        value = self.em.write_rounding(self.ins, value)
+        name = self.em.register_variable(dst.register)
+        if dst.mask.is_full:
+            self.lines.append(f"{name} = {value};")
+        else:
+            letters = "".join(COMPONENTS[c] for c in mask)
+            self.lines.append(f"{name}.{letters} = ({value}).{letters};")
+
+    def per_component(self, values: dict[int, str]) -> str:
+        """A vec4 constructor with the given components (others 0.0, never written)."""
+        return "vec4(" + ", ".join(values.get(c, "0.0") for c in range(4)) + ")"
+
+
+def _expand(src: Src) -> str:
+    return "".join(COMPONENTS[c] for c in src.swizzle.components)

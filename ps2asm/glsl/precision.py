@@ -1,0 +1,137 @@
+"""Precision emulation in GLSL: helper functions that round a float32 to a narrower format.
+
+The emitted code calls ``d3d_round_<fmt>(x)`` on every register write, on every elementary
+step inside an instruction, and on every constant/input read (the interpreter rounds its
+constant file and inputs into the full format when it loads them, and a ``_pp`` instruction
+rounds its sources to the partial format as it reads them: ``ps2asm.interp.operands``).
+
+Two implementations, chosen per format and target:
+* IEEE half (numerics ``FP16``) on targets with ``packHalf2x16`` (glsl450, es300):
+  ``unpackHalf2x16(packHalf2x16(v))``.  On llvmpipe this is numpy's float16 conversion bit
+  for bit, overflow and half subnormals included (tests/glsl/test_gl_rounding.py).
+* Any other format (fp24 = s16e7 saturating without NaN, fp24_ieee, or half on glsl330)
+  with integer arithmetic on ``floatBitsToUint``, step for step the interpreter's
+  ``Format.round``: round the magnitude bits (add ``half - 1 + lsb``, mask), then fix the
+  lanes above the largest finite pattern (overflow to inf or saturate to +-max; NaN kept or
+  made +max) and the non-zero lanes below the smallest normal (signed zero, or
+  ``roundEven(|x| / min_subnormal) * min_subnormal``), both from the input value.
+
+Exactness: fp16 steps are bit-identical to the interpreter (float32 holds p' = 24 >= 2p + 2
+bits, so rounding the float32 result equals rounding the exact one).  fp24 needs float64 for
+that (the interpreter computes fp24 runs in float64): the GLSL computes each step in float32
+and rounds that, so a step whose float32 result lands exactly on an fp24 tie can differ by
+one fp24 ulp (double rounding; rare, bounded by 1 ulp per step).
+llvmpipe flushes float32 denormals in arithmetic; no fp24/fp16 value is a float32 denormal,
+so only inputs that are float32 denormals (and round to zero in every narrower format
+anyway) can differ, in the sign of that zero at most.
+GLSL 1.10 and ES 1.00 have no bit casts: emulation there is an error diagnostic.
+"""
+from __future__ import annotations
+
+from .targets import Target
+
+
+def format_key(fmt) -> str:
+    """Identifier-safe name of a format, for the helper's name."""
+    name = str(getattr(fmt, "name", "") or f"m{fmt.mantissa_bits}e{fmt.exponent_bits}")
+    return "".join(ch if ch.isalnum() else "_" for ch in name)
+
+
+def needs_rounding(fmt) -> bool:
+    """False for float32 itself (or anything at least as wide): no helper, no calls."""
+    return fmt is not None and not (fmt.mantissa_bits >= 23 and fmt.exponent_bits >= 8)
+
+
+def _is_ieee_half(fmt) -> bool:
+    return (fmt.mantissa_bits == 10 and fmt.exponent_bits == 5 and bool(fmt.denormals)
+            and str(fmt.overflow) == "inf" and _nearest_even(fmt) and _keeps_nan(fmt))
+
+
+def _nearest_even(fmt) -> bool:
+    return str(getattr(fmt, "rounding", "nearest_even")) == "nearest_even"
+
+
+def _keeps_nan(fmt) -> bool:
+    return bool(getattr(fmt, "nan", True))
+
+
+def _bits(value_exponent: int) -> str:
+    """uintBitsToFloat spelling of 2^e (exact whatever the compiler does with decimals)."""
+    return f"uintBitsToFloat(0x{(value_exponent + 127) << 23:08x}u)"
+
+
+def format_limits(fmt) -> dict:
+    """The float32 bit patterns and constants that describe a format's range."""
+    m, e = int(fmt.mantissa_bits), int(fmt.exponent_bits)
+    bias = (1 << (e - 1)) - 1
+    emax, emin = bias, 1 - bias
+    shift = 23 - m
+    max_bits = ((emax + 127) << 23) | (((1 << m) - 1) << shift)
+    min_normal_bits = (emin + 127) << 23
+    return {"m": m, "e": e, "emin": emin, "emax": emax, "shift": shift,
+            "max_bits": max_bits, "min_normal_bits": min_normal_bits,
+            "min_subnormal_exponent": emin - m}
+
+
+def rounding_helper(fmt, target: Target) -> str:
+    """GLSL source of ``d3d_round_<key>`` (float and vec4 overloads) for ``fmt``.
+
+    Mirrors ``ps2asm.numerics.Format.round`` step by step: round the magnitude bits (to
+    nearest even, or toward zero), then fix the lanes above the largest finite pattern
+    (overflow, inf, NaN: ``_special``) and the non-zero lanes below the smallest normal
+    (``_subnormal``: flushed, or rounded onto the subnormal grid) from the *input* value.
+    """
+    key = format_key(fmt)
+    name = f"d3d_round_{key}"
+    p = "precise " if target.precise else ""
+    vec4_overload = (f"vec4 {name}(vec4 v) {{ return vec4({name}(v.x), {name}(v.y), "
+                     f"{name}(v.z), {name}(v.w)); }}\n")
+    if _is_ieee_half(fmt) and target.pack_half:
+        return (f"// {key}: IEEE half, round to nearest even (packHalf2x16)\n"
+                f"float {name}(float x) {{ return unpackHalf2x16(packHalf2x16(vec2(x, 0.0))).x; }}\n"
+                f"vec4 {name}(vec4 v) {{ return vec4(unpackHalf2x16(packHalf2x16(v.xy)), "
+                f"unpackHalf2x16(packHalf2x16(v.zw))); }}\n")
+    lim = format_limits(fmt)
+    half = (1 << (lim["shift"] - 1)) - 1
+    low = (1 << lim["shift"]) - 1
+    maxf = f"uintBitsToFloat(0x{lim['max_bits']:08x}u)"
+    if _nearest_even(fmt):
+        step = f"(a + 0x{half:x}u + ((a >> {lim['shift']}u) & 1u)) & ~0x{low:x}u"
+    else:
+        step = f"a & ~0x{low:x}u"
+    nan = "x" if _keeps_nan(fmt) else maxf
+    if str(fmt.overflow) == "inf":
+        inf_rule = ("a == 0x7f800000u" if not _nearest_even(fmt) else "true")
+        over = (f"        if ({inf_rule}) return uintBitsToFloat(s | 0x7f800000u);\n"
+                f"        return uintBitsToFloat(s | 0x{lim['max_bits']:08x}u);\n")
+    else:
+        over = f"        return uintBitsToFloat(s | 0x{lim['max_bits']:08x}u);\n"
+    if fmt.denormals:
+        k = lim["min_subnormal_exponent"]
+        snap = "roundEven" if _nearest_even(fmt) else "floor"
+        tiny = (f"        {p}float q = {snap}(abs(x) * {_bits(-k)}) * {_bits(k)};\n"
+                "        return uintBitsToFloat(floatBitsToUint(q) | s);\n")
+    else:
+        tiny = "        return uintBitsToFloat(s);\n"
+    return (f"// {key}: {lim['m']} mantissa bits, {lim['e']} exponent bits "
+            f"(normal exponents {lim['emin']}..{lim['emax']}), subnormals "
+            f"{'kept' if fmt.denormals else 'flushed'}, overflow "
+            f"{fmt.overflow}, NaN {'kept' if _keeps_nan(fmt) else 'to max'}\n"
+            f"float {name}(float x) {{\n"
+            "    uint u = floatBitsToUint(x);\n"
+            "    uint s = u & 0x80000000u;\n"
+            "    uint a = u & 0x7fffffffu;\n"
+            f"    uint r = {step};\n"
+            f"    if (r > 0x{lim['max_bits']:08x}u) {{\n"
+            f"        if (a > 0x7f800000u) return {nan};\n"
+            f"{over}"
+            "    }\n"
+            f"    if (r != 0u && r < 0x{lim['min_normal_bits']:08x}u) {{\n"
+            f"{tiny}"
+            "    }\n"
+            "    return uintBitsToFloat(s | r);\n"
+            "}\n" + vec4_overload)
+
+
+def rounding_function_name(fmt) -> str:
+    return f"d3d_round_{format_key(fmt)}"

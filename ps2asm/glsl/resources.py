@@ -1,0 +1,156 @@
+"""What a program touches, and the GLSL name of every DX9 register (the naming table).
+
+The emitter declares only what this scan finds: constants read (def'd ones are baked into
+the code, not declared), samplers actually sampled, inputs actually read, outputs written.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..ir import (INSTRUCTIONS, Opcode, Program, Register, RegisterFile, Role, SamplerType,
+                  components_read)
+
+# sm2-reference §7: vs_2_0 has at least 256 float constants, ps_2_0 has 32.  A relatively
+# addressed constant file is declared this long (any index can be reached through a0/aL).
+CONSTANT_FILE_SIZE = {"vs_2_0": 256, "ps_2_0": 32}
+INT_BOOL_FILE_SIZE = 16
+
+
+@dataclass
+class Resources:
+    temps: set[int] = field(default_factory=set)
+    inputs: dict[Register, set[int]] = field(default_factory=dict)  # register -> components
+    constants: set[int] = field(default_factory=set)  # c# read directly
+    relative: bool = False
+    ints: set[int] = field(default_factory=set)
+    bools: set[int] = field(default_factory=set)
+    samplers: dict[int, SamplerType] = field(default_factory=dict)
+    outputs: dict[Register, set[int]] = field(default_factory=dict)
+    uses_a0: bool = False
+    uses_aL: bool = False
+
+
+def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
+    res = Resources()
+    for ins in program.instructions:
+        info = INSTRUCTIONS[ins.opcode]
+        mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
+        if ins.dst is not None:
+            reg = ins.dst.register
+            if reg.file is RegisterFile.TEMP:
+                res.temps.add(reg.index)
+            elif reg.file is RegisterFile.ADDR:
+                res.uses_a0 = True
+            elif reg.file.is_output:
+                res.outputs.setdefault(reg, set()).update(mask)
+        for i, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+            reg = src.register
+            if role is Role.SAMPLER:
+                res.samplers[reg.index] = sampler_types.get(reg.index, SamplerType.TWO_D)
+                continue
+            if role in (Role.LABEL, Role.SINCOS_CONST, Role.SCRATCH):
+                continue  # sincos constants and sgn scratch registers are never read
+            if role is Role.LOOP:
+                res.uses_aL = True
+                continue
+            if src.relative is not None:
+                if src.relative.register.file is RegisterFile.LOOP:
+                    res.uses_aL = True
+                else:
+                    res.uses_a0 = True
+            rows = info.matrix_rows if role is Role.MATRIX else 1
+            coord_count = 2
+            if role is Role.COORD:
+                coord_count = sampler_types.get(ins.srcs[1].register.index,
+                                                SamplerType.TWO_D).coordinate_count
+            comps = {src.swizzle.components[c]
+                     for c in components_read(info, i, mask, coord_count)}
+            if role in (Role.MATRIX, Role.COORD, Role.KILL, Role.VALUE, Role.SCALAR) and not comps:
+                comps = {0, 1, 2, 3}
+            for k in range(rows):
+                _note_read(res, Register(reg.file, reg.index + k), src.relative is not None,
+                           comps)
+    return res
+
+
+def _note_read(res: Resources, reg: Register, relative: bool, comps: set[int]) -> None:
+    f = reg.file
+    if f is RegisterFile.TEMP:
+        res.temps.add(reg.index)
+    elif f is RegisterFile.CONST:
+        if relative:
+            res.relative = True
+        else:
+            res.constants.add(reg.index)
+    elif f is RegisterFile.CONST_INT:
+        res.ints.add(reg.index)
+    elif f is RegisterFile.CONST_BOOL:
+        res.bools.add(reg.index)
+    elif f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+        res.inputs.setdefault(reg, set()).update(comps)
+
+
+# --- the naming table -----------------------------------------------------------------------
+
+def stage_prefix(profile) -> str:
+    return "vs" if str(profile) == "vs_2_0" else "ps"
+
+
+def constant_array_name(profile, file: str) -> str:
+    return f"{stage_prefix(profile)}_{file}"
+
+
+def sampler_name(index: int) -> str:
+    return f"ps_s{index}"
+
+
+def varying_name(reg: Register) -> str:
+    """The name both stages use for one link: vs oT#/oD#/oFog and ps t#/v#."""
+    f = reg.file
+    if f in (RegisterFile.TEXCOORD, RegisterFile.TEXCOORD_OUT):
+        return f"v_t{reg.index}"
+    if f is RegisterFile.COLOR_OUT:
+        return f"v_d{reg.index}"
+    if f is RegisterFile.FOG_OUT:
+        return "v_fog"
+    raise ValueError(f"{reg} is no varying")
+
+
+def varying_location(reg: Register) -> int:
+    """Locations for targets that need them: t# at #, colours at 8 + #, fog at 10."""
+    f = reg.file
+    if f in (RegisterFile.TEXCOORD, RegisterFile.TEXCOORD_OUT):
+        return reg.index
+    if f in (RegisterFile.COLOR_OUT, RegisterFile.INPUT):
+        return 8 + reg.index
+    return 10
+
+
+def register_variable(reg: Register) -> str:
+    """The GLSL global that holds a writable register while main runs."""
+    f = reg.file
+    if f is RegisterFile.TEMP:
+        return f"r{reg.index}"
+    if f is RegisterFile.ADDR:
+        return "a0"
+    names = {RegisterFile.POSITION_OUT: "o_Pos", RegisterFile.FOG_OUT: "o_Fog",
+             RegisterFile.POINT_SIZE_OUT: "o_Pts", RegisterFile.DEPTH_OUT: "o_Depth"}
+    if f in names:
+        return names[f]
+    prefix = {RegisterFile.COLOR_OUT: "o_D", RegisterFile.TEXCOORD_OUT: "o_T",
+              RegisterFile.RENDER_TARGET: "o_C"}[f]
+    return f"{prefix}{reg.index}"
+
+
+def input_name(profile, reg: Register) -> str:
+    if str(profile) == "vs_2_0":
+        return f"vs_v{reg.index}"
+    if reg.file is RegisterFile.INPUT:
+        return f"v_d{reg.index}"  # ps v0/v1 are the vs colour outputs oD0/oD1
+    return varying_name(reg)
+
+
+def flow_opcodes() -> frozenset:
+    return frozenset({Opcode.IF, Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP,
+                      Opcode.LOOP, Opcode.ENDLOOP, Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL,
+                      Opcode.RET})
