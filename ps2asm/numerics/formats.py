@@ -190,7 +190,8 @@ class Format:
 
     def _round_bits(self, x: np.ndarray) -> np.ndarray:
         udt, frac, sign_mask = _WIDE[x.dtype]
-        x = np.ascontiguousarray(x)
+        shape = x.shape
+        x = np.ascontiguousarray(x).reshape(-1)   # 1-d: ufuncs on 0-d give scalars
         b = x.view(udt)
         k = self._consts(x.dtype)
         one = udt.type(1)
@@ -219,7 +220,7 @@ class Format:
             r.flat[idx] = self._special(x.flat[idx])
         if r.dtype != self.dtype:
             r = r.astype(self.dtype)
-        return r
+        return r.reshape(shape)
 
     def _consts(self, dt: np.dtype) -> dict:
         key = dt.str

@@ -1,7 +1,8 @@
 """Distances in ULPs of a format, and a numpy.testing-style assertion built on them.
 
 Values are first rounded to the format as an IEEE encoding (the format's precision and
-subnormal rule, but inf and NaN kept even for saturating or NaN-less formats), then compared
+subnormal rule, so a flushing format counts a tiny expected value and 0 as equal, but inf
+and NaN kept even for saturating or NaN-less formats), then compared
 as ordered integers of the format's own bit patterns: adjacent values are 1 apart, +0 and
 -0 are 0 apart, max_finite and inf are 1 apart.
 """
@@ -30,7 +31,8 @@ def _ordered(bits: np.ndarray, fmt: Format) -> np.ndarray:
     sign = np.uint64(1) << np.uint64(fmt.total_bits - 1)
     mag = b & (sign - np.uint64(1))
     # negative values count down from 0 (two's complement), so -0 and +0 coincide
-    return np.where((b & sign) != 0, ~mag + np.uint64(1), mag)
+    with np.errstate(over="ignore"):
+        return np.where((b & sign) != 0, ~mag + np.uint64(1), mag)
 
 
 def _pair(a, b):
@@ -71,8 +73,9 @@ def ulp_of(x, precision) -> np.ndarray:
     """
     fmt = get_format(precision)
     v = np.asarray(x, dtype=np.float64)
-    _, ex = np.frexp(np.where(np.isfinite(v), np.abs(v), 0.0))
-    e = np.clip(ex - 1, fmt.emin, fmt.emax)
+    av = np.where(np.isfinite(v), np.abs(v), 0.0)
+    _, ex = np.frexp(av)
+    e = np.where(av < fmt.min_normal, fmt.emin, np.clip(ex - 1, fmt.emin, fmt.emax))
     out = np.ldexp(1.0, e - fmt.mantissa_bits)
     out = np.where(np.isinf(v), np.inf, out)
     return np.where(np.isnan(v), np.nan, out)

@@ -21,16 +21,17 @@ def exact_round(x: float, m: int, e: int, *, denormals=True, overflow="inf",
         return x if overflow == "inf" else math.copysign(float(maxf), x)
     if x == 0:
         return x
-    q = abs(Fraction(x))
-    E = q.numerator.bit_length() - q.denominator.bit_length()
-    if Fraction(2) ** E > q:
+    num, den = abs(x).as_integer_ratio()        # exact; den is a power of two
+    E = num.bit_length() - den.bit_length()
+    if (num << max(0, -E)) < (den << max(0, E)):  # 2**E > |x|
         E -= 1
     E_eff = max(E, emin) if denormals else E
     ulp = Fraction(2) ** (E_eff - m)
-    n = q / ulp
-    fl = n.numerator // n.denominator
-    rem = n - fl
-    if rounding == "nearest_even" and (rem > Fraction(1, 2) or (rem == Fraction(1, 2) and fl % 2)):
+    # n = |x| / ulp as an exact integer part and remainder
+    scaled_num, scaled_den = (num << max(0, m - E_eff)), (den << max(0, E_eff - m))
+    fl, rem = divmod(scaled_num, scaled_den)
+    if rounding == "nearest_even" and (2 * rem > scaled_den or
+                                       (2 * rem == scaled_den and fl % 2)):
         fl += 1
     r = fl * ulp
     if r > maxf:

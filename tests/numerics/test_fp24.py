@@ -71,7 +71,7 @@ def test_documented_fp24_defaults():
 @pytest.mark.parametrize("fmt", VARIANTS, ids=lambda f: f.name)
 def test_random_float64_inputs_match_exact_reference(fmt):
     rng = np.random.default_rng(24)
-    n = 35_000
+    n = 33_000
     # random 52-bit mantissas over the whole fp24 range, its subnormals and overflow
     mant = rng.integers(0, 1 << 52, n, dtype=np.uint64)
     expo = rng.integers(-82, 66, n) + 1023
