@@ -1,6 +1,7 @@
 """Helpers for testing shaders with ps2asm; submodules load on first use.
 
 ``ps2asm.testing.strategies``: Hypothesis strategies (``programs``, ``program_inputs``).
+``ps2asm.testing.ulp``: ``assert_close``, ``ulp_distance``, ``ulp_of`` in ULPs of a format.
 """
 from importlib import import_module
 
@@ -14,4 +15,6 @@ def __getattr__(name):
     if name in _LAZY:
         module = import_module(f"{__name__}.strategies")
         return module if _LAZY[name] is None else getattr(module, name)
+    if name in ("assert_close", "ulp_distance", "ulp_of"):  # ULP helpers (ps2asm.testing.ulp)
+        return getattr(import_module(f"{__name__}.ulp"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -82,3 +82,8 @@ def test_assert_close_message_lists_worst_lanes_in_hex():
     assert msg[3] == ("  [0, 1] actual 2.0 (0x400000) expected 2.00006103515625 (0x400002) "
                       "distance 2 ulp")
     assert len(msg) == 4      # the 1-ulp lane [1, 0] is within the bound
+
+
+def test_helpers_are_re_exported_from_ps2asm_testing():
+    import ps2asm.testing as testing
+    assert testing.assert_close is assert_close and testing.ulp_distance is ulp_distance
