@@ -16,7 +16,8 @@ from . import declarations
 from .helpers import helper_source
 from .interface import Interface
 from .operands import InstructionContext
-from .precision import needs_rounding, rounding_function_name, rounding_helper
+from .precision import (exact_step_helpers, format_key, needs_exact_steps, needs_rounding,
+                        rounding_function_name, rounding_helper)
 from .resources import (constant_array_name, input_name, register_variable, sampler_name,
                         scan)
 from .rules import RULES
@@ -128,6 +129,17 @@ class Emitter:
         if name not in self._helpers:
             self._helpers[name] = rounding_helper(fmt, self.target)
         return name
+
+    def exact_steps_for(self, fmt) -> bool:
+        return fmt is not None and needs_exact_steps(fmt)
+
+    def exact_steps(self, fmt) -> str:
+        """Request the exact-step helpers of ``fmt``; returns the name prefix ``d3d_``."""
+        name = f"d3d_exact_{format_key(fmt)}"
+        if name not in self._helpers:
+            self.rounding(fmt)
+            self._helpers[name] = exact_step_helpers(fmt, self.target)
+        return "d3d_"
 
     def full_read(self, expr: str) -> str:
         """A constant as the interpreter loads it: rounded to the full format."""

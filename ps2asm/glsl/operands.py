@@ -11,6 +11,7 @@ from __future__ import annotations
 from ..diagnostics import Diagnostic, ShaderError
 from ..ir import COMPONENTS, Instruction, Register, RegisterFile, Src
 from .literals import FLT_MAX, float_literal, vec4_literal
+from .precision import format_key
 
 
 class InstructionContext:
@@ -22,6 +23,9 @@ class InstructionContext:
         self.fmt = emitter.instruction_format(ins)  # None: no rounding (float32)
         self.read_fmt = self.fmt if ins.partial and self.fmt is not emitter.full_format else None
         self.lines: list[str] = []
+        self._rounded: set[str] = set()  # expressions already rounded to self.fmt
+        self.exact = emitter.exact_steps_for(self.fmt)
+        self._key = format_key(self.fmt) if self.exact else ""
         self._locals = 0
         self._materialized: dict[int, str] = {}
         self.p = "precise " if self.target.precise else ""
@@ -53,12 +57,33 @@ class InstructionContext:
     # --- elementary steps -------------------------------------------------------------
     def r(self, expr: str) -> str:
         """Round one intermediate step to the instruction's format (no-op for float32)."""
-        if self.fmt is None:
+        if self.fmt is None or expr in self._rounded:
             return expr
         return f"{self.em.rounding(self.fmt)}({expr})"
 
+    # + - * / : plain float32 operations, or for formats float32 would double-round (fp24)
+    # helpers that round the exact result (``precision.exact_step_helpers``)
+    def _step(self, op: str, a: str, b: str, symbol: str) -> str:
+        if self.exact:
+            expr = f"{self.em.exact_steps(self.fmt)}{op}_{self._key}({a}, {b})"
+            self._rounded.add(expr)
+            return expr
+        return f"({a} {symbol} {b})"
+
+    def add(self, a: str, b: str) -> str:
+        return self._step("add", a, b, "+")
+
+    def sub(self, a: str, b: str) -> str:
+        return self._step("sub", a, b, "-")
+
+    def div(self, a: str, b: str) -> str:
+        return self._step("div", a, b, "/")
+
     def mul(self, a: str, b: str) -> str:
-        if self.rule("mul_zero", "ieee") == "legacy":
+        legacy = self.rule("mul_zero", "ieee") == "legacy"
+        if self.exact:
+            return self._step("lmul" if legacy else "mul", a, b, "*")
+        if legacy:
             return f"{self.em.helper('d3d_lmul')}({a}, {b})"
         return f"({a} * {b})"
 
@@ -143,7 +168,7 @@ class InstructionContext:
         acc = self.mul(f"{a}.{COMPONENTS[comps[0]]}", f"{b}.{COMPONENTS[comps[0]]}")
         for c in comps[1:]:
             term = self.mul(f"{a}.{COMPONENTS[c]}", f"{b}.{COMPONENTS[c]}")
-            acc = f"({self.r(acc)} + {self.r(term)})"
+            acc = self.add(self.r(acc), self.r(term))
         return acc
 
     # --- the write --------------------------------------------------------------------

@@ -17,10 +17,15 @@ Two implementations, chosen per format and target:
   ``roundEven(|x| / min_subnormal) * min_subnormal``), both from the input value.
 
 Exactness: fp16 steps are bit-identical to the interpreter (float32 holds p' = 24 >= 2p + 2
-bits, so rounding the float32 result equals rounding the exact one).  fp24 needs float64 for
-that (the interpreter computes fp24 runs in float64): the GLSL computes each step in float32
-and rounds that, so a step whose float32 result lands exactly on an fp24 tie can differ by
-one fp24 ulp (double rounding; rare, bounded by 1 ulp per step).
+bits, so rounding the float32 result equals rounding the exact one).  fp24 needs more (the
+interpreter computes fp24 runs in float64), so for fp24 every + - * / goes through
+``exact_step_helpers``: the float32 result and its exact error term (TwoSum, Dekker's
+product, the division residual) are rounded together.  Those error-free transformations
+need the compiler to keep ``(a + b) - a`` as written: glsl450 marks them ``precise`` and is
+bit-identical on llvmpipe; glsl330 and es300 have no ``precise`` (glslang rejects it under
+GL_ARB_gpu_shader5 in 3.30) and Mesa simplifies them, so there fp24 emulation is within one
+fp24 ulp per step (a step whose float32 result lands on an fp24 tie, ~1 lane in 2000 in the
+hologram shader), not bit-identical.
 llvmpipe flushes float32 denormals in arithmetic; no fp24/fp16 value is a float32 denormal,
 so only inputs that are float32 denormals (and round to zero in every narrower format
 anyway) can differ, in the sign of that zero at most.
@@ -135,3 +140,96 @@ def rounding_helper(fmt, target: Target) -> str:
 
 def rounding_function_name(fmt) -> str:
     return f"d3d_round_{format_key(fmt)}"
+
+
+# --- correctly rounded elementary steps for formats float32 cannot double-round --------------
+
+def needs_exact_steps(fmt) -> bool:
+    """True when rounding a float32 result to ``fmt`` can differ from rounding the exact
+    result (p' = 24 < 2p + 2, Figueroa): fp24 (p = 17) yes, fp16 (p = 11) no."""
+    return needs_rounding(fmt) and 2 * (int(fmt.mantissa_bits) + 1) + 2 > 24
+
+
+def exact_step_helpers(fmt, target: Target) -> str:
+    """``d3d_{add,sub,mul,lmul,div}_<key>``: one step rounded from the *exact* result.
+
+    The float32 result ``hi`` plus its exact error ``lo`` (Knuth's TwoSum, Dekker's product
+    with Veltkamp splitting, the division residual a - q*b) are rounded together by
+    ``d3d_round2_<key>``: only when ``hi`` sits exactly on a tie of the format does ``lo``
+    matter, and then it breaks the tie (one float32 ulp nudge toward ``lo``).  Operands are
+    values of the format (every emulated read and write is rounded), so no error term is a
+    float32 subnormal that llvmpipe would flush.  Needs ``precise`` (glsl450) or a compiler
+    that does not reassociate (Mesa does not without fast-math).
+    """
+    key = format_key(fmt)
+    rnd = f"d3d_round_{key}"
+    lim = format_limits(fmt)
+    low = (1 << lim["shift"]) - 1
+    half = 1 << (lim["shift"] - 1)
+    p = "precise " if target.precise else ""
+    k = lim["min_subnormal_exponent"]
+    if fmt.denormals:
+        sub = (f"    if (a < 0x{lim['min_normal_bits']:08x}u && a != 0u) {{\n"
+               f"        {p}float q = abs(hi) * {_bits(-k)};\n"
+               "        float f = floor(q);\n"
+               "        if (q - f == 0.5 && lo != 0.0) {\n"
+               "            q = ((lo > 0.0) == (hi > 0.0)) ? f + 1.0 : f;\n"
+               f"            return uintBitsToFloat(floatBitsToUint(q * {_bits(k)}) | "
+               "(u & 0x80000000u));\n"
+               "        }\n"
+               "    }\n")
+    else:
+        sub = ""
+    vec = []
+    for op, params in (("add", "a, b"), ("sub", "a, b"), ("mul", "a, b"), ("lmul", "a, b"),
+                       ("div", "a, b")):
+        comps = ", ".join(f"d3d_{op}_{key}(a.{c}, b.{c})" for c in "xyzw")
+        vec.append(f"vec4 d3d_{op}_{key}(vec4 a, vec4 b) {{ return vec4({comps}); }}")
+    return (f"// {key}: steps rounded from the exact result (float32 would double-round)\n"
+            f"float d3d_round2_{key}(float hi, float lo) {{\n"
+            "    uint u = floatBitsToUint(hi);\n"
+            "    uint a = u & 0x7fffffffu;\n"
+            "    if (lo == 0.0 || a >= 0x7f800000u) return " + rnd + "(hi);\n"
+            f"{sub}"
+            f"    if ((a & 0x{low:x}u) == 0x{half:x}u) {{\n"
+            "        a = ((lo > 0.0) == (hi > 0.0)) ? a + 1u : a - 1u;\n"
+            "        hi = uintBitsToFloat((u & 0x80000000u) | a);\n"
+            "    }\n"
+            f"    return {rnd}(hi);\n"
+            "}\n"
+            f"float d3d_add_{key}(float a, float b) {{\n"
+            f"    {p}float s = a + b;\n"
+            f"    {p}float bb = s - a;\n"
+            f"    {p}float e = (a - (s - bb)) + (b - bb);\n"
+            f"    return d3d_round2_{key}(s, e);\n"
+            "}\n"
+            f"float d3d_sub_{key}(float a, float b) {{ return d3d_add_{key}(a, -b); }}\n"
+            f"void d3d_split_{key}(float a, out float h, out float l) {{\n"
+            f"    {p}float c = 4097.0 * a;\n"
+            f"    {p}float hh = c - (c - a);\n"
+            "    h = hh;\n"
+            "    l = a - hh;\n"
+            "}\n"
+            f"float d3d_mulerr_{key}(float a, float b, float m) {{\n"
+            "    float ah, al, bh, bl;\n"
+            f"    d3d_split_{key}(a, ah, al);\n"
+            f"    d3d_split_{key}(b, bh, bl);\n"
+            f"    {p}float e = (((ah * bh - m) + ah * bl) + al * bh) + al * bl;\n"
+            "    return e;\n"
+            "}\n"
+            f"float d3d_mul_{key}(float a, float b) {{\n"
+            f"    {p}float m = a * b;\n"
+            "    if (abs(m) >= 1.0e30 || isinf(m) || isnan(m)) return " + rnd + "(m);\n"
+            f"    return d3d_round2_{key}(m, d3d_mulerr_{key}(a, b, m));\n"
+            "}\n"
+            f"float d3d_lmul_{key}(float a, float b) {{\n"
+            f"    return (a == 0.0 || b == 0.0) ? 0.0 : d3d_mul_{key}(a, b);\n"
+            "}\n"
+            f"float d3d_div_{key}(float a, float b) {{\n"
+            f"    {p}float q = a / b;\n"
+            "    if (isinf(q) || isnan(q) || q == 0.0 || abs(q) >= 1.0e30 || abs(b) >= 1.0e30) "
+            "return " + rnd + "(q);\n"
+            f"    {p}float m = q * b;\n"
+            f"    {p}float r = (a - m) - d3d_mulerr_{key}(q, b, m);\n"
+            f"    return d3d_round2_{key}(q, b > 0.0 ? r : -r);\n"
+            "}\n" + "\n".join(vec) + "\n")

@@ -50,12 +50,12 @@ def g_mova(ctx):
 
 @rule(Opcode.ADD)
 def g_add(ctx):
-    ctx.write(f"({ctx.src(0)} + {ctx.src(1)})")
+    ctx.write(ctx.add(ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.SUB)
 def g_sub(ctx):
-    ctx.write(f"({ctx.src(0)} - {ctx.src(1)})")
+    ctx.write(ctx.sub(ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.MUL)
@@ -65,7 +65,7 @@ def g_mul(ctx):
 
 @rule(Opcode.MAD)
 def g_mad(ctx):
-    ctx.write(f"({ctx.r(ctx.mul(ctx.src(0), ctx.src(1)))} + {ctx.src(2)})")
+    ctx.write(ctx.add(ctx.r(ctx.mul(ctx.src(0), ctx.src(1))), ctx.src(2)))
 
 
 @rule(Opcode.ABS)
@@ -115,7 +115,7 @@ def g_frc(ctx):
 @rule(Opcode.LRP)
 def g_lrp(ctx):
     f, x, y = ctx.src(0), ctx.src(1), ctx.vec(2)
-    ctx.write(f"({y} + {ctx.r(ctx.mul(f, ctx.r(f'({x} - {y})')))})")
+    ctx.write(ctx.add(y, ctx.r(ctx.mul(f, ctx.r(ctx.sub(x, y))))))
 
 
 @rule(Opcode.DP3)
@@ -131,7 +131,7 @@ def g_dp4(ctx):
 @rule(Opcode.DP2ADD)
 def g_dp2add(ctx):
     d = ctx.r(ctx.dot(ctx.vec(0), ctx.vec(1), (0, 1)))
-    ctx.write(f"({d} + {ctx.scalar(2)})", scalar=True)
+    ctx.write(ctx.add(d, ctx.scalar(2)), scalar=True)
 
 
 @rule(Opcode.M4X4, Opcode.M4X3, Opcode.M3X4, Opcode.M3X3, Opcode.M3X2)
@@ -149,7 +149,7 @@ def g_matrix(ctx):
 @rule(Opcode.RCP)
 def g_rcp(ctx):
     x = ctx.scalar(0)
-    q = ctx.local(f"1.0 / {x}")
+    q = ctx.local(ctx.div("1.0", x))
     if ctx.rule("rcp_zero", "inf") == "flt_max":
         q = f"({x} == 0.0 ? ({q} < 0.0 ? -{ctx.maxf} : {ctx.maxf}) : {q})"
     ctx.write(q, scalar=True)
@@ -185,7 +185,7 @@ def g_pow(ctx):
     base, e = ctx.scalar(0), ctx.scalar(1)
     if ctx.rule("pow_mode", "direct") == "exp_log":
         lg = ctx.local(ctx.r(_log(ctx, base)))
-        m = ctx.local(ctx.r(f"({e} * {lg})"))
+        m = ctx.local(ctx.r(f"({e} * {lg})" if not ctx.exact else ctx._step("mul", e, lg, "*")))
         ctx.write(f"exp2({m})", scalar=True)
         return
     # C pow on |base| (what the interpreter's numpy power does): x^0 = 1 and 1^y = 1 even
@@ -203,7 +203,7 @@ def g_nrm(ctx):
     zero_rule = ctx.rule("nrm_zero", "nan")
     if zero_rule == "flt_max":
         k = f"({f} == 0.0 ? {ctx.maxf} : {k})"
-    d = f"({v} * {k})"
+    d = f"({v} * {k})" if not ctx.exact else ctx._step("mul", v, f"vec4({k})", "*")
     if zero_rule == "zero":
         d = f"({f} == 0.0 ? vec4(0.0) : {d})"
     ctx.write(d)
@@ -228,8 +228,8 @@ def g_crs(ctx):
     for c in ctx.ins.dst.mask.components:
         if c < 3:
             i, j = COMPONENTS[(c + 1) % 3], COMPONENTS[(c + 2) % 3]
-            values[c] = (f"({ctx.r(ctx.mul(f'{x}.{i}', f'{y}.{j}'))} - "
-                         f"{ctx.r(ctx.mul(f'{x}.{j}', f'{y}.{i}'))})")
+            values[c] = ctx.sub(ctx.r(ctx.mul(f"{x}.{i}", f"{y}.{j}")),
+                                ctx.r(ctx.mul(f"{x}.{j}", f"{y}.{i}")))
     ctx.write(ctx.per_component(values))
 
 
@@ -285,7 +285,8 @@ def g_texldp(ctx):
     # the divide is written out (not textureProj) so that it rounds like the interpreter's
     c = ctx.vec(0)
     swz = _coord_swizzle(ctx)
-    q = ctx.local(ctx.r(f"({c}.{swz} / {c}.w)"), f"vec{len(swz)}")
+    parts = ", ".join(ctx.r(ctx.div(f"{c}.{k}", f"{c}.w")) for k in swz)
+    q = ctx.local(f"vec{len(swz)}({parts})", f"vec{len(swz)}")
     ctx.write(_sample(ctx, q))
 
 
