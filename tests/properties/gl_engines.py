@@ -1,6 +1,9 @@
 """Run one shader on both engines: the interpreter and its emitted GLSL on llvmpipe."""
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -11,8 +14,15 @@ FP32_TARGETS = ("glsl110", "glsl330", "glsl450", "es100", "es300")
 EMULATING_TARGETS = ("glsl330", "glsl450", "es300")
 
 
-def shader_file(root, name):
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@functools.cache
+def shader_file(name):
+    """A shader of the repository's shaders/ folder, loaded once (a plain function, not a
+    fixture, so Hypothesis does not print the whole Shader with a failing example)."""
     import ps2asm
+    root = ROOT
     try:
         # Lenient: these properties are about the engines agreeing, not about the validator.
         return ps2asm.load(root / "shaders" / name, lenient=True)

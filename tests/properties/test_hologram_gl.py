@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 
 from ps2asm import Texture
 
-from ._engines import FP32_TARGETS, bits, both, first_differences, shader_file
-from ._floats import frame_boundaries, near_points, unit_float32
+from gl_engines import FP32_TARGETS, bits, both, first_differences, shader_file
+from gl_floats import frame_boundaries, near_points, unit_float32
 
 pytestmark = pytest.mark.gl
 
@@ -26,9 +26,8 @@ NS = (2, 3, 4, 8, 16)
 ATLAS = 64  # texels per side: a power of two, so u * 64 is exact in float32 on both sides
 
 
-@pytest.fixture(scope="module")
-def hologram(root):
-    return shader_file(root, "hologram.psh")
+def hologram():
+    return shader_file("hologram.psh")
 
 
 def atlas_bytes(n: int, seed: int) -> np.ndarray:
@@ -71,10 +70,10 @@ explicit_lanes = st.lists(st.tuples(unit_float32(tuple(frame_boundaries(4))),
 @given(n=st.sampled_from(NS), blend=st.sampled_from([0.0, 1.0]),
        target=st.sampled_from(FP32_TARGETS), seed=st.integers(0, 2**32 - 1),
        extra=explicit_lanes)
-def test_hologram_bit_identical_with_point_sampling(gl_renderer, hologram, tally, n, blend,
+def test_hologram_bit_identical_with_point_sampling(gl_renderer, tally, n, blend,
                                                     target, seed, extra):
     inputs, constants, textures = hologram_case(n, blend, seed, extra, "rgba32f", "point")
-    ref, gl = both(hologram, inputs, constants, textures, target=target)
+    ref, gl = both(hologram(), inputs, constants, textures, target=target)
     assert not gl.killed.any() and not ref.killed.any()
     same = bits(ref["oC0"]) == bits(gl["oC0"])
     tally("hologram point rgba32f (bit-identical)", lanes=same.shape[0])
@@ -97,11 +96,11 @@ BOUNDS = {("rgba8", "point"): 4 * 2.0**-23, ("rgba32f", "linear"): 4 * 2.0**-23,
 @given(n=st.sampled_from(NS), blend=st.sampled_from([0.0, 1.0]),
        case=st.sampled_from(sorted(BOUNDS)), target=st.sampled_from(FP32_TARGETS),
        seed=st.integers(0, 2**32 - 1), extra=explicit_lanes)
-def test_hologram_within_bounds_for_bytes_and_bilinear(gl_renderer, hologram, tally, n, blend,
+def test_hologram_within_bounds_for_bytes_and_bilinear(gl_renderer, tally, n, blend,
                                                        case, target, seed, extra):
     fmt, filt = case
     inputs, constants, textures = hologram_case(n, blend, seed, extra, fmt, filt)
-    ref, gl = both(hologram, inputs, constants, textures, target=target)
+    ref, gl = both(hologram(), inputs, constants, textures, target=target)
     err = np.abs(ref["oC0"].astype(np.float64) - gl["oC0"].astype(np.float64))
     tally(f"hologram {fmt} {filt} (bound {BOUNDS[case]:.3g})", lanes=err.shape[0],
           exact=int((err == 0).all(axis=1).sum()))
@@ -110,11 +109,11 @@ def test_hologram_within_bounds_for_bytes_and_bilinear(gl_renderer, hologram, ta
         + first_differences(ref["oC0"], gl["oC0"]))
 
 
-def test_rgba8_point_sampling_is_llvmpipes_unorm_conversion(gl_renderer, hologram):
+def test_rgba8_point_sampling_is_llvmpipes_unorm_conversion(gl_renderer):
     # Blend 0 shows one texel as is: GL's colour is exactly the interpreter's byte k
     # converted the llvmpipe way, float32(k) * float32(1/255), in every lane.
     inputs, constants, textures = hologram_case(4, 0.0, 7, [], "rgba8", "point")
-    ref, gl = both(hologram, inputs, constants, textures, target="glsl330")
+    ref, gl = both(hologram(), inputs, constants, textures, target="glsl330")
     k = np.rint(ref["oC0"].astype(np.float64) * 255)
     assert np.all(np.abs(ref["oC0"] * 255.0 - k) < 1e-4)  # the interpreter gave k/255
     want = k.astype(np.float32) * np.float32(1 / 255)

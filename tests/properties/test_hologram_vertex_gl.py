@@ -15,22 +15,21 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ._engines import bits, both, first_differences, shader_file
+from gl_engines import bits, both, first_differences, shader_file
 
 pytestmark = pytest.mark.gl
 
 DP_BOUND = 2.0**-21
 
 
-@pytest.fixture(scope="module")
-def hologram_vs(root):
-    return shader_file(root, "hologram.vsh")
+def hologram_vs():
+    return shader_file("hologram.vsh")
 
 
 @given(seed=st.integers(0, 2**32 - 1), target=st.sampled_from(
     ["glsl110", "glsl330", "glsl450", "es100", "es300"]),
     eye_scale=st.sampled_from([0.5, 3.0, 100.0]))
-def test_hologram_vertex_shader(gl_renderer, hologram_vs, tally, seed, target, eye_scale):
+def test_hologram_vertex_shader(gl_renderer, tally, seed, target, eye_scale):
     rng = np.random.default_rng(seed)
     count = 4096
     pos = np.ones((count, 4), np.float32)
@@ -43,7 +42,7 @@ def test_hologram_vertex_shader(gl_renderer, hologram_vs, tally, seed, target, e
     wvp = rng.uniform(-2, 2, (4, 4)).astype(np.float32)
     eye = np.append(rng.uniform(-1, 1, 3) * eye_scale, 1.0).astype(np.float32)
     constants = {f"c{i}": wvp[i] for i in range(4)} | {"c4": eye}
-    ref, gl = both(hologram_vs, {"v0": pos, "v1": tangent, "v2": uv}, constants, None,
+    ref, gl = both(hologram_vs(), {"v0": pos, "v1": tangent, "v2": uv}, constants, None,
                    target=target)
     tally("hologram.vsh (oPos, oT0 bit-identical; oT1.x bound 2^-21)", lanes=count)
     for reg in ("oPos", "oT0"):

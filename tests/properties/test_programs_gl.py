@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import ps2asm
 
-from ._engines import FP32_TARGETS, bits, both, first_differences
+from gl_engines import FP32_TARGETS, bits, both, first_differences
 
 pytestmark = pytest.mark.gl
 
