@@ -83,6 +83,8 @@ def syntax_problem(source: SourceFile, exc: UnexpectedInput) -> SyntaxProblem:
             found = _describe_found(str(token))
             span = Span(source, token.start_pos, token.end_pos)
         message = f"expected {describe_expected(expected)}, found {found}"
+        if expected == {"_NL"}:
+            message = f"expected the end of the line (one statement per line), found {found}"
         recoverable = token.type != "$END" and "VERSION" not in expected
         return SyntaxProblem(Diagnostic(message, span, "syntax"), span.start, recoverable)
     if isinstance(exc, UnexpectedCharacters):
