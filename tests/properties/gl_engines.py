@@ -24,8 +24,7 @@ def shader_file(name):
     import ps2asm
     root = ROOT
     try:
-        # Lenient: these properties are about the engines agreeing, not about the validator.
-        return ps2asm.load(root / "shaders" / name, lenient=True)
+        return ps2asm.load(root / "shaders" / name)
     except ImportError as exc:  # a part written in parallel has not landed yet
         pytest.skip(f"cannot load {name} yet: {exc}")
 
