@@ -44,8 +44,11 @@ def load_input(arr, lead, start, count, quad, fmt, cdt, color: bool):
 
 
 def quantise_unorm8(x):
-    """An 8-bit UNORM channel: NaN -> 0, clamp to [0, 1], round(x * 255) / 255."""
-    x = np.nan_to_num(np.asarray(x), nan=0.0)
+    """An 8-bit UNORM channel: NaN -> 0, clamp to [0, 1], round(x * 255) / 255.
+
+    In float64, so that x * 255 is exact for float32 x and the rounding is of the true value.
+    """
+    x = np.nan_to_num(np.asarray(x, np.float64), nan=0.0)
     return np.rint(np.clip(x, 0, 1) * 255) / 255
 
 
