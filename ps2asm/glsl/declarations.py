@@ -32,7 +32,7 @@ class _Text:
         self.rows.extend(rows)
 
 
-def assemble(em, main_rows, labels, sub_rows):
+def assemble(em, main_rows):
     from .emitter import GlslModule
     t = em.target
     prog = em.program
@@ -130,8 +130,6 @@ def assemble(em, main_rows, labels, sub_rows):
         em._helpers["d3d_c_rel"] = _relative_fetch(em, constants)
     for name, text in em._helpers.items():
         out.add(text.rstrip("\n"))
-    for label in labels:
-        out.add(f"void sub_l{label}();")
 
     out.add("void main() {")
     for r in regs:
@@ -144,7 +142,6 @@ def assemble(em, main_rows, labels, sub_rows):
     for ln in copies:
         out.add("    " + ln)
     out.add("}")
-    out.extend(sub_rows)
     source = "\n".join(r[0] for r in out.rows) + "\n"
     line_map = {i + 1: r[1] for i, r in enumerate(out.rows) if r[1] is not None}
     spans = {i + 1: r[2] for i, r in enumerate(out.rows) if r[2] is not None}

@@ -2,7 +2,7 @@
 
 Layout of the emitted text: version and precision lines, the uniforms / samplers / inputs /
 outputs the program uses, the registers as globals (``precise`` in glsl450, so nothing is
-folded or fused), helper functions, subroutine prototypes, ``main``, subroutines.  Every
+folded or fused), helper functions and ``main`` (subroutines inlined at their calls).  Every
 line that comes from an instruction ends with ``// asm line N: <asm text>``.
 """
 from __future__ import annotations
@@ -225,12 +225,7 @@ class Emitter:
             i = self.int_constant(ins.srcs[1].register.index)
             self._loop_stack.append(i)
             return [f"aL = {i}.y;"] + self._counted_loop(f"loop{n}", f"{i}.x")
-        if op is Opcode.CALL:
-            return [f"sub_l{ins.srcs[0].register.index}();"]
-        if op is Opcode.CALLNZ:
-            return [f"if ({self.bool_constant(ins.srcs[1])}) "
-                    f"sub_l{ins.srcs[0].register.index}();"]
-        return []  # label and ret shape the functions; they emit no statement
+        return []  # label and ret shape the routines; call/callnz are inlined by _body
 
     def _counted_loop(self, var: str, count: str) -> list[str]:
         if self.target.constant_loop_bounds:
@@ -259,6 +254,9 @@ class Emitter:
         """Append (text, asm line, span) rows for a routine's instructions."""
         for ins in instructions:
             op = ins.opcode
+            if op in (Opcode.CALL, Opcode.CALLNZ):
+                self._inline_call(ins, out)
+                continue
             if op in (Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
                 self.indent -= 1
             self._span = ins.span
@@ -274,19 +272,29 @@ class Emitter:
             if op in (Opcode.IF, Opcode.ELSE, Opcode.REP, Opcode.LOOP):
                 self.indent += 1
 
+    def _inline_call(self, ins: Instruction, out: list) -> None:
+        """A subroutine call, inlined: vs_2_0 has no nested calls, and GLSL functions that
+        touch ``precise`` globals make glslang 12 emit invalid SPIR-V (spirv-val: "does not
+        dominate its use")."""
+        label = ins.srcs[0].register.index
+        comment = f"  // asm line {self._asm_line(ins)}: {format_instruction(ins)}"
+        head = "{" if ins.opcode is Opcode.CALL else \
+            f"if ({self.bool_constant(ins.srcs[1])}) {{"
+        out.append(("    " * self.indent + head + f"  // l{label}" + comment,
+                    self._asm_line(ins), ins.span))
+        self.indent += 1
+        self._body(self._subroutines[label], out)
+        self.indent -= 1
+        out.append(("    " * self.indent + "}" + comment, self._asm_line(ins), ins.span))
+
     def run(self) -> GlslModule:
         self._loop_stack: list[str] = []
         main, subs = self._routines()
+        self._subroutines = dict(subs)
         main_rows: list = []
         self.indent = 1
         self._body(main, main_rows)
-        sub_rows: list = []
-        for label, body in subs:
-            sub_rows.append((f"void sub_l{label}() {{", None, None))
-            self.indent = 1
-            self._body(body, sub_rows)
-            sub_rows.append(("}", None, None))
-        return declarations.assemble(self, main_rows, [label for label, _ in subs], sub_rows)
+        return declarations.assemble(self, main_rows)
 
 
 # flow statements open or close GLSL blocks themselves: never wrap them in { }

@@ -1,0 +1,77 @@
+"""``ps2asm glsl SHADER --target T [-o FILE] [--validate] [--interface] [--emulate P]
+[--profile P] [--d3d9-position-fixup]``: print (or write) the emitted GLSL or its interface.
+
+Failures are diagnostics on stderr and exit 1; ``-o`` is written atomically, and only when
+everything (including ``--validate``) succeeded.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ..diagnostics import Severity, render_all
+from .emitter import EMULATIONS, emit
+from .targets import TARGETS
+
+
+def add_glsl_parser(subparsers):
+    p = subparsers.add_parser("glsl", help="translate a shader to GLSL",
+                              description="Translate a vs_2_0/ps_2_0 shader to GLSL.")
+    p.add_argument("shader", metavar="SHADER", help="assembly file (.vsh/.psh)")
+    p.add_argument("--target", "-t", choices=list(TARGETS), default="glsl330")
+    p.add_argument("-o", "--output", metavar="FILE", help="write here instead of stdout")
+    p.add_argument("--validate", action="store_true",
+                   help="check the GLSL with glslangValidator (and spirv-val for glsl450)")
+    p.add_argument("--interface", action="store_true",
+                   help="print the interface JSON instead of the GLSL")
+    p.add_argument("--emulate", choices=list(EMULATIONS), default=None,
+                   help="round like the interpreter at this precision")
+    p.add_argument("--profile", default=None, help="numerics profile (default: ieee)")
+    p.add_argument("--d3d9-position-fixup", action="store_true",
+                   help="apply D3D9's clip-space conventions through a posFixup uniform")
+    p.set_defaults(func=glsl_command)
+    return p
+
+
+def glsl_command(args) -> int:
+    from ..shader import load
+    from ..diagnostics import ShaderError, UsageError
+    try:
+        shader = load(args.shader)
+        module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
+                      d3d9_position_fixup=getattr(args, "d3d9_position_fixup", False))
+    except ShaderError as exc:
+        print(str(exc), file=sys.stderr)
+        return 1
+    except UsageError as exc:
+        print(f"ps2asm glsl: error: {exc}", file=sys.stderr)
+        return 1
+    if args.validate:
+        from .glslang import validate_glsl
+        diags = validate_glsl(module)
+        errors = [d for d in diags if d.severity is Severity.ERROR]
+        if diags:
+            print(render_all(diags), file=sys.stderr)
+        if errors:
+            return 1
+    text = module.interface.to_json() + "\n" if args.interface else module.source
+    if args.output:
+        _write_atomic(Path(args.output), text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
