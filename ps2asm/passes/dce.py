@@ -1,0 +1,198 @@
+"""Passes 2-4: dead-code elimination and write-mask narrowing, backwards over the block tree.
+
+Liveness is per register component with two levels: VALUE (the value reaches a consumed
+output component) and INIT (the component must merely be written: a full-mask read the
+validator checks, e.g. ``mov oC0, r0`` when only ``oC0.rgb`` is consumed, or the oPos/oT
+components a valid vs must write).  An instruction none of whose written components is live
+is removed (texture lookups included); one that is only needed for INIT becomes
+``mov dst, c_zero``; the rest get their masks narrowed to the live components, widened to
+the nearest mask the instruction table allows (``dst_masks``).  ``texkill`` stays (it decides
+the killed mask).  Flow control is treated conservatively: both arms of an ``if`` merge,
+loop bodies iterate to a fixed point, subroutines are kept whole and a call reads everything
+its subroutine reads.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ..ir import (INSTRUCTIONS, Dst, Instruction, Opcode, Register, RegisterFile, Role, Src,
+                  WriteMask, components_read)
+from .structure import IfBlock, LoopBlock, Structure, instructions_in
+from .transfer import SCALAR_OUTPUTS, written_components
+
+INIT, VALUE = 1, 2
+_NO_NARROW = SCALAR_OUTPUTS | {RegisterFile.RENDER_TARGET}
+_ZERO_OK = (RegisterFile.TEMP, RegisterFile.TEXCOORD_OUT, RegisterFile.COLOR_OUT,
+            RegisterFile.POSITION_OUT)
+_KEEP = (Opcode.TEXKILL, Opcode.CALL, Opcode.CALLNZ, Opcode.RET, Opcode.LABEL, Opcode.IF,
+         Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP, Opcode.LOOP, Opcode.ENDLOOP)
+
+
+class Live:
+    """Levels per (register, component); missing means dead."""
+
+    def __init__(self, levels=None):
+        self.levels: dict = dict(levels or {})
+
+    def copy(self) -> "Live":
+        return Live(self.levels)
+
+    def get(self, reg, comp) -> int:
+        return self.levels.get((reg, comp), 0)
+
+    def raise_(self, reg, comp, level) -> None:
+        if level > self.levels.get((reg, comp), 0):
+            self.levels[(reg, comp)] = level
+
+    def kill(self, reg, comps) -> None:
+        for c in comps:
+            self.levels.pop((reg, c), None)
+
+    def merge(self, other: "Live") -> "Live":
+        out = self.copy()
+        for (reg, c), lv in other.levels.items():
+            out.raise_(reg, c, lv)
+        return out
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Live) and self.levels == other.levels
+
+
+def source_reads(ins: Instruction, mask_comps, coord_counts: dict):
+    """(source index, register, register component, result position) for every read."""
+    info = INSTRUCTIONS[ins.opcode]
+    for i, src in enumerate(ins.srcs):
+        role = info.roles[i]
+        if role in (Role.SAMPLER, Role.BOOL, Role.INT, Role.LABEL, Role.LOOP, Role.SCRATCH):
+            continue
+        if src.relative is not None and src.relative.register.file is RegisterFile.ADDR:
+            yield i, src.relative.register, src.relative.component, None
+        cc = 2
+        if info.roles[-1] is Role.SAMPLER:
+            cc = coord_counts.get(ins.srcs[-1].register.index, 2)
+        positions = components_read(info, i, mask_comps, cc)
+        if role is Role.MATRIX:
+            for row in mask_comps:
+                reg = Register(src.register.file, src.register.index + row)
+                for p in positions:
+                    yield i, reg, p, row
+            continue
+        for p in positions:
+            yield i, src.register, src.swizzle[p], p
+
+
+def _narrow(ins: Instruction, need: set) -> WriteMask:
+    old = ins.dst.mask
+    info = INSTRUCTIONS[ins.opcode]
+    if info.dst_masks is None:
+        return WriteMask.of(need)
+    fits = [WriteMask.parse(m) for m in info.dst_masks]
+    fits = [m for m in fits if need <= set(m.components) and set(m.components) <= set(old.components)]
+    return min(fits, key=len) if fits else old
+
+
+def _self_move(ins: Instruction) -> bool:
+    """``mov r0, r0`` (no modifier): the register already holds its value, rounded."""
+    return (ins.opcode is Opcode.MOV and not ins.saturate and not ins.partial and
+            ins.srcs[0].register == ins.dst.register and ins.srcs[0].relative is None and
+            not ins.srcs[0].negate and
+            all(ins.srcs[0].swizzle[c] == c for c in ins.dst.mask.components))
+
+
+class Eliminator:
+    def __init__(self, st: Structure, zero: Register | None, coord_counts: dict):
+        self.st = st
+        self.zero = zero  # a constant register holding (0, 0, 0, 0), if one could be had
+        self.coord_counts = coord_counts
+        self.sub_reads = {}
+        for sub in st.subs:
+            reads = set()
+            for ins in instructions_in(sub.body):
+                if ins.dst is not None or ins.opcode is Opcode.TEXKILL:
+                    mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
+                    reads |= {(r, c) for _, r, c, _ in source_reads(ins, mask, coord_counts)}
+            self.sub_reads[sub.index] = reads
+
+    def run(self, live: Live) -> Structure:
+        main = self.block(self.st.main, live)
+        called = {ins.srcs[0].register.index for ins in instructions_in(main)
+                  if ins.opcode in (Opcode.CALL, Opcode.CALLNZ)}
+        subs = [s for s in self.st.subs if s.index in called]
+        return replace(self.st, main=main, subs=subs)
+
+    def block(self, nodes: list, live: Live) -> list:
+        out: list = []
+        for node in reversed(nodes):
+            if isinstance(node, IfBlock):
+                lt, le = live.copy(), live.copy()
+                then = self.block(node.then, lt)
+                other = None if node.otherwise is None else self.block(node.otherwise, le)
+                live.levels = lt.merge(le).levels
+                if not then and not other:
+                    continue
+                if not other:
+                    other = None
+                out.append(IfBlock(node.opener, then, other,
+                                   node.else_ins if other is not None else None, node.endif))
+            elif isinstance(node, LoopBlock):
+                head = live.copy()
+                while True:  # the body may run again: iterate liveness to a fixed point
+                    b = head.copy()
+                    self.block(node.body, b)
+                    new = live.merge(b)
+                    if new == head:
+                        break
+                    head = new
+                b = head.copy()
+                body = self.block(node.body, b)
+                live.levels = head.levels
+                if body:
+                    out.append(LoopBlock(node.opener, body, node.end))
+            else:
+                out += reversed(self.instruction(node, live))
+        out.reverse()
+        return out
+
+    def instruction(self, ins: Instruction, live: Live) -> list[Instruction]:
+        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ):
+            for reg, c in self.sub_reads.get(ins.srcs[0].register.index, ()):
+                live.raise_(reg, c, VALUE)
+            return [ins]
+        if ins.opcode is Opcode.NOP or _self_move(ins):
+            return []
+        if ins.dst is None:
+            if ins.opcode is Opcode.TEXKILL:
+                for _, reg, c, _ in source_reads(ins, (0, 1, 2, 3), self.coord_counts):
+                    live.raise_(reg, c, VALUE)
+            return [ins]
+        reg = ins.dst.register
+        comps = written_components(ins)
+        levels = {c: live.get(reg, c) for c in comps}
+        value = {c for c, lv in levels.items() if lv == VALUE}
+        init = {c for c, lv in levels.items() if lv == INIT}
+        if not value and not init:
+            return []
+        if not value and self.zero is not None and ins.opcode is not Opcode.MOVA and (
+                reg.file in _ZERO_OK or (reg.file is RegisterFile.RENDER_TARGET and len(init) == 4)):
+            live.kill(reg, init)
+            return [Instruction(Opcode.MOV, Dst(reg, WriteMask.of(init)), (Src(self.zero),),
+                                span=ins.span)]
+        if reg.file in _NO_NARROW:
+            mask = ins.dst.mask
+        else:
+            mask = _narrow(ins, value | init)
+        new = ins if mask == ins.dst.mask else replace(ins, dst=replace(ins.dst, mask=mask))
+        kept = written_components(new)
+        lv = {c: max(levels.get(c, 0), INIT) for c in kept}
+        top = max(lv.values())
+        live.kill(reg, kept)
+        info = INSTRUCTIONS[ins.opcode]
+        for i, r, c, p in source_reads(new, new.dst.mask.components, self.coord_counts):
+            if p is None:  # the a0 component of a relative address
+                level = VALUE
+            elif info.reads[i] == "mask" and reg.file not in SCALAR_OUTPUTS:
+                level = lv.get(p, top)
+            else:
+                level = top
+            live.raise_(r, c, level)
+        return [new]
