@@ -77,6 +77,18 @@ def _is_top_left(a: np.ndarray, b: np.ndarray, ccw_on_screen: bool) -> bool:
     return (dy == 0 and dx > 0) or dy < 0
 
 
+def _edge_function(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """(b - a) x (p - a), evaluated from the lexicographically smaller end point.
+
+    The two triangles sharing an edge see it in opposite directions; evaluating both from
+    the same end point makes their values exact negatives in floating point, so no pixel
+    centre near the edge is dropped by both (or drawn by both) through rounding.
+    """
+    if (b[0], b[1]) < (a[0], a[1]):
+        return -_edge_function(b, a, px, py)
+    return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+
+
 def rasterize(positions: np.ndarray, triangles: np.ndarray, varyings: dict[str, np.ndarray],
               width: int, height: int, *, cull: str = "none", color_mode: str = "perspective",
               color_names: tuple[str, ...] = ("oD0", "oD1"), depth_test: bool = True
@@ -146,7 +158,7 @@ def _raster_triangle(sx, sy, sz, w, attrs, is_color, width, height, cull, depth_
     for i in range(3):
         a, b = pts[(i + 1) % 3], pts[(i + 2) % 3]
         # edge function of the edge opposite vertex i, positive inside (for either winding)
-        e = sign * ((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0]))
+        e = sign * _edge_function(a, b, px, py)
         top_left = _is_top_left(a, b, not clockwise)
         inside &= (e > 0) | ((e == 0) & top_left)
         bary.append(e)
