@@ -65,7 +65,10 @@ def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
         return prepared
     from ..passes import specialize as run_specialize
     from ..shader import from_program
-    ps_spec = run_specialize(ps, constants=scene.pixel.constants, consume=set(scene.consume))
+    # The textures bound the texel values (RGBA8 reads lie in [0, 1]), which is what lets
+    # `0 * texel` fold: the blend-0 hologram then keeps one lookup instead of three.
+    ps_spec = run_specialize(ps, constants=scene.pixel.constants, consume=set(scene.consume),
+                             textures=prepared.textures)
     prepared.ps = from_program(ps_spec.program)
     prepared.specialization.append(("pixel", ps_spec))
     # The vertex stage's camera constants change per view, so only the scene's fixed
