@@ -3,6 +3,20 @@
 Parsing never validates: register ranges, per-profile availability and operand roles are the
 validator's job.  The parser reports what the IR cannot hold (a missing destination, a bad
 swizzle letter, an unknown word) and the constructs of other shader models by name.
+
+Choices where the sources leave room (sm2-reference.md §1):
+
+* one statement per line, the version line included (``ps_2_0 mov r0, c0`` is an error);
+  a ``/* */`` comment may span lines but does not separate statements;
+* words are case-insensitive (``MOV``, ``OPOS``, ``TRUE``); printing is canonical;
+* a ``def`` value is the float32 nearest to the decimal text (ties to even); ``nan`` is the
+  one canonical quiet NaN, with or without a sign; ``inf`` and ``-0`` keep their signs;
+* ``c0[a0]`` and ``c0[a0.xyww]`` parse with the swizzle kept (the validator wants a
+  replicate); ``v[a0.x]``, ``c0[r0]``, ``c[aL + 3.4]`` are parse errors;
+* other profiles (``ps_1_4``, ``vs_3_0``, ``ps_2_x``...) stop at the version line with one
+  ``unsupported-profile`` diagnostic, whatever follows;
+* after a syntax error the line is dropped and parsing goes on, so one run reports the
+  errors of up to ``MAX_SYNTAX_ERRORS`` lines plus every bad statement elsewhere.
 """
 from .grammar import grammar_path, sm2_parser
 from .parse import parse_program, parse_tree

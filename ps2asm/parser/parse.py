@@ -12,7 +12,7 @@ from __future__ import annotations
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
-from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span
+from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import Profile, Program
 from .builder import ProgramBuilder
 from .grammar import sm2_parser
@@ -75,6 +75,8 @@ def parse_tree(source: SourceFile) -> tuple[Tree | None, list[Diagnostic]]:
 
 def parse_program(source: SourceFile) -> Program:
     """Parse SM2 assembly (no validation).  Raises ``ShaderError`` with located diagnostics."""
+    if not isinstance(source.text, str):
+        raise UsageError("text", f"shader text must be a str, not {type(source.text).__name__}")
     tree, diagnostics = parse_tree(source)
     program = None
     if tree is not None:

@@ -177,3 +177,8 @@ def test_statements_parse_without_validation():
     # Out-of-range registers and wrong profiles are the validator's job, not the parser's.
     ins = only("ps_2_0\nmova r999, v77\n")
     assert ins.dst.register == Register(R.TEMP, 999) and ins.opcode is Opcode.MOVA
+
+
+def test_text_that_is_not_a_string_is_a_usage_error():
+    with pytest.raises(ps2asm.UsageError):
+        ps2asm.parse(b"ps_2_0\n", validate=False)  # type: ignore[arg-type]

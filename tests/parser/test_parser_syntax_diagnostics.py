@@ -80,3 +80,12 @@ def test_each_diagnostic_is_located_and_named(name, text):
     for diag in info.value.diagnostics:
         assert diag.rule and diag.span is not None and diag.span.source.text == text
         assert 0 <= diag.span.start <= diag.span.end <= len(text)
+
+
+def test_every_bad_line_is_reported_up_to_the_cap():
+    from ps2asm.parser.parse import MAX_SYNTAX_ERRORS
+    text = "ps_2_0\n" + "mov r0 r1\nmov r0, r1\n" * 30
+    with pytest.raises(ps2asm.ShaderError) as info:
+        ps2asm.parse(text, validate=False)
+    lines = [d.span.line for d in info.value.diagnostics]
+    assert lines == list(range(2, 2 + 2 * MAX_SYNTAX_ERRORS, 2))
