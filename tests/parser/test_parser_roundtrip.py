@@ -62,3 +62,11 @@ def test_special_values_print_and_read_back():
                             "3.4028235e38\n")
     assert printed.splitlines()[1:] == ["def c0, nan, inf, -inf, -0",
                                         "def c1, 1e-45, -0.5, 1, 3.4028235e38"]
+
+
+def test_the_round_trip_corpus_uses_every_opcode():
+    from ps2asm.ir import Opcode
+    texts = list(EDGE_CASES.values()) + [c["text"] for c in wine_assemble(supported=True)]
+    seen = {ins.opcode for t in texts for ins in ps2asm.parse(t, validate=False).program
+            .instructions}
+    assert seen == set(Opcode)
