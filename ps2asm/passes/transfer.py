@@ -43,8 +43,9 @@ def result_facts(ins: Instruction, reg_fact, sampler_fact=None,
     info = INSTRUCTIONS[op]
     s = [source_facts(src, reg_fact) for src in ins.srcs]
     per: dict[int, F.Fact] = {}
-    if op in (Opcode.MOV, Opcode.ABS, Opcode.FRC):
-        fn = {Opcode.MOV: lambda f: f, Opcode.ABS: F.absolute, Opcode.FRC: F.fraction}[op]
+    if op in (Opcode.MOV, Opcode.MOVA, Opcode.ABS, Opcode.FRC):
+        # (mova: the source's fact; the folder keeps it only for an exact integer)
+        fn = {Opcode.ABS: F.absolute, Opcode.FRC: F.fraction}.get(op, lambda f: f)
         per = {c: fn(s[0][c]) for c in comps}
     elif op is Opcode.ADD:
         per = {c: F.add(s[0][c], s[1][c]) for c in comps}
