@@ -26,6 +26,13 @@ from .operands import ConstantFile, TileState, make_reader, matrix_reader
 from .texturing import TextureOp, KillOp
 
 TILE_BUDGET = 24 << 20  # bytes of register state per tile
+# instructions whose result is a source value, its negation or a constant 0/1
+SELECTING = frozenset({Opcode.MOV, Opcode.ABS, Opcode.MIN, Opcode.MAX, Opcode.CMP,
+                       Opcode.SLT, Opcode.SGE, Opcode.SGN})
+
+
+def _identity(x):
+    return x
 MIN_TILE, MAX_TILE = 1024, 1 << 16
 
 
@@ -70,6 +77,8 @@ class Plan:
         self.args = args
         self.instructions = shader.program.instructions
         self.consts = ConstantFile(self._constant_table())
+        self.temp_count = max(self.info.temps, default=-1) + 1
+        self.outputs = sorted(self.info.outputs_written)
         ints = dict(args.ints)
         bools = dict(args.bools)
         for reg, d in self.info.definitions.items():
@@ -81,8 +90,7 @@ class Plan:
         self.ops = {}
         for index in sorted({i for i, _ in self.schedule}):
             self.ops[index] = self._compile(index, self.instructions[index])
-        self.temp_count = max(self.info.temps, default=-1) + 1
-        self.outputs = sorted(self.info.outputs_written)
+        self._buffers = None
 
     # -- constants -------------------------------------------------------------------------
     def _constant_table(self):
@@ -133,6 +141,10 @@ class Plan:
         sat = ins.saturate
         aliased = any(s.register == reg for s in ins.srcs)
         rnd = fmt.round
+        if ins.opcode in SELECTING and fmt is self.reg_fmt:
+            # the result is one of the (already rounded) source values, its negation or
+            # 0/1 (and _sat of such a value is too): rounding again would change nothing
+            rnd = _identity
         if reg.file is RegisterFile.ADDR:
             def write(st, srcs):
                 vals = kern(arith, srcs, mask)
@@ -198,8 +210,17 @@ class Plan:
         return out
 
     def new_state(self, start, count, quad):
-        temps = np.zeros((self.temp_count, 4, count), self.cdt)
-        outputs = {reg: np.zeros((4, count), self.cdt) for reg in self.outputs}
+        # one set of register buffers for all tiles: fresh multi-megabyte arrays would cost
+        # a page fault per 4 KiB on every tile; zeroing keeps tiles independent
+        if getattr(self, "_buffers", None) is None or self._buffers[0].shape[-1] < count:
+            self._buffers = (np.zeros((self.temp_count, 4, count), self.cdt),
+                             {reg: np.zeros((4, count), self.cdt) for reg in self.outputs})
+        else:
+            self._buffers[0].fill(0)
+            for b in self._buffers[1].values():
+                b.fill(0)
+        temps = self._buffers[0][:, :, :count]
+        outputs = {reg: b[:, :count] for reg, b in self._buffers[1].items()}
         return TileState(count, temps, self.load_inputs(start, count, quad), outputs, quad)
 
     def run_tile(self, st, tracer=None):

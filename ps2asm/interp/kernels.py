@@ -62,7 +62,7 @@ class Arith:
         self.fmt = fmt
         self.profile = profile
         self.cdt = np.dtype(cdt)
-        self.maxf = self.cdt.type(min(float(profile.flt_max), float(fmt.max_finite)))
+        self.maxf = self.cdt.type(fmt.max_finite)  # FLT_MAX of the instruction's format
         self.legacy = profile.mul_zero == "legacy"
 
     def r(self, x):

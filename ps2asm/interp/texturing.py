@@ -41,6 +41,11 @@ def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
     return dx.reshape(-1), dy.reshape(-1)
 
 
+def _uses_lod(tex) -> bool:
+    """Whether a lookup's level of detail can change what ``tex`` returns."""
+    return tex.levels > 1 and tex.state.mip_filter != "none"
+
+
 class TextureOp:
     """A compiled texld* instruction (same interface as engine.CompiledOp)."""
 
@@ -86,7 +91,7 @@ class TextureOp:
             res[:, 3] = 1
         else:
             lod = self._lod(coords, st)
-            if op is Opcode.TEXLDB:
+            if op is Opcode.TEXLDB and _uses_lod(self.texture):
                 bias = np.broadcast_to(s[3], (n,)).astype(np.float64)
                 lod = bias if lod is None else lod + bias
             res = self.texture.sample(np.stack(coords, axis=-1), lod=lod, out_dtype=self.cdt)
@@ -96,9 +101,9 @@ class TextureOp:
                 dst[c][...] = self.fmt.round(res[:, c])
 
     def _lod(self, coords, st):
-        if st.quad is None or self.kind == "cube":
-            return None
         tex = self.texture
+        if st.quad is None or self.kind == "cube" or not _uses_lod(tex):
+            return None
         du = quad_derivatives(np.asarray(coords[0], np.float64), st.quad)
         dv = quad_derivatives(np.asarray(coords[1], np.float64), st.quad)
         extra = {}
