@@ -1,0 +1,112 @@
+"""Every shader we can find, in all five targets, accepted by glslang (glsl450 also as
+Vulkan SPIR-V through spirv-val): the project's shaders, the valid vs_2_0/ps_2_0 cases of
+Wine's assembler test, and random valid programs.  Compiled in a few batched processes."""
+from __future__ import annotations
+
+import json
+import shutil
+from collections import Counter
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import ps2asm
+from ps2asm.glsl import TARGETS, emit, validate_many
+
+pytestmark = pytest.mark.skipif(shutil.which("glslangValidator") is None,
+                                reason="glslangValidator is not installed")
+
+
+def _emit_all(shaders):
+    """(label, module) for every shader x target; targets that cannot express a shader
+    must say so with a ShaderError naming the target (counted, not failures)."""
+    modules, refused = [], Counter()
+    for label, sh in shaders:
+        for target in TARGETS:
+            try:
+                modules.append((f"{label} [{target}]", emit(sh, target)))
+            except ps2asm.ShaderError as exc:
+                assert f"target {target} cannot" in str(exc), str(exc)
+                refused[target] += 1
+    return modules, refused
+
+
+def _check(modules, capsys, title, refused, vulkan_sample=None):
+    """glslang on every module; the Vulkan SPIR-V route (one process each, ~0.35 s) on all
+    glsl450 modules, or on the first ``vulkan_sample`` of them."""
+    results = validate_many([m for _, m in modules], spirv=False)
+    v450 = [(i, m) for i, (_, m) in enumerate(modules) if m.target == "glsl450"]
+    if vulkan_sample is not None:
+        v450 = v450[:vulkan_sample]
+    for (i, _), diags in zip(v450, validate_many([m for _, m in v450], spirv=True)):
+        results[i] = diags
+    bad = [(label, d) for (label, _), diags in zip(modules, results) for d in diags
+           if d.severity == "error"]
+    counts = Counter(m.target for _, m in modules)
+    with capsys.disabled():
+        print(f"\n{title}: accepted by glslang per target: "
+              + ", ".join(f"{t} {counts[t]}" for t in TARGETS)
+              + (f"; refused with a diagnostic: {dict(refused)}" if refused else ""))
+    assert not bad, "\n".join(f"{label}: {d.render()}" for label, d in bad[:5])
+    return counts
+
+
+def test_project_shaders_in_every_target(root, capsys):
+    files = sorted((root / "shaders").glob("*.[pv]sh"))
+    assert files, "no shaders/*.psh|*.vsh found"
+    shaders = [(f.name, ps2asm.load(f, lenient=True)) for f in files]
+    modules, refused = _emit_all(shaders)
+    counts = _check(modules, capsys, f"shaders/ ({len(files)} files)", refused)
+    assert all(counts[t] == len(files) for t in TARGETS)
+
+
+def test_wine_conformance_cases_in_every_target(shared, capsys):
+    data = json.loads((shared / "conformance" / "wine_asm" / "cases.json").read_text())
+    shaders, strict = [], 0
+    for case in data["assemble"]:
+        if case["profile"] not in ("vs_2_0", "ps_2_0"):
+            continue
+        try:
+            shaders.append((case["id"], ps2asm.parse(case["text"], case["id"])))
+            strict += 1
+        except ps2asm.ShaderError:
+            # most cases are instruction fragments without an output write: completed
+            # with one (mov oC0/oPos, c0) and validated leniently, they still exercise the
+            # emitter on Wine's instruction forms
+            out = "mov oC0, c0" if case["profile"] == "ps_2_0" else "mov oPos, c0"
+            try:
+                shaders.append((case["id"] + " (+output)",
+                                ps2asm.parse(case["text"].rstrip() + "\n" + out + "\n",
+                                             case["id"], lenient=True)))
+            except ps2asm.ShaderError:
+                continue
+    assert strict >= 1 and len(shaders) >= 10
+    modules, refused = _emit_all(shaders)
+    _check(modules, capsys, f"wine_asm cases ({strict} valid as they are, {len(shaders) - strict} "
+           "completed with an output write)", refused)
+
+
+def _random_programs(profile, count, seed):
+    """``count`` programs drawn from the validator engineer's public strategy."""
+    strategies = pytest.importorskip("ps2asm.testing.strategies")
+    drawn = []
+
+    @settings(max_examples=count, database=None, derandomize=True,
+              suppress_health_check=list(HealthCheck))
+    @given(st.data())
+    def collect(data):
+        drawn.append(data.draw(strategies.programs(profile, max_instructions=12)))
+
+    collect()
+    return [(f"{profile} random #{i}", ps2asm.from_program(p)) for i, p in enumerate(drawn)]
+
+
+@pytest.mark.parametrize("profile", ["ps_2_0", "vs_2_0"])
+def test_random_programs_in_every_target(profile, capsys):
+    from hypothesis import settings as hs
+    count = max(20, min(hs().max_examples, 200))  # the profile's budget: "ci" 60
+    shaders = _random_programs(profile, count, 0)
+    modules, refused = _emit_all(shaders)
+    _check(modules, capsys, f"random {profile} programs ({len(shaders)})", refused,
+           vulkan_sample=6)
