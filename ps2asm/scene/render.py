@@ -73,8 +73,19 @@ def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
     prepared.specialization.append(("pixel", ps_spec))
     # The vertex stage's camera constants change per view, so only the scene's fixed
     # constants are propagated; the consumed outputs are oPos and what the pixel shader reads.
-    consume_vs = {"oPos"} | set(consumed_pixel_inputs(prepared.ps))
-    vs_spec = run_specialize(vs, constants=scene.vertex.constants, consume=consume_vs)
+    # (Pixel inputs the vertex shader never writes read (0, 0, 0, 1): nothing to keep.)
+    written = {str(reg): str(mask).lstrip(".") or "xyzw"  # a full mask prints as ""
+               for reg, mask in vs.info.outputs_written.items()}
+    consume_vs = {"oPos"}
+    for item in consumed_pixel_inputs(prepared.ps):
+        reg, _, comps = item.partition(".")
+        kept = "".join(c for c in comps or "xyzw" if c in written.get(reg, ""))
+        if kept:
+            consume_vs.add(f"{reg}.{kept}")
+    per_view = {f"c{scene.wvp_register + i}" for i in range(4)} | (
+        {f"c{scene.eye_register}"} if scene.eye_register is not None else set())
+    fixed = {k: v for k, v in scene.vertex.constants.items() if k not in per_view}
+    vs_spec = run_specialize(vs, constants=fixed, consume=consume_vs)
     prepared.vs = from_program(vs_spec.program)
     prepared.specialization.append(("vertex", vs_spec))
     return prepared
