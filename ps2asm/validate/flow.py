@@ -60,6 +60,7 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
     closed = False  # the current routine has seen its ret
     prev: Instruction | None = None
     flow_count = 0
+    strays: dict[Opcode, int] = {}  # closers of blocks a straddling closer already ended
     for pos, ins in steps:
         op = ins.opcode
         if op in STATIC_FLOW:
@@ -114,7 +115,9 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
             opener = _CLOSERS[op]
             depth = next((k for k in range(len(stack) - 1, -1, -1)
                           if stack[k][0].ins.opcode is opener), None)
-            if depth is None:
+            if depth is None and strays.get(op):
+                strays[op] -= 1  # already reported as flow-straddle
+            elif depth is None:
                 rep.report("flow-balance", f"{op} without a matching {opener}", op_span(ins),
                            ins, pos)
             else:
@@ -122,6 +125,9 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
                     inner = stack[-1][0].ins.opcode
                     rep.report("flow-straddle", f"{op} closes {opener} while a {inner} block "
                                f"inside it is still open", op_span(ins), ins, pos)
+                    for block, _ in stack[depth + 1:]:
+                        closer = FLOW_OPENERS[block.ins.opcode]
+                        strays[closer] = strays.get(closer, 0) + 1
                 target = stack[depth][1]
                 del stack[depth:]
         else:

@@ -43,12 +43,7 @@ def test_strict_program_has_no_warnings():
     assert ps2asm.parse(ps("mov r0, c0"), lenient=True).info.warnings == ()
 
 
-def test_two_constants_in_one_instruction_is_the_only_fault_of_the_hologram_shader(root):
-    # The shipped hologram shader reads c0 and c2 in one add: strict rejects it (one c# read
-    # port), lenient accepts it with that one warning.
-    text = (root / "shaders" / "hologram.psh").read_text()
-    with pytest.raises(ps2asm.ShaderError) as err:
-        ps2asm.parse(text)
-    assert {d.rule for d in err.value.diagnostics} == {"constant-read-port"}
-    info = ps2asm.parse(text, lenient=True).info
-    assert [w.rule for w in info.warnings] == ["constant-read-port"]
+def test_shipped_shaders_validate_strictly(root):
+    for path in sorted((root / "shaders").glob("*.[pv]sh")):
+        shader = ps2asm.load(path)
+        assert shader.info.warnings == (), path.name
