@@ -16,7 +16,6 @@ HOLOGRAM = "shaders/hologram.psh"
 
 @pytest.fixture(scope="module")
 def hologram(root):
-    # lenient: the shipped file reads c0 and c2 in one add (a strict ps_2_0 read-port rule)
     return ps2asm.load(root / HOLOGRAM)
 
 
