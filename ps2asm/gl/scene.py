@@ -57,7 +57,8 @@ def position_fixup(width: int, height: int) -> tuple[float, float, float, float]
 # --- making the emitted GLSL link like D3D9's stages ----------------------------------------
 
 _COLOR_COPY = re.compile(r"^(\s*)(v_d\d) = (o_D\d);", re.M)
-_VARYING_DECL = r"^((?:layout\s*\([^)]*\)\s*)?)((?:centroid\s+)?(?:in|out|varying))\s+vec4\s+({})\s*;"
+_VARYING_DECL = (r"^((?:layout\s*\([^)]*\)\s*)?)((?:centroid\s+)?(?:in|out|varying))"
+                 r"\s+vec4\s+({})\s*;")
 
 
 def vertex_source(source: str, *, linear_colors: bool) -> str:
