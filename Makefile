@@ -31,7 +31,10 @@ install: deps $(STAMP)
 demo: install
 	$(VENV)/bin/ps2asm check shaders/*.psh shaders/*.vsh
 	$(VENV)/bin/ps2asm run shaders/hologram.psh -o out/hologram.png
-	@echo "demo: the hologram sweep (3x3 panels, one per frame) is in out/hologram.png"
+	$(VENV)/bin/ps2asm render shaders/hologram.scene.toml -o out/
+	@echo "demo: the hologram sweep of the embedded default is out/hologram.png;"
+	@echo "      the scene's views are out/interp_sheet.png (interpreter), out/gl_sheet.png (GL),"
+	@echo "      out/diff_sheet.png (difference), out/sweep.gif, out/summary.txt"
 
 test: install
 	$(PY) -m pytest
