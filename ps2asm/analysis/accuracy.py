@@ -1,0 +1,208 @@
+"""Error against run time: every engine on the same inputs, measured against ``interp ref``.
+
+A *workload* is one shader with its inputs: a scene's pixel shader on the rasterised inputs of
+one or all views, or a shader with explicit (or ``ps2asm run``'s default) inputs.  Each engine
+runs it ``repeat`` times in this process; the report gives the median time per megapixel and
+the error of its outputs against the float64 reference (``errors.result_error``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from .engines import Engine, all_engines, engine_by_name, lanes_of, timed
+from .errors import headline, result_error
+
+REFERENCE = "interp ref"
+
+
+@dataclass
+class Workload:
+    label: str
+    shader: object                       # a validated Shader
+    batches: list                        # one inputs dict per run (all engines see the same)
+    constants: dict = field(default_factory=dict)
+    textures: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+    gl_ok: bool = True                   # False: derivatives (mip maps) need image lanes
+
+    @property
+    def lanes(self) -> int:
+        total = 0
+        for inputs in self.batches:
+            shapes = [np.asarray(v).shape[:-1] for v in inputs.values()]
+            total += int(np.prod(np.broadcast_shapes(*shapes) or (1,)))
+        return total
+
+
+def shader_workload(shader, inputs, constants=None, textures=None, label=None) -> Workload:
+    mipmapped = any(getattr(t, "levels", 1) > 1 for t in (textures or {}).values()
+                    if t is not None)
+    return Workload(label or shader.filename, shader, [dict(inputs)], dict(constants or {}),
+                    dict(textures or {}), gl_ok=not mipmapped)
+
+
+def scene_workload(path, view: str | None = None) -> Workload:
+    """The scene's pixel shader (as written) on the rasterised inputs of ``view`` (a label
+    such as '+15°', an index, or None/'all' for every view)."""
+    from ..scene.config import load_scene
+    from ..scene.render import prepare
+    scene = load_scene(path)
+    prepared = prepare(scene, specialize=False)
+    views = scene.eyes()
+    if view not in (None, "all"):
+        picked = [v for i, v in enumerate(views) if v[0] == view or str(i) == str(view)]
+        if not picked:
+            raise UsageError("--view", f"no view {view!r}; the scene has "
+                                       f"{', '.join(lbl for lbl, _ in views)} (or 0.."
+                                       f"{len(views) - 1}, or all)")
+        views = picked
+    mipmapped = any(getattr(t, "levels", 1) > 1 for t in prepared.textures.values())
+    batches = [scene_pixel_inputs(scene, prepared, eye, image=mipmapped) for _, eye in views]
+    batches = [b for b in batches if b]
+    if not batches:
+        raise UsageError("scene", "no view covers a pixel")
+    if not mipmapped and len(batches) > 1:
+        batches = [{k: np.concatenate([b[k] for b in batches]) for k in batches[0]}]
+    notes = [f"{len(views)} view(s): {', '.join(lbl for lbl, _ in views)}"]
+    if mipmapped:
+        notes.append("mip-mapped textures: bounding-box image lanes per view; GL skipped "
+                     "(its point-per-lane runs have no derivatives)")
+    return Workload(f"{scene.name} ({prepared.ps.filename})", prepared.ps, batches,
+                    dict(scene.pixel.constants), prepared.textures, notes,
+                    gl_ok=not mipmapped)
+
+
+def scene_pixel_inputs(scene, prepared, eye, *, image=False) -> dict:
+    """The pixel shader's inputs for one view, as ``render_view_interp`` builds them: covered
+    pixels as flat lanes (or the covered bounding box as an image)."""
+    from ..scene.pipeline import declared_inputs, run_vertex_stage, stage_constants
+    from ..scene.raster import rasterize
+    import re
+    w, h = scene.width, scene.height
+    vs_out = run_vertex_stage(prepared.vs, prepared.mesh, stage_constants(scene, eye, w, h),
+                              precision=scene.precision, profile=scene.profile)
+    varyings = {}
+    for name in vs_out.keys():
+        if re.match(r"^o[TD]\d$", name):
+            v = np.asarray(vs_out[name], np.float64)
+            varyings[name] = np.clip(v, 0, 1) if name.startswith("oD") else v
+    frags = rasterize(vs_out["oPos"], prepared.mesh.triangles, varyings, w, h,
+                      cull=scene.cull, color_mode=scene.color_interpolation)
+    covered = frags.covered
+    if not covered.any():
+        return {}
+    if image:
+        ys, xs = np.nonzero(covered)
+        box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+        select = lambda a: a[box]  # noqa: E731
+    else:
+        select = lambda a: a[covered]  # noqa: E731
+    inputs = {}
+    for reg in sorted(declared_inputs(prepared.ps)):
+        src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
+        if src in frags.varyings:
+            inputs[reg] = np.asarray(select(frags.varyings[src]), np.float32)
+        else:
+            base = np.zeros(covered.shape + (4,), np.float32)
+            base[..., 3] = 1.0
+            inputs[reg] = select(base)
+    return inputs
+
+
+@dataclass
+class FlatResult:
+    """Per-batch RunResults joined as flat lanes: outputs (lanes, 4) and killed (lanes,)."""
+    outputs: dict
+    killed: np.ndarray
+
+    def __getitem__(self, name):
+        return self.outputs[name]
+
+    def keys(self):
+        return self.outputs.keys()
+
+
+def _flat(results) -> FlatResult:
+    return FlatResult({name: np.concatenate([np.asarray(r[name]).reshape(-1, 4)
+                                             for r in results]) for name in results[0].keys()},
+                      np.concatenate([np.asarray(r.killed).reshape(-1) for r in results]))
+
+
+def run_engine(engine: Engine, work: Workload, repeat: int):
+    """(flat result, median seconds of a whole pass over the batches)."""
+    def once():
+        return [engine.runner(work.shader, inputs, work.constants, work.textures)
+                for inputs in work.batches]
+    results, seconds = timed(once, repeat)
+    return _flat(results), seconds
+
+
+def accuracy_report(work: Workload, engines: list[Engine] | None = None, *, repeat: int = 3,
+                    progress=None) -> dict:
+    """Every engine's error against ``interp ref`` and its median time; a JSON-ready dict."""
+    engines = engines if engines is not None else all_engines()
+    ref_engine = next((e for e in engines if e.name == REFERENCE), None) or \
+        engine_by_name("ref", gl=False, specialized=False)
+    reference, ref_seconds = run_engine(ref_engine, work, repeat)
+    lanes = int(reference.killed.size)
+    rows = []
+    for engine in engines:
+        if progress:
+            progress(engine.name)
+        row = {"engine": engine.name, "family": engine.family, "precision": engine.precision,
+               "profile": engine.profile}
+        why = engine.unavailable or (None if work.gl_ok or engine.family != "gl" else
+                                     "needs derivatives (mip maps)")
+        if why:
+            row["skipped"] = why
+            rows.append(row)
+            continue
+        if engine.name == REFERENCE:
+            result, seconds = reference, ref_seconds
+        else:
+            try:
+                result, seconds = run_engine(engine, work, repeat)
+            except UsageError as exc:  # e.g. emulation the target cannot express
+                row["skipped"] = str(exc)
+                rows.append(row)
+                continue
+        errors = result_error(result, reference)
+        row.update(seconds=seconds, seconds_per_mpx=seconds / (lanes / 1e6),
+                   errors=errors, worst=headline(errors))
+        rows.append(row)
+    return {"workload": work.label, "lanes": lanes, "repeat": repeat, "notes": work.notes,
+            "reference": REFERENCE, "engines": rows}
+
+
+def compare_one(shader, inputs, constants, textures, args, result, elapsed,
+                against="ref") -> str:
+    """``ps2asm run --compare ENGINE``: the run's error against ENGINE and both run times."""
+    engine = engine_by_name(str(against))
+    if engine.unavailable:
+        return f"compare: {engine.name} is unavailable here ({engine.unavailable})"
+    other, seconds = timed(lambda: engine.runner(shader, inputs, constants, textures), 1)
+    errors = result_error(result, other)
+    lanes = lanes_of(result)
+    this = f"interp {result.precision}" + (f", profile {result.profile}"
+                                           if getattr(args, "profile", None) else "")
+    lines = [f"compare: {this} against {engine.name} ({lanes} lanes)"]
+    for name, err in errors.items():
+        lines.append("  " + format_error_line(name, err))
+    mpx = lanes / 1e6
+    lines.append(f"  time: this run {elapsed * 1e3:.1f} ms ({elapsed / mpx:.3f} s/Mpx); "
+                 f"{engine.name} {seconds * 1e3:.1f} ms ({seconds / mpx:.3f} s/Mpx)")
+    return "\n".join(lines)
+
+
+def format_error_line(name: str, err: dict) -> str:
+    def trio(d, fmt):
+        return f"max {d['max']:{fmt}} mean {d['mean']:{fmt}} p99 {d['p99']:{fmt}}"
+    text = f"{name}: |error| {trio(err['abs'], '.3g')}; fp32 ulp {trio(err['ulp_fp32'], '.4g')}"
+    if "steps8" in err:
+        text += f"; 8-bit steps {trio(err['steps8'], '.3g')}"
+    if err.get("nan_mismatch"):
+        text += f"; {err['nan_mismatch']} NaN mismatches"
+    return text

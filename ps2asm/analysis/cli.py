@@ -1,0 +1,164 @@
+"""``ps2asm report accuracy|stability``: the numerical reports on the console, as JSON and PNG.
+
+Bad arguments are UsageErrors (exit 1, no traceback, via ``ps2asm.cli.main``).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..diagnostics import UsageError
+
+DEFAULT_SHADER = "shaders/hologram.psh"
+
+
+def add_report_parser(sub) -> None:
+    p = sub.add_parser("report", help="numerical reports: error against run time, stability",
+                       description="Numerical reports: how wrong each engine and precision "
+                                   "is, what it costs, and where the hologram mapping breaks.")
+    rsub = p.add_subparsers(dest="report", metavar="REPORT")
+    rsub.required = True
+
+    a = rsub.add_parser("accuracy", help="error against ref and run time of every engine",
+                        description="Run a scene's pixel shader (SCENE.toml: on the rasterised "
+                                    "inputs of its views) or a shader (with -i/-c/-t inputs as "
+                                    "for `ps2asm run`, or its embedded default) on every engine: "
+                                    "the interpreter in ref, fp32, fp24, fp16 and each profile, "
+                                    "the specialised program, GLSL on llvmpipe plain and with "
+                                    "fp16/fp24 emulation. Prints error against ref (max, mean, "
+                                    "p99 in output units, fp32 ULPs and 8-bit steps) and the "
+                                    "median run time per megapixel.")
+    a.add_argument("target", metavar="SCENE_OR_SHADER")
+    a.add_argument("-i", "--input", action="append", default=[], metavar="NAME=FILE",
+                   help="input register from .npy (NAME=FILE.npy) or a .npz of registers")
+    a.add_argument("-c", "--constant", action="append", default=[], metavar="cN=x,y,z,w")
+    a.add_argument("-t", "--texture", action="append", default=[],
+                   metavar="sN=FILE[:filter[:address]]")
+    a.add_argument("--view", default=None, help="a scene's view: label, index or all (default)")
+    a.add_argument("--repeat", type=int, default=3, help="runs per engine (median; default 3)")
+    a.add_argument("--no-gl", action="store_true", help="leave out the GL engines")
+    a.add_argument("--json", default=None, metavar="FILE", help="write the report as JSON")
+    a.add_argument("--plot", default=None, metavar="FILE.png",
+                   help="write the error-against-time plot (log-log)")
+    a.set_defaults(func=accuracy_command)
+
+    s = rsub.add_parser("stability", help="stiff and extreme cases of the hologram mapping",
+                        description="Sweep DP over every float32 within +-64 ULPs of each frame "
+                                    "and row boundary for N = 2..16, blend 0 and 1, every format "
+                                    "and profile; count wrong and stray frames, seams and uv "
+                                    "errors; name the instruction where each kind of deviation "
+                                    "appears (trace, exact replay); then run the extreme cases.")
+    s.add_argument("--shader", default=DEFAULT_SHADER, metavar="FILE",
+                   help=f"a shader with the hologram contract (default {DEFAULT_SHADER})")
+    s.add_argument("--quick", action="store_true",
+                   help="a reduced sweep (N = 2,3,5,7,12,16, +-8 ULPs) that fits CI time")
+    s.add_argument("--n", default=None, metavar="LIST", help="N values, e.g. 2,3,5 or 2-16")
+    s.add_argument("--half-width", type=int, default=None, metavar="ULPS",
+                   help="ULPs either side of each boundary (default 64, --quick 8)")
+    s.add_argument("--no-extremes", action="store_true", help="skip the extreme cases")
+    s.add_argument("--json", default=None, metavar="FILE")
+    s.add_argument("--heatmap", default=None, metavar="FILE.png",
+                   help="N x format/profile heat map of wrong-frame counts")
+    s.set_defaults(func=stability_command)
+
+
+def _console():
+    """Rich console; wide when piped, so the tables stay readable in files and CI logs."""
+    import sys
+    return Console(width=None if sys.stdout.isatty() else 220)
+
+
+def _png(path, what):
+    if path is not None and Path(path).suffix.lower() != ".png":
+        raise UsageError(what, f"the figure is a PNG: give FILE.png, not {path!r}")
+
+
+def _write_json(path, data) -> None:
+    from ..cli.files import write_text_atomic
+    write_text_atomic(path, json.dumps(data, indent=1, default=str) + "\n")
+
+
+def accuracy_command(args) -> int:
+    from .accuracy import accuracy_report, scene_workload, shader_workload
+    from .engines import all_engines
+    from .tables import accuracy_rich
+    _png(args.plot, "--plot")
+    if args.repeat < 1:
+        raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
+    target = Path(args.target)
+    if not target.is_file():
+        raise UsageError("SCENE_OR_SHADER", f"no such file: {args.target}")
+    if target.suffix.lower() == ".toml":
+        if args.input or args.constant or args.texture:
+            raise UsageError("-i/-c/-t", "a scene brings its own inputs, constants and textures")
+        work = scene_workload(target, args.view)
+    else:
+        if args.view is not None:
+            raise UsageError("--view", "only a scene has views")
+        from ..cli.run import gather_inputs
+        from ..shader import load
+        shader = load(target)
+        inputs, constants, textures = gather_inputs(args, shader)
+        work = shader_workload(shader, inputs, constants, textures)
+    console = _console()
+    with console.status("running engines") as status:
+        report = accuracy_report(work, all_engines(gl=not args.no_gl), repeat=args.repeat,
+                                 progress=lambda name: status.update(f"running {name}"))
+    console.print(accuracy_rich(report))
+    if args.json:
+        _write_json(args.json, report)
+        console.print(f"wrote {args.json}")
+    if args.plot:
+        from .plots import error_vs_time
+        console.print(f"wrote {error_vs_time(report, args.plot)}")
+    return 0
+
+
+def parse_ns(text: str | None):
+    if text is None:
+        return None
+    out = []
+    try:
+        for part in text.split(","):
+            lo, sep, hi = part.partition("-")
+            out += list(range(int(lo), int(hi) + 1)) if sep else [int(lo)]
+    except ValueError:
+        raise UsageError("--n", f"expected numbers like 2,3,5 or 2-16, got {text!r}") from None
+    if not out or any(not 2 <= n <= 255 for n in out):
+        raise UsageError("--n", f"N must be in 2..255, got {text!r}")
+    return tuple(sorted(set(out)))
+
+
+def stability_command(args) -> int:
+    from ..shader import load
+    from .extremes import extreme_cases
+    from .stability import SweepConfig, sweep
+    from .tables import extremes_rich, kinds_rich, stability_rich
+    _png(args.heatmap, "--heatmap")
+    config = SweepConfig.quick() if args.quick else SweepConfig()
+    ns = parse_ns(args.n)
+    if ns:
+        config.ns = ns
+    if args.half_width is not None:
+        if not 0 <= args.half_width <= 4096:
+            raise UsageError("--half-width", f"must be 0..4096, got {args.half_width}")
+        config.half_width = args.half_width
+    shader = load(args.shader)
+    console = _console()
+    with console.status("sweeping") as status:
+        result = sweep(shader, config, progress=lambda what: status.update(f"sweeping {what}"))
+        extremes = None if args.no_extremes else extreme_cases(shader)
+    console.print(stability_rich(result))
+    console.print(kinds_rich(result))
+    if extremes is not None:
+        for table in extremes_rich(extremes):
+            console.print(table)
+        console.print("crashes: " + ("none" if not extremes["crashes"] else
+                                     "; ".join(extremes["crashes"])))
+    if args.json:
+        _write_json(args.json, {"stability": result, "extremes": extremes})
+        console.print(f"wrote {args.json}")
+    if args.heatmap:
+        from .plots import stability_heatmap
+        console.print(f"wrote {stability_heatmap([result], args.heatmap)}")
+    return 0

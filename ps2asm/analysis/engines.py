@@ -1,0 +1,131 @@
+"""The engines a report compares, each a named way to run one pixel/vertex shader.
+
+Interpreter: every precision format (ref, fp32, fp24, fp16) and every hardware profile; the
+specialised program on the interpreter (the faster engine: ``ps2asm.passes.specialize`` with
+the workload's constants); GLSL on Mesa llvmpipe, plain and with fp16/fp24 emulation.  An
+engine that cannot run here (no GL, no specialiser) is listed with the reason instead.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from ..numerics import PROFILES
+
+FORMAT_NAMES = ("ref", "fp32", "fp24", "fp16")
+GL_TARGET = "glsl450"  # the target meant to be bit-identical to the interpreter (precise)
+
+
+@dataclass
+class Engine:
+    name: str
+    family: str                      # "interp" | "interp-specialized" | "gl"
+    precision: str | None = None     # interpreter precision / GL emulation
+    profile: str | None = None
+    runner: Callable | None = None   # (shader, inputs, constants, textures) -> RunResult
+    unavailable: str | None = None   # why it cannot run here
+    notes: list = field(default_factory=list)
+
+
+def _interp(precision=None, profile=None):
+    def run(shader, inputs, constants, textures):
+        return shader.run(inputs=inputs, constants=constants, textures=textures,
+                          precision=precision, profile=profile)
+    return run
+
+
+def _specialized(constants_key):
+    cache = {}
+
+    def run(shader, inputs, constants, textures):
+        # specialise once per (shader, constants); the pass is not what is being timed
+        key = (id(shader), constants_key(constants))
+        if key not in cache:
+            from ..passes import specialize
+            from ..shader import from_program
+            cache[key] = from_program(specialize(shader, constants=constants).program,
+                                        lenient=True)
+        return cache[key].run(inputs=inputs, constants=constants, textures=textures,
+                              precision="fp32")
+    return run
+
+
+def _gl(emulate=None):
+    def run(shader, inputs, constants, textures):
+        from ..gl import run_glsl
+        return run_glsl(shader, inputs=inputs, constants=constants, textures=textures,
+                        target=GL_TARGET, emulate=emulate)
+    return run
+
+
+def _constants_key(constants):
+    return tuple(sorted((str(k), repr(v)) for k, v in (constants or {}).items()))
+
+
+def gl_status() -> str | None:
+    """None when GL runs here, else the reason it does not."""
+    try:
+        from ..gl import available
+        ok, why = available()
+    except Exception as exc:  # noqa: BLE001 - any import/driver failure means "no GL"
+        return f"{type(exc).__name__}: {exc}"
+    return None if ok else str(why)
+
+
+def all_engines(*, gl: bool = True, specialized: bool = True) -> list[Engine]:
+    """Every engine of the report, in table order (ref first: the reference)."""
+    out = [Engine(f"interp {p}", "interp", precision=p, runner=_interp(precision=p))
+           for p in FORMAT_NAMES]
+    out += [Engine(f"interp profile {name}", "interp", profile=name,
+                   runner=_interp(profile=name)) for name in PROFILES]
+    if specialized:
+        try:
+            from ..passes import specialize  # noqa: F401
+            out.append(Engine("interp fp32 specialized", "interp-specialized",
+                              precision="fp32", runner=_specialized(_constants_key)))
+        except ImportError as exc:
+            out.append(Engine("interp fp32 specialized", "interp-specialized",
+                              unavailable=f"no specialiser: {exc}"))
+    why = gl_status() if gl else "GL engines not requested (--no-gl)"
+    for emulate in (None, "fp16", "fp24"):
+        name = "gl llvmpipe" + (f" emulate {emulate}" if emulate else "")
+        out.append(Engine(name, "gl", precision=emulate or "fp32", runner=_gl(emulate),
+                          unavailable=why))
+    return out
+
+
+def engine_by_name(name: str, **kw) -> Engine:
+    """An engine by its table name, or by a short name: ref/fp32/fp24/fp16, a profile name,
+    'gl', 'gl-fp16', 'gl-fp24', 'specialized'."""
+    short = {p: f"interp {p}" for p in FORMAT_NAMES}
+    short.update({p: f"interp profile {p}" for p in PROFILES})
+    short.update({"gl": "gl llvmpipe", "gl-fp16": "gl llvmpipe emulate fp16",
+                  "gl-fp24": "gl llvmpipe emulate fp24",
+                  "specialized": "interp fp32 specialized"})
+    wanted = short.get(name, name)
+    for e in all_engines(**kw):
+        if e.name == wanted:
+            return e
+    raise UsageError("engine", f"unknown engine {name!r}; expected one of "
+                               f"{', '.join(short)}")
+
+
+def timed(fn, repeat: int):
+    """(last result, median seconds) of ``repeat`` calls of ``fn()``."""
+    if not (isinstance(repeat, int) and repeat >= 1):
+        raise UsageError("repeat", f"must be a positive integer, got {repeat!r}")
+    times, result = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return result, statistics.median(times)
+
+
+def lanes_of(result) -> int:
+    return int(np.asarray(result.killed).size)

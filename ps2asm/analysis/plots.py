@@ -1,0 +1,96 @@
+"""PNG figures of the reports (matplotlib, Agg backend, written atomically)."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path) -> Path:
+    """Write beside the target and rename, so a failed plot leaves no half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def error_vs_time(report: dict, path, *, metric: str = "ulp_fp32", stat: str = "max") -> Path:
+    """Log-log scatter: seconds per megapixel against the worst error, one labelled point per
+    engine (an exact engine sits on the floor line at 0.5 of the metric's unit)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    floor = 0.5
+    for row in report["engines"]:
+        if "skipped" in row:
+            continue
+        err = row["worst"][metric][stat]
+        y = max(err, floor)
+        colour = {"interp": "tab:blue", "interp-specialized": "tab:green",
+                  "gl": "tab:red"}.get(row["family"], "tab:gray")
+        ax.scatter(row["seconds_per_mpx"], y, color=colour, s=36, zorder=3)
+        ax.annotate(row["engine"].replace("interp ", "").replace("profile ", ""),
+                    (row["seconds_per_mpx"], y), textcoords="offset points", xytext=(5, 3),
+                    fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.axhline(floor, color="0.8", lw=0.8, ls="--")
+    ax.set_xlabel("median seconds per megapixel")
+    unit = {"ulp_fp32": "fp32 ULPs", "abs": "output units", "steps8": "8-bit steps"}[metric]
+    ax.set_ylabel(f"{stat} error against interp ref ({unit}; exact plotted at {floor})")
+    ax.set_title(f"error against run time: {report['workload']} ({report['lanes']} lanes)",
+                 fontsize=9)
+    ax.grid(True, which="both", color="0.92")
+    path = _save(fig, path)
+    plt.close(fig)
+    return path
+
+
+def stability_heatmap(sweeps: list[dict], path, *, key: str = "wrong") -> Path:
+    """N x (format/profile) grid per shader (and blend), coloured by the lane count ``key``
+    (log scale), each cell labelled with its count (and its stray count after a slash)."""
+    plt = _pyplot()
+    panels = []
+    for sw in sweeps:
+        for blend in sw["config"]["blends"]:
+            panels.append((sw, blend))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 5.5), squeeze=False)
+    for ax, (sw, blend) in zip(axes[0], panels):
+        ns, cols = sw["config"]["ns"], sw["config"]["cases"]
+        grid = np.zeros((len(ns), len(cols)))
+        stray = np.zeros_like(grid)
+        for r in sw["results"]:
+            if r["blend"] == blend:
+                grid[ns.index(r["n"]), cols.index(r["case"])] += r[key]
+                stray[ns.index(r["n"]), cols.index(r["case"])] += r["stray"]
+        im = ax.imshow(np.log10(1 + grid), cmap="magma_r", aspect="auto",
+                       vmin=0, vmax=max(1.0, float(np.log10(1 + grid.max()))))
+        for i in range(len(ns)):
+            for j in range(len(cols)):
+                text = f"{int(grid[i, j])}" + (f"/{int(stray[i, j])}" if stray[i, j] else "")
+                ax.text(j, i, text, ha="center", va="center", fontsize=5,
+                        color="white" if grid[i, j] > 0.3 * max(grid.max(), 1) else "black")
+        ax.set_xticks(range(len(cols)), cols, rotation=60, fontsize=7)
+        ax.set_yticks(range(len(ns)), [str(n) for n in ns], fontsize=7)
+        ax.set_ylabel("N")
+        ax.set_title(f"{Path(sw['shader']).name}, blend {blend:g}\n{key} lanes (/ stray)",
+                     fontsize=8)
+        fig.colorbar(im, ax=ax, fraction=0.04, label="log10(1 + lanes)")
+    path = _save(fig, path)
+    plt.close(fig)
+    return path

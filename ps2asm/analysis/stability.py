@@ -1,0 +1,289 @@
+"""Stiff cases of the hologram mapping: DP swept over every float32 value near each boundary.
+
+For N frames per side the exact mapping of a float32 DP is ``k = floor(clamp(DP, 0, 1) * N^2)``
+clamped to ``0 .. N^2-1``, frame k at column ``k mod N`` and row ``floor(k / N)``.  The sweep
+takes every float32 within ``+-half_width`` ULPs of each frame boundary ``k/N^2`` and row
+boundary ``j/N`` (the row boundaries are frame boundaries too, so the union is deduplicated),
+runs the shader once per (N, blend, format or profile) over all those lanes, and reads the
+texture coordinates of every lookup off a recording sampler (``CoordinateProbe``).
+
+Per lookup with frame offset o (the hologram contract: k, k-1, k+1 in program order) the
+selected frame is ``floor(v*N)*N + floor(u*N)`` (rows and columns clamped like the atlas's
+clamp addressing; float64 is exact for these products).  A lookup counts when the exact
+output uses it: the centre always, k-1 when blend > 0 and the exact fraction f < 1/2, k+1
+when blend > 0 and f > 1/2.
+
+Counts per case: ``wrong`` lanes (any counted lookup's frame, row or column differs from the
+exact one); ``stray`` lanes, whose frame is not the exact frame of *any* DP within 2 ULPs of
+the format under test (so not a boundary rounding but a formulation error: a frame no nearby
+DP selects, e.g. the row of one product with the column of another); the ``seam`` (for each
+boundary the float32 ULP span from the first to the last wrong lane, the maximum over
+boundaries; ``2*half_width+1`` means the whole window); and the largest uv error in texels of
+a 1024^2 atlas over lookups that picked the right frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from ..diagnostics import UsageError
+from ..interp.textures import Texture
+from ..numerics import PROFILES, get_profile
+from ..testing.ulp import ulp_of
+
+ATLAS_TEXELS = 1024
+LOOKUP_OFFSETS = (0, -1, 1)          # hologram contract: texld of k, k-1, k+1 in that order
+FORMATS = ("ref", "fp32", "fp24", "fp16")
+WINDOW_ULPS = 2                      # "a DP within 2 ULPs of the format" (see module doc)
+
+
+class CoordinateProbe(Texture):
+    """A texture that records the coordinates of every lookup (in call order) and samples a
+    tiny constant texel, so the run's cost is the shader's, not the atlas's."""
+
+    def __init__(self, data=None):
+        super().__init__(np.zeros((2, 2, 4), np.float32) if data is None else data,
+                         address="clamp")
+        self.calls: list[np.ndarray] = []
+
+    def sample(self, coords, lod=None, out_dtype=np.float32):
+        self.calls.append(np.array(coords, np.float64))
+        return super().sample(coords, lod=lod, out_dtype=out_dtype)
+
+    def lookups(self, count: int, lanes: int) -> list[np.ndarray]:
+        """Coordinates per lookup: the interpreter runs every texld once per tile, in program
+        order, tile after tile (ps_2_0 has no dynamic flow control)."""
+        if len(self.calls) % count:
+            raise RuntimeError(f"{len(self.calls)} lookups recorded for {count} texld")
+        out = [np.concatenate(self.calls[j::count]) for j in range(count)]
+        if any(len(c) != lanes for c in out):
+            raise RuntimeError("recorded lookups do not cover the lanes")
+        return out
+
+
+# -- float32 grid --------------------------------------------------------------------------
+def _ordered(x: np.ndarray) -> np.ndarray:
+    """float32 -> int64 such that adjacent floats differ by 1 and -0 == +0."""
+    b = np.asarray(x, np.float32).view(np.int32).astype(np.int64)
+    return np.where(b < 0, -(b & 0x7FFFFFFF), b)
+
+
+def _from_ordered(i: np.ndarray) -> np.ndarray:
+    i = np.asarray(i, np.int64)
+    b = np.where(i < 0, (-i) | 0x80000000, i).astype(np.uint32)
+    return b.view(np.float32)
+
+
+def boundaries(n: int) -> list[Fraction]:
+    """Frame boundaries k/N^2 and row boundaries j/N, deduplicated, ascending."""
+    return sorted({Fraction(k, n * n) for k in range(n * n + 1)} |
+                  {Fraction(j, n) for j in range(n + 1)})
+
+
+def sweep_values(n: int, half_width: int):
+    """(DP float32 lanes, boundary index per lane, ULP offset per lane from the float32 nearest
+    the boundary): every float32 within +-half_width ULPs of every boundary."""
+    dps, which, offs = [], [], []
+    steps = np.arange(-half_width, half_width + 1, dtype=np.int64)
+    for b, frac in enumerate(boundaries(n)):
+        centre = _ordered(np.float32(float(frac)))  # float64 then float32: within 1 ULP
+        dps.append(_from_ordered(centre + steps))
+        which.append(np.full(steps.size, b))
+        offs.append(steps)
+    return np.concatenate(dps), np.concatenate(which), np.concatenate(offs)
+
+
+def exact_whole(dp, n: int) -> np.ndarray:
+    """floor(clamp(dp, 0, 1) * N^2), exactly: dp carries at most 26 significant bits here
+    and N^2 at most 16, so the float64 product is exact.  N^2 at DP = 1 (the contract clamps
+    k and each neighbour afterwards, so k-1 at DP = 1 is the last frame too)."""
+    d = np.clip(np.asarray(dp, np.float64), 0.0, 1.0)
+    return np.floor(d * (n * n)).astype(np.int64)
+
+
+def exact_frame(dp, n: int, offset: int = 0) -> np.ndarray:
+    """The frame of lookup k + offset: clamp(floor(clamp(dp, 0, 1) * N^2) + offset)."""
+    return np.clip(exact_whole(dp, n) + offset, 0, n * n - 1)
+
+
+def exact_fraction(dp, n: int) -> np.ndarray:
+    x = np.clip(np.asarray(dp, np.float64), 0.0, 1.0) * (n * n)
+    return x - np.floor(x)
+
+
+def window(dp: np.ndarray, fmt) -> np.ndarray:
+    """Half-width of the DP interval whose frames count as boundary rounding, per lane (0 for
+    the float64 reference: its products of float32 DP are exact)."""
+    if isinstance(fmt, str) and fmt == "ref":
+        return np.zeros(dp.shape)
+    return WINDOW_ULPS * ulp_of(np.asarray(dp, np.float64), fmt)
+
+
+# -- the cases -----------------------------------------------------------------------------
+@dataclass
+class Case:
+    label: str                  # column name: a format or a profile
+    precision: str | None
+    profile: str | None
+    fmt: object                 # the full register Format (for ULP windows), or "ref"
+
+
+def cases() -> list[Case]:
+    out = [Case(f, f, None, "ref" if f == "ref" else get_profile(precision=f).full)
+           for f in FORMATS]
+    out += [Case(name, None, name, prof.full) for name, prof in PROFILES.items()]
+    return out
+
+
+@dataclass
+class SweepResult:
+    n: int
+    blend: float
+    case: str
+    lanes: int
+    wrong: int
+    wrong_frame: int
+    wrong_row: int
+    wrong_col: int
+    stray: int
+    seam_ulps: int
+    uv_error_texels: float
+    examples: dict = field(default_factory=dict)  # kind -> lane indices (wrong, stray)
+
+    def as_dict(self) -> dict:
+        d = dict(self.__dict__)
+        d["examples"] = {k: [int(i) for i in v] for k, v in self.examples.items()}
+        return d
+
+
+def run_probe(shader, dp, uv, n, blend, case: Case):
+    """Lookup coordinates [(lanes, 2)] per texld of one interpreter run over ``dp``."""
+    probe = CoordinateProbe()
+    texlds = count_lookups(shader)
+    inputs = {"t0": np.broadcast_to(np.asarray(uv, np.float32), (dp.size, 2)),
+              "t1": np.asarray(dp, np.float32)[:, None]}
+    constants = {"c0": (float(n), 0.0, 0.0, 0.0), "c1": (float(blend), 0.0, 0.0, 0.0)}
+    shader.run(inputs=inputs, constants=constants, textures={"s0": probe},
+               precision=case.precision, profile=case.profile)
+    return probe.lookups(texlds, dp.size)
+
+
+def count_lookups(shader) -> int:
+    from ..ir import TEXTURE_LOOKUPS
+    count = sum(1 for ins in shader.program.instructions if ins.opcode in TEXTURE_LOOKUPS)
+    if count != len(LOOKUP_OFFSETS):
+        raise UsageError("shader", f"the stability sweep needs the hologram contract's "
+                                   f"{len(LOOKUP_OFFSETS)} lookups (k, k-1, k+1); "
+                                   f"{shader.filename} has {count}")
+    return count
+
+
+def selected(coords: np.ndarray, n: int):
+    """(frame, row, column) a lookup reads: clamp addressing keeps rows/columns in range; a
+    NaN coordinate selects nothing (-1)."""
+    u, v = coords[:, 0], coords[:, 1]
+    bad = ~(np.isfinite(u) & np.isfinite(v))
+    with np.errstate(all="ignore"):
+        col = np.clip(np.floor(np.nan_to_num(u) * n), 0, n - 1).astype(np.int64)
+        row = np.clip(np.floor(np.nan_to_num(v) * n), 0, n - 1).astype(np.int64)
+    col[bad] = -1
+    row[bad] = -1
+    return np.where(bad, -1, row * n + col), row, col
+
+
+def classify(lookups, dp, which, offsets, uv, n, blend, case: Case, half_width: int,
+             keep_examples: int = 3) -> SweepResult:
+    f = exact_fraction(dp, n)
+    w = window(dp, case.fmt)
+    wrong = np.zeros(dp.size, bool)
+    wf = np.zeros(dp.size, bool)
+    wr = np.zeros(dp.size, bool)
+    wc = np.zeros(dp.size, bool)
+    stray = np.zeros(dp.size, bool)
+    uv_err = 0.0
+    for coords, o in zip(lookups, LOOKUP_OFFSETS):
+        used = np.ones(dp.size, bool) if o == 0 else (
+            (f < 0.5) if o < 0 else (f > 0.5)) & (blend > 0)
+        kj = exact_frame(dp, n, o)
+        frame, row, col = selected(coords, n)
+        bad_f = used & (frame != kj)
+        bad_r = used & (row != kj // n)
+        bad_c = used & (col != kj % n)
+        wf |= bad_f
+        wr |= bad_r
+        wc |= bad_c
+        wrong |= bad_f | bad_r | bad_c
+        stray |= used & ((frame < exact_frame(dp - w, n, o)) | (frame > exact_frame(dp + w, n, o)))
+        ok = used & ~bad_f
+        if ok.any():
+            ue = ((kj % n) + uv[0]) / n
+            ve = ((kj // n) + uv[1]) / n
+            err = np.maximum(np.abs(coords[:, 0] - ue), np.abs(coords[:, 1] - ve))[ok]
+            uv_err = max(uv_err, float(np.nanmax(np.where(np.isfinite(err), err, np.inf)))
+                         * ATLAS_TEXELS)
+    seam = 0
+    if wrong.any():
+        for b in np.unique(which[wrong]):
+            sel = wrong & (which == b)
+            seam = max(seam, int(offsets[sel].max() - offsets[sel].min() + 1))
+    examples = {"stray": _spread(np.flatnonzero(stray), keep_examples),
+                "boundary": _spread(np.flatnonzero(wrong & ~stray), keep_examples)}
+    return SweepResult(n, float(blend), case.label, int(dp.size), int(wrong.sum()),
+                       int(wf.sum()), int(wr.sum()), int(wc.sum()), int(stray.sum()), seam,
+                       uv_err, examples)
+
+
+def _spread(idx: np.ndarray, count: int) -> np.ndarray:
+    if idx.size <= count:
+        return idx
+    return idx[np.linspace(0, idx.size - 1, count).round().astype(int)]
+
+
+@dataclass
+class SweepConfig:
+    ns: tuple = tuple(range(2, 17))
+    blends: tuple = (0.0, 1.0)
+    half_width: int = 64
+    uv: tuple = (0.5, 0.5)
+    case_labels: tuple | None = None      # None: every format and profile
+    traces_per_case: int = 3              # N values per case whose wrong lanes are traced
+
+    @classmethod
+    def quick(cls) -> "SweepConfig":
+        return cls(ns=(2, 3, 5, 7, 12, 16), half_width=8, traces_per_case=1)
+
+
+def sweep(shader, config: SweepConfig | None = None, progress=None) -> dict:
+    """The whole stiff-case sweep of one shader: results per (N, blend, case) and the kinds of
+    deviation the traces found."""
+    from .deviations import trace_kinds
+    config = config or SweepConfig()
+    chosen = [c for c in cases() if config.case_labels is None or c.label in config.case_labels]
+    if not chosen:
+        raise UsageError("cases", f"no such format or profile: {config.case_labels}")
+    uv = tuple(float(x) for x in config.uv)
+    results, kinds = [], {}
+    traced = {}  # (case, blend, category) -> N values traced so far
+    for n in config.ns:
+        dp, which, offsets = sweep_values(n, config.half_width)
+        for case in chosen:
+            if progress:
+                progress(f"N={n} {case.label}")
+            for blend in config.blends:
+                lookups = run_probe(shader, dp, uv, n, blend, case)
+                res = classify(lookups, dp, which, offsets, uv, n, blend, case,
+                               config.half_width)
+                results.append(res)
+                wanted = [cat for cat, idx in res.examples.items() if len(idx) and
+                          traced.get((case.label, blend, cat), 0) < config.traces_per_case]
+                for cat in wanted:
+                    traced[(case.label, blend, cat)] = traced.get((case.label, blend, cat), 0) + 1
+                if wanted:
+                    trace_kinds(kinds, shader, res, dp, uv, n, blend, case, lookups, wanted)
+    return {"shader": shader.filename, "config": {
+        "ns": list(config.ns), "blends": list(config.blends), "half_width": config.half_width,
+        "uv": list(uv), "cases": [c.label for c in chosen], "window_ulps": WINDOW_ULPS},
+        "results": [r.as_dict() for r in results],
+        "kinds": sorted(kinds.values(), key=lambda k: -k["lanes"])}
