@@ -24,8 +24,6 @@ INIT, VALUE = 1, 2
 _NO_NARROW = SCALAR_OUTPUTS | {RegisterFile.RENDER_TARGET}
 _ZERO_OK = (RegisterFile.TEMP, RegisterFile.TEXCOORD_OUT, RegisterFile.COLOR_OUT,
             RegisterFile.POSITION_OUT)
-_KEEP = (Opcode.TEXKILL, Opcode.CALL, Opcode.CALLNZ, Opcode.RET, Opcode.LABEL, Opcode.IF,
-         Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP, Opcode.LOOP, Opcode.ENDLOOP)
 
 
 class Live:
@@ -87,7 +85,8 @@ def _narrow(ins: Instruction, need: set) -> WriteMask:
     if info.dst_masks is None:
         return WriteMask.of(need)
     fits = [WriteMask.parse(m) for m in info.dst_masks]
-    fits = [m for m in fits if need <= set(m.components) and set(m.components) <= set(old.components)]
+    old_set = set(old.components)
+    fits = [m for m in fits if need <= set(m.components) <= old_set]
     return min(fits, key=len) if fits else old
 
 
@@ -172,8 +171,8 @@ class Eliminator:
         init = {c for c, lv in levels.items() if lv == INIT}
         if not value and not init:
             return []
-        if not value and self.zero is not None and ins.opcode is not Opcode.MOVA and (
-                reg.file in _ZERO_OK or (reg.file is RegisterFile.RENDER_TARGET and len(init) == 4)):
+        zero_ok = reg.file in _ZERO_OK or (reg.file is RegisterFile.RENDER_TARGET and len(init) == 4)
+        if not value and self.zero is not None and ins.opcode is not Opcode.MOVA and zero_ok:
             live.kill(reg, init)
             return [Instruction(Opcode.MOV, Dst(reg, WriteMask.of(init)), (Src(self.zero),),
                                 span=ins.span)]

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..ir import (INSTRUCTIONS, IDENTITY, Instruction, Opcode, Register, RegisterFile, Role, Src,
+from ..ir import (INSTRUCTIONS, Instruction, Opcode, Register, RegisterFile, Role, Src,
                   components_read)
 from . import facts as F
 from .pool import ConstantPool
@@ -245,5 +245,3 @@ def _writes(nodes: list, sub_writes: dict | None = None) -> set:
             out |= {(s.register, c) for s in ins.srcs[1:] for c in range(4)}
     return out
 
-
-__all__ = ["Folder", "const_keys", "IDENTITY"]

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..diagnostics import UsageError
-from ..ir import Program, Register, RegisterFile, SamplerType
+from ..ir import Program, RegisterFile
 from . import options
 from .cleanup import cleanup
 from .dce import INIT, VALUE, Eliminator, Live
@@ -133,4 +133,4 @@ def specialize(program_or_shader, *, constants=None, consume=None, textures=None
     return SpecializeResult(new, Stats.of(info), Stats.of(new_info), new_info)
 
 
-__all__ = ["SpecializeResult", "Stats", "specialize", "Register", "SamplerType"]
+__all__ = ["SpecializeResult", "Stats", "specialize"]
