@@ -36,7 +36,14 @@ profile's zero rules, ``mova`` rounds half away from zero exactly, relative read
 constant file give vec4(0), texkill tests all four components, texldp divides explicitly.
 glsl450 puts ``precise`` on every register and intermediate so nothing is folded or fused;
 it is the target meant to be bit-identical to the interpreter on llvmpipe for + - * /
-sqrt, selects, floor and the emulated rounding.  Not bit-identical by construction (ULP
+sqrt, selects, floor and the emulated rounding.  Targets without ``precise`` get
+``invariant`` where the linking rules allow it, which makes Mesa keep the computations
+feeding those outputs exact too (measured): fragment colour outputs in glsl330/es300,
+gl_Position in glsl330/es100/es300, vertex varyings in es300 only (GLSL < 4.30 and ES 1.00
+require vs outputs and fs inputs to agree on ``invariant``, and a host's pass-through shader
+must still link).  Elsewhere (all of glsl110; varyings in glsl330/es100; ES 1.00 fragment
+output) Mesa may factor ``a*b + a*c`` into ``a*(b + c)`` or fold ``x*0``: those are not
+bit-identical, by about an ulp.  Not bit-identical by construction (ULP
 bounds in the agreement tests): exp2, log2, sin, cos, pow (llvmpipe: <= 3, mostly exact,
 mostly exact, <= 32 float32 ulp) and rsq/nrm (1.0/sqrt rounds twice where the interpreter
 rounds a float64 value once: <= 1 ulp), and fp24 emulation (float32 steps then fp24

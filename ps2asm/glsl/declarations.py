@@ -159,14 +159,17 @@ def assemble(em, main_rows):
 def _output_binding(em, reg: Register, t, vertex: bool, out: _Text):
     f = reg.file
     if vertex:
-        if f is RegisterFile.POSITION_OUT:
-            return "gl_Position", "vec4", None
-        if f is RegisterFile.POINT_SIZE_OUT:
-            return "gl_PointSize", "float", None
+        if f in (RegisterFile.POSITION_OUT, RegisterFile.POINT_SIZE_OUT):
+            name = "gl_Position" if f is RegisterFile.POSITION_OUT else "gl_PointSize"
+            if t.invariant_position:
+                out.add(f"invariant {name};")
+            return name, ("vec4" if name == "gl_Position" else "float"), None
         name = varying_name(reg)
         gtype = "float" if f is RegisterFile.FOG_OUT else "vec4"
         loc = varying_location(reg) if t.varying_locations else None
         decl = "out" if t.modern_io else "varying"
+        if t.invariant_varyings:
+            decl = f"invariant {decl}"
         if loc is not None:
             decl = f"layout(location = {loc}) {decl}"
         out.add(f"{decl} {gtype} {name};")
@@ -184,7 +187,8 @@ def _output_binding(em, reg: Register, t, vertex: bool, out: _Text):
                       for r in em.res.outputs)
         return (f"gl_FragData[{reg.index}]" if several else "gl_FragColor"), "vec4", None
     name = f"ps_oC{reg.index}"
-    out.add(f"layout(location = {reg.index}) out vec4 {name};")
+    inv = "invariant " if t.invariant_fragment_outputs else ""
+    out.add(f"layout(location = {reg.index}) {inv}out vec4 {name};")
     return name, "vec4", reg.index
 
 

@@ -21,11 +21,11 @@ bits, so rounding the float32 result equals rounding the exact one).  fp24 needs
 interpreter computes fp24 runs in float64), so for fp24 every + - * / goes through
 ``exact_step_helpers``: the float32 result and its exact error term (TwoSum, Dekker's
 product, the division residual) are rounded together.  Those error-free transformations
-need the compiler to keep ``(a + b) - a`` as written: glsl450 marks them ``precise`` and is
-bit-identical on llvmpipe; glsl330 and es300 have no ``precise`` (glslang rejects it under
-GL_ARB_gpu_shader5 in 3.30) and Mesa simplifies them, so there fp24 emulation is within one
-fp24 ulp per step (a step whose float32 result lands on an fp24 tie, ~1 lane in 2000 in the
-hologram shader), not bit-identical.
+need the compiler to keep ``(a + b) - a`` as written: glsl450 marks them ``precise``;
+glsl330 and es300 have no ``precise`` (glslang rejects it under GL_ARB_gpu_shader5 in 3.30)
+but their fragment outputs are ``invariant``, which Mesa honours the same way, so fragment
+shaders are bit-identical there as well.  Where neither applies (vertex varyings in
+glsl330) Mesa may simplify the transformations and a step can be one fp24 ulp off.
 llvmpipe flushes float32 denormals in arithmetic; no fp24/fp16 value is a float32 denormal,
 so only inputs that are float32 denormals (and round to zero in every narrower format
 anyway) can differ, in the sign of that zero at most.

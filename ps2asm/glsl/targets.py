@@ -21,6 +21,14 @@ class Target:
     multiple_render_targets: bool  # more than one colour output without an extension
     depth_output: bool  # gl_FragDepth without an extension
     constant_loop_bounds: bool  # ES 1.00 appendix A: for-loops need constant bounds
+    # `invariant` on outputs where there is no `precise`: Mesa then keeps every computation
+    # feeding them exact (no a*b + a*c -> a*(b + c), no x*0 -> 0): measured on llvmpipe
+    # GLSL < 4.30 and ES 1.00 require vs outputs and fs inputs to agree on `invariant`, so
+    # varyings are marked only where that rule is gone (ES 3.00): a pass-through shader of a
+    # host must link with ours.
+    invariant_position: bool = False  # invariant gl_Position / gl_PointSize
+    invariant_varyings: bool = False
+    invariant_fragment_outputs: bool = False
 
     @property
     def legacy_texture_names(self) -> bool:
@@ -36,7 +44,8 @@ TARGETS: dict[str, Target] = {t.name: t for t in [
     Target("glsl330", "#version 330 core", es=False, modern_io=True, bit_casts=True,
            pack_half=False, precise=False, varying_locations=False, bindings=False,
            volume_textures=True, multiple_render_targets=True, depth_output=True,
-           constant_loop_bounds=False),
+           constant_loop_bounds=False, invariant_position=True,
+           invariant_fragment_outputs=True),
     Target("glsl450", "#version 450", es=False, modern_io=True, bit_casts=True,
            pack_half=True, precise=True, varying_locations=True, bindings=True,
            volume_textures=True, multiple_render_targets=True, depth_output=True,
@@ -44,11 +53,12 @@ TARGETS: dict[str, Target] = {t.name: t for t in [
     Target("es100", "#version 100", es=True, modern_io=False, bit_casts=False,
            pack_half=False, precise=False, varying_locations=False, bindings=False,
            volume_textures=False, multiple_render_targets=False, depth_output=False,
-           constant_loop_bounds=True),
+           constant_loop_bounds=True, invariant_position=True),
     Target("es300", "#version 300 es", es=True, modern_io=True, bit_casts=True,
            pack_half=True, precise=False, varying_locations=False, bindings=False,
            volume_textures=True, multiple_render_targets=True, depth_output=True,
-           constant_loop_bounds=False),
+           constant_loop_bounds=False, invariant_position=True, invariant_varyings=True,
+           invariant_fragment_outputs=True),
 ]}
 
 

@@ -87,7 +87,9 @@ def exact_round(q: Fraction, fmt) -> float:
 
 def reference(x: np.ndarray, fmt) -> np.ndarray:
     out = np.empty(x.size, np.float64)
-    for i, v in enumerate(x.astype(np.float64)):
+    with np.errstate(invalid="ignore"):
+        x = np.asarray(x, np.float32).astype(np.float64)
+    for i, v in enumerate(x):
         if np.isnan(v):
             out[i] = np.nan if fmt.nan else float(max_finite_of(fmt))
         elif np.isinf(v):
