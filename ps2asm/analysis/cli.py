@@ -65,6 +65,7 @@ def add_report_parser(sub) -> None:
 def _console():
     """Rich console; wide when piped, so the tables stay readable in files and CI logs."""
     import sys
+    from rich.console import Console
     return Console(width=None if sys.stdout.isatty() else 220)
 
 
