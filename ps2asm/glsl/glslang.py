@@ -3,10 +3,10 @@ located diagnostics at the asm line the GLSL line came from.
 
 glslang prints diagnostics on stdout as ``ERROR: <string>:<line>: <message>``, string 0 for
 one file; it takes the version from the ``#version`` line and the stage from ``-S``.  One
-process per file costs 10-110 ms, so ``validate_many`` compiles many files of one stage in
-one call (glslang treats several file arguments as one program to link, so the files are
-compiled as separate invocations of ``--stdin``-free temp files in one directory, one
-process per stage and target group with ``-l`` off: each file is its own compilation unit).
+process costs 10-110 ms, so ``validate_many`` writes the files to a temp directory and runs
+one process per stage for all of them (without ``-l`` glslang compiles each file on its own
+and prints each file's name before its messages).  The Vulkan route (glsl450: ``-V -R --aml
+--amb``, then ``spirv-val``) writes one module per run, so it costs a process per file.
 """
 from __future__ import annotations
 
