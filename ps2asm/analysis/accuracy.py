@@ -70,7 +70,8 @@ def scene_workload(path, view: str | None = None) -> Workload:
     if mipmapped:
         notes.append("mip-mapped textures: bounding-box image lanes per view; GL skipped "
                      "(its point-per-lane runs have no derivatives)")
-    return Workload(f"{scene.name} ({prepared.ps.filename})", prepared.ps, batches,
+    from pathlib import Path
+    return Workload(f"{scene.name} ({Path(prepared.ps.filename).name})", prepared.ps, batches,
                     dict(scene.pixel.constants), prepared.textures, notes,
                     gl_ok=not mipmapped)
 

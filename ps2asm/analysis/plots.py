@@ -30,32 +30,36 @@ def _save(fig, path) -> Path:
     return path
 
 
-def error_vs_time(report: dict, path, *, metric: str = "ulp_fp32", stat: str = "max") -> Path:
-    """Log-log scatter: seconds per megapixel against the worst error, one labelled point per
-    engine (an exact engine sits on the floor line at 0.5 of the metric's unit)."""
+PANELS = (("ulp_fp32", "p99", "p99 error, fp32 ULPs"),
+          ("abs", "mean", "mean |error|, output units"))
+
+
+def error_vs_time(report: dict, path, *, panels=PANELS) -> Path:
+    """Log-log scatter of error against seconds per megapixel, one labelled point per engine,
+    one panel per (metric, statistic); an exact engine sits on the panel's floor line."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8, 5.5))
-    floor = 0.5
-    for row in report["engines"]:
-        if "skipped" in row:
-            continue
-        err = row["worst"][metric][stat]
-        y = max(err, floor)
-        colour = {"interp": "tab:blue", "interp-specialized": "tab:green",
-                  "gl": "tab:red"}.get(row["family"], "tab:gray")
-        ax.scatter(row["seconds_per_mpx"], y, color=colour, s=36, zorder=3)
-        ax.annotate(row["engine"].replace("interp ", "").replace("profile ", ""),
-                    (row["seconds_per_mpx"], y), textcoords="offset points", xytext=(5, 3),
-                    fontsize=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.axhline(floor, color="0.8", lw=0.8, ls="--")
-    ax.set_xlabel("median seconds per megapixel")
-    unit = {"ulp_fp32": "fp32 ULPs", "abs": "output units", "steps8": "8-bit steps"}[metric]
-    ax.set_ylabel(f"{stat} error against interp ref ({unit}; exact plotted at {floor})")
-    ax.set_title(f"error against run time: {report['workload']} ({report['lanes']} lanes)",
+    rows = [r for r in report["engines"] if "skipped" not in r]
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 5.5), squeeze=False)
+    colours = {"interp": "tab:blue", "interp-specialized": "tab:green", "gl": "tab:red"}
+    for ax, (metric, stat, label) in zip(axes[0], panels):
+        errs = [r["worst"][metric][stat] for r in rows]
+        positive = [e for e in errs if e > 0]
+        floor = min(positive) / 10 if positive else 1.0
+        for i, (row, err) in enumerate(zip(rows, errs)):
+            y = max(err, floor)
+            ax.scatter(row["seconds_per_mpx"], y, color=colours.get(row["family"], "tab:gray"),
+                       s=30, zorder=3)
+            name = row["engine"].replace("interp ", "").replace("profile ", "")
+            ax.annotate(name, (row["seconds_per_mpx"], y), textcoords="offset points",
+                        xytext=(4, (-9, 2, 11)[i % 3]), fontsize=6)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.axhline(floor, color="0.8", lw=0.8, ls="--")
+        ax.set_xlabel("median seconds per megapixel")
+        ax.set_ylabel(f"{label} against interp ref (exact: dashed floor)")
+        ax.grid(True, which="both", color="0.92")
+    fig.suptitle(f"error against run time: {report['workload']} ({report['lanes']} lanes)",
                  fontsize=9)
-    ax.grid(True, which="both", color="0.92")
     path = _save(fig, path)
     plt.close(fig)
     return path
@@ -69,7 +73,8 @@ def stability_heatmap(sweeps: list[dict], path, *, key: str = "wrong") -> Path:
     for sw in sweeps:
         for blend in sw["config"]["blends"]:
             panels.append((sw, blend))
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 5.5), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.6 * len(panels), 5.5), squeeze=False)
+    fig.subplots_adjust(wspace=0.45)
     for ax, (sw, blend) in zip(axes[0], panels):
         ns, cols = sw["config"]["ns"], sw["config"]["cases"]
         grid = np.zeros((len(ns), len(cols)))

@@ -11,7 +11,7 @@ def _g(v, digits=3) -> str:
 
 
 # -- accuracy --------------------------------------------------------------------------------
-ACCURACY_COLUMNS = ("engine", "max |err|", "p99 |err|", "max ulp", "mean ulp", "p99 ulp",
+ACCURACY_COLUMNS = ("engine", "max abs err", "p99 abs err", "max ulp", "mean ulp", "p99 ulp",
                     "max 8-bit", "mean 8-bit", "NaN≠", "ms", "s/Mpx")
 
 
@@ -44,9 +44,9 @@ def accuracy_rich(report: dict):
     return t
 
 
-def markdown(columns, rows) -> str:
+def markdown(columns, rows, left=(0,)) -> str:
     lines = ["| " + " | ".join(columns) + " |",
-             "|" + "|".join("---" if i == 0 else "---:" for i in range(len(columns))) + "|"]
+             "|" + "|".join("---" if i in left else "---:" for i in range(len(columns))) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     return "\n".join(lines)
 
