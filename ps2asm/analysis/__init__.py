@@ -3,7 +3,7 @@ cases of the hologram mapping (``stability``, ``extremes``).
 
     from ps2asm.analysis import accuracy, stability
     report = accuracy.accuracy_report(accuracy.shader_workload(shader, inputs, consts, texs))
-    sweep = stability.sweep(shader, ns=range(2, 17))
+    result = stability.sweep(shader, stability.SweepConfig(ns=(2, 3, 5), half_width=16))
 
 The console/JSON/PNG front ends are in ``cli`` (``ps2asm report accuracy|stability``).
 """
