@@ -134,6 +134,10 @@ def _flat(results) -> FlatResult:
 
 def run_engine(engine: Engine, work: Workload, repeat: int):
     """(flat result, median seconds of a whole pass over the batches)."""
+    prepare = getattr(engine.runner, "prepare", None)
+    if prepare is not None:
+        prepare(work.shader, work.constants)
+
     def once():
         return [engine.runner(work.shader, inputs, work.constants, work.textures)
                 for inputs in work.batches]

@@ -42,16 +42,21 @@ def _interp(precision=None, profile=None):
 def _specialized(constants_key):
     cache = {}
 
-    def run(shader, inputs, constants, textures):
-        # specialise once per (shader, constants); the pass is not what is being timed
+    def prepare(shader, constants):
+        # specialise once per (shader, constants), before timing: the pass is not what the
+        # report times
         key = (id(shader), constants_key(constants))
         if key not in cache:
             from ..passes import specialize
             from ..shader import from_program
             cache[key] = from_program(specialize(shader, constants=constants).program,
-                                        lenient=True)
-        return cache[key].run(inputs=inputs, constants=constants, textures=textures,
-                              precision="fp32")
+                                      lenient=True)
+        return cache[key]
+
+    def run(shader, inputs, constants, textures):
+        return prepare(shader, constants).run(inputs=inputs, constants=constants,
+                                              textures=textures, precision="fp32")
+    run.prepare = prepare
     return run
 
 
