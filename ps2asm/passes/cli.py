@@ -64,7 +64,9 @@ def _from_scene(path, shader):
     stage = getattr(scene, "pixel" if shader.profile.is_pixel else "vertex", None)
     constants = dict(getattr(stage, "constants", None) or {})
     consume = getattr(scene, "consume", None) if shader.profile.is_pixel else None
-    return constants, (",".join(consume) if consume else None)
+    # every scene texture is stored as RGBA8 (built-in atlases, PNG files): texels in [0, 1]
+    textures = {name: "unorm" for name in stage.textures} if shader.profile.is_pixel else {}
+    return constants, (",".join(consume) if consume else None), textures
 
 
 def specialize_command(args) -> int:
@@ -72,13 +74,13 @@ def specialize_command(args) -> int:
     from .specialize import specialize
     try:
         shader = load(args.shader)
-        constants, consume = {}, None
+        constants, consume, textures = {}, None, {}
         if args.scene:
-            constants, consume = _from_scene(args.scene, shader)
+            constants, consume, textures = _from_scene(args.scene, shader)
         for text in args.constant:
             name, value = _constant(text)
             constants[name] = value
-        textures = dict(_texture(t) for t in args.texture)
+        textures.update(dict(_texture(t) for t in args.texture))
         result = specialize(shader, constants=constants or None,
                             consume=args.consume or consume, textures=textures or None)
     except ShaderError as exc:
@@ -86,7 +88,7 @@ def specialize_command(args) -> int:
         return 1
     except UsageError as exc:
         print(f"ps2asm specialize: error: {exc}", file=sys.stderr)
-        return 2
+        return 1
     sys.stdout.write(result.text())
     sys.stdout.write("\n" + result.table())
     return 0

@@ -20,9 +20,19 @@ def test_specialize_prints_asm_and_table(tmp_path, capsys):
 def test_specialize_errors_exit_nonzero(tmp_path, capsys):
     path = tmp_path / "a.psh"
     path.write_text(TEXT)
-    assert main(["specialize", str(path), "-c", "c1"]) == 2
+    assert main(["specialize", str(path), "-c", "c1"]) == 1
     assert "cN=x,y,z,w" in capsys.readouterr().err
     assert main(["specialize", str(tmp_path / "missing.psh")]) == 1
     bad = tmp_path / "bad.psh"
     bad.write_text("ps_2_0\nmov oC0, r7\n")
     assert main(["specialize", str(bad)]) == 1
+
+
+def test_scene_option_takes_constants_outputs_and_texture_ranges(root, capsys):
+    # the shipped scene: blend 0 and an RGBA8 atlas, so the two neighbour lookups go away
+    assert main(["specialize", str(root / "shaders" / "hologram.psh"), "--scene",
+                 str(root / "shaders" / "hologram.scene.toml")]) == 0
+    out = capsys.readouterr().out
+    asm = out.split("\n\n")[0]
+    assert sum(line.startswith("texld") for line in asm.splitlines()) == 1
+    assert "texture slots            3       1      -2" in out
