@@ -17,6 +17,32 @@ EMULATING_TARGETS = ("glsl330", "glsl450", "es300")
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def exact_outputs(target: str, stage: str):
+    """Which output registers the emitter guarantees bit-identical on Mesa (a predicate on
+    "oC0", "oPos", ...): every output where the target has ``precise`` (glsl450); else the
+    ``invariant`` ones (Mesa keeps the computations feeding an invariant output exact):
+    fragment colours in glsl330/es300, gl_Position in glsl330/es100/es300, the varyings in
+    es300.  Elsewhere (all of glsl110, ES 1.00 fragments, glsl330/ES 1.00 varyings) Mesa
+    may factor a*b + a*c into a*(b + c): about an ulp, see ps2asm.glsl's docstring."""
+    from ps2asm.glsl import get_target
+    t = get_target(target)
+
+    def exact(reg: str) -> bool:
+        if t.precise:
+            return True
+        if stage == "fragment":
+            return reg.startswith("oC") and t.invariant_fragment_outputs
+        if reg in ("oPos", "oPts"):
+            return t.invariant_position
+        return t.invariant_varyings
+    return exact
+
+
+def targets_where(stage: str, reg: str, exact: bool) -> tuple[str, ...]:
+    """The FP32 targets on which ``reg`` of a ``stage`` shader is (or is not) exact."""
+    return tuple(t for t in FP32_TARGETS if exact_outputs(t, stage)(reg) == exact)
+
+
 @functools.cache
 def shader_file(name):
     """A shader of the repository's shaders/ folder, loaded once (a plain function, not a

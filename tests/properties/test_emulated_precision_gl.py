@@ -12,12 +12,11 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm import Texture
-from ps2asm.testing.ulp import ulp_distance
 
 from gl_engines import EMULATING_TARGETS, bits, both, first_differences, shader_file
 from gl_floats import frame_boundaries, near_points
@@ -32,6 +31,7 @@ def hologram():
 @given(precision=st.sampled_from(["fp16", "fp24"]), target=st.sampled_from(EMULATING_TARGETS),
        n=st.sampled_from([2, 3, 4, 8, 16]), blend=st.sampled_from([0.0, 1.0]),
        seed=st.integers(0, 2**32 - 1))
+@example(precision="fp24", target="glsl330", n=2, blend=1.0, seed=0)  # the double rounding
 def test_hologram_emulated_precision_bit_identical(gl_renderer, tally, precision,
                                                    target, n, blend, seed):
     rng = np.random.default_rng(seed)
@@ -46,21 +46,7 @@ def test_hologram_emulated_precision_bit_identical(gl_renderer, tally, precision
     ref, gl = both(hologram(), {"t0": t0, "t1": t1}, constants, {"s0": tex}, target=target,
                    precision=precision, emulate=precision)
     same = (bits(ref["oC0"]) == bits(gl["oC0"])).all(axis=-1)
-    if precision == "fp24":
-        # Known emitter gap (test_fp24_product_rounds_once below): a float32 product of two
-        # fp24 values can land exactly on an fp24 rounding tie, and rounding it again then
-        # differs by 1 fp24 ulp from the once-rounded product.  Such lanes are counted and
-        # allowed 1 ulp for each of the three roundings after the texel reads (mul, mad,
-        # mad: 3 ulps); the frame and texel choice happen before any product that can tie
-        # (DP * N has at most 22 significant bits), and a lane that picked another frame
-        # would be off by far more.
-        dist = ulp_distance(ref["oC0"], gl["oC0"], "fp24")
-        tally("hologram emulated fp24 (bit-identical but for double rounding, <= 3 ulps)",
-              lanes=same.size, double_rounded=int((~same).sum()))
-        assert dist.max() <= 3, f"fp24 {target} N={n} blend={blend}: " + first_differences(
-            ref["oC0"], gl["oC0"])
-        return
-    tally(f"hologram emulated {precision} (bit-identical)", lanes=same.size)
+    tally(f"hologram emulated {precision}, {target} (bit-identical)", lanes=same.size)
     assert same.all(), f"{precision} {target} N={n} blend={blend}: " + first_differences(
         ref["oC0"], gl["oC0"])
 
@@ -68,13 +54,12 @@ def test_hologram_emulated_precision_bit_identical(gl_renderer, tally, precision
 # Found by the property above (hologram.psh, N = 2, blend 1, seed 0): `mul r0, r0, r8.x` with
 # r0.w = fp24 0x3e5b5b and r8.x = fp24 0x3e85d7.  The exact product is 67706.5008 fp24 ulps
 # (rounds up: the interpreter's 0.5165634); its float32 rounding is 67706.5 exactly, a tie
-# that d3d_round_fp24 rounds to even (0.5165558).  The emitter must round the exact result
-# once (e.g. correct ties with the product's exact error, Veltkamp splitting; llvmpipe never
-# fuses).
-@pytest.mark.xfail(strict=True, reason="emitter: float32 op then fp24 rounding double-rounds")
+# that rounding the float32 product to even would get wrong (0.5165558).  The emitter now
+# rounds the float32 product together with its exact error (Dekker's product), once.
 @pytest.mark.parametrize("target", EMULATING_TARGETS)
 def test_fp24_product_rounds_once(gl_renderer, target):
-    shader = ps2asm.parse("ps_2_0\ndcl t0\ndcl t1\nmul r0, t0, t1\nmov oC0, r0\n")
+    shader = ps2asm.parse(  # a ps_2_0 instruction reads one t# register: copy t1 first
+        "ps_2_0\ndcl t0\ndcl t1\nmov r1, t1\nmul r0, t0, r1\nmov oC0, r0\n")
     a = float(Fraction(1) + Fraction(0x5b5b, 65536)) / 2  # fp24 0x3e5b5b
     b = float(Fraction(1) + Fraction(0x85d7, 65536)) / 2  # fp24 0x3e85d7
     inputs = {"t0": np.array([[a, 0, 0, 0]]), "t1": np.array([[b, 0, 0, 0]])}
