@@ -24,11 +24,15 @@ def gl_renderer():
 
 @pytest.fixture(scope="session")
 def tally():
-    """``tally(property, lanes=..., ambiguous=...)`` counts one example of a property."""
+    """``tally(property, lanes=..., ambiguous=...)`` counts one example of a property; a
+    count named ``max_...`` keeps the largest value instead of the sum."""
     def record(name: str, **counts: int) -> None:
         _TALLY[name]["examples"] += 1
         for key, value in counts.items():
-            _TALLY[name][key] += int(value)
+            if key.startswith("max_"):
+                _TALLY[name][key] = max(_TALLY[name][key], int(value))
+            else:
+                _TALLY[name][key] += int(value)
     return record
 
 
@@ -49,9 +53,17 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if not _TALLY:
         return
     terminalreporter.section("GL agreement tally")
+    total = {"examples": 0, "lanes": 0}
     for name, counts in sorted(_TALLY.items()):
-        terminalreporter.write_line(f"{name}: " + ", ".join(f"{k}={v}" for k, v in
-                                                            sorted(counts.items())))
+        rest = ", ".join(f"{k}={v}" for k, v in sorted(counts.items())
+                         if k not in ("examples", "lanes"))
+        terminalreporter.write_line(f"GL agreement: {counts['examples']} examples, "
+                                    f"{counts.get('lanes', 0)} lanes: {name}"
+                                    + (f" [{rest}]" if rest else ""))
+        for key in total:
+            total[key] += counts.get(key, 0)
+    terminalreporter.write_line(f"GL agreement total: {total['examples']} examples, "
+                                f"{total['lanes']} lanes")
     path = getattr(config, "_gl_agreement_path", None)
     if path:
         terminalreporter.write_line(f"written to {path}")

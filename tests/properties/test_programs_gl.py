@@ -1,19 +1,32 @@
 """Random programs: interpreter (fp32, "ieee") against their GLSL on llvmpipe.
 
 * Programs made only of exact operations must agree bit for bit (llvmpipe's + - * / floor
-  min max are IEEE float32, it never fuses, and the emitter writes dot products out).
+  min max are IEEE float32, it never fuses, and the emitter writes dot products out) on
+  every output the emitter protects from Mesa's inexact rewrites (``exact_outputs``:
+  everything in glsl450; colours in glsl330/es300; gl_Position in glsl330/es100/es300;
+  es300 varyings).
+* The other outputs (glsl110; ES 1.00 fragments; glsl330/ES 1.00 varyings) Mesa may
+  refactor: ``dp3 r0.x, c0.x, c0`` became c0.x * (c0.x + c0.y + c0.z) there, 1 ulp away.
+  A rewritten sum can cancel differently, so no ULP bound holds for arbitrary signs; the
+  property there runs positive programs (no negate, no subtraction, operands 0 or in
+  [0.5, 2]) and bounds the difference by the rounding count of each output (gl_rounding).
 * Each inexact operation, alone on random inputs, stays within a stated ULP bound.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 import ps2asm
+from ps2asm.ir import Definition, Instruction
 
-from gl_engines import FP32_TARGETS, bits, both, first_differences
+from gl_engines import (FP32_TARGETS, bits, both, exact_outputs, first_differences,
+                        targets_where)
+from gl_rounding import POSITIVE_OPS, relative_bound, rounding_exponents
 
 pytestmark = pytest.mark.gl
 
@@ -58,23 +71,40 @@ def _random_arguments(shader, rng, lanes=512):
     return inputs, constants, textures
 
 
+STAGES = {"ps_2_0": "fragment", "vs_2_0": "vertex"}
+# Registers whose exactness decides the target set: every ps output here is a colour; a vs
+# always writes oPos (exact on all targets but glsl110), its varyings only on some.
+_KEY_OUTPUT = {"fragment": "oC0", "vertex": "oPos"}
+REGRESSION = ("vs_2_0\ndcl_position v0\ndp3 r0.x, c0.x, c0\nmov oPos, c0\n"
+              "mov oT0.x, r0.x\n")  # Mesa factored the dp3 on glsl110 (1 ulp)
+
+
 @st.composite
-def exact_programs(draw):
+def exact_cases(draw):
+    """(program, target): exact operations, on a target that protects some of its outputs."""
     strategies = _strategies()
-    profile = draw(st.sampled_from(["ps_2_0", "vs_2_0"]))
-    return draw(strategies.programs(profile=profile, ops=EXACT_OPS))
+    profile = draw(st.sampled_from(sorted(STAGES)))
+    stage = STAGES[profile]
+    target = draw(st.sampled_from(targets_where(stage, _KEY_OUTPUT[stage], True)))
+    return draw(strategies.programs(profile=profile, ops=EXACT_OPS)), target
 
 
-@given(program=exact_programs(), target=st.sampled_from(FP32_TARGETS),
-       seed=st.integers(0, 2**32 - 1))
-def test_exact_programs_bit_identical(gl_renderer, tally, program, target, seed):
+@given(case=exact_cases(), seed=st.integers(0, 2**32 - 1))
+@example(case=(REGRESSION, "glsl450"), seed=5)
+@example(case=(REGRESSION, "es300"), seed=5)
+def test_exact_programs_bit_identical(gl_renderer, tally, case, seed):
+    program, target = case
     shader = _as_shader(program)
+    stage = STAGES[shader.profile.value]
     inputs, constants, textures = _random_arguments(shader, np.random.default_rng(seed))
     ref, gl = both(shader, inputs, constants, textures, target=target)
     live = ~ref.killed
     assert (ref.killed == gl.killed).all(), "killed masks differ"
-    tally("random exact programs (bit-identical)", lanes=int(live.sum()))
-    for reg in ref.keys():
+    exact = exact_outputs(target, stage)
+    checked = [reg for reg in ref.keys() if exact(reg)]
+    tally(f"random exact programs, {stage} {target} (bit-identical)",
+          lanes=int(live.sum()), outputs=len(checked))
+    for reg in checked:
         if reg == "oDepth":  # GL clamps gl_FragDepth to [0, 1]
             want = np.clip(ref[reg][..., :1], 0, 1)
             got = gl[reg][..., :1]
@@ -83,6 +113,82 @@ def test_exact_programs_bit_identical(gl_renderer, tally, program, target, seed)
         same = bits(want[live]) == bits(got[live])
         assert same.all(), f"{reg} on {target}:\n{shader.text()}\n" + first_differences(
             ref[reg][live], gl[reg][live])
+
+
+def _positive(program):
+    """The program with every negate dropped and every def value v made 0 (v = 0) or
+    0.5 + 0.75|v| (in [0.5, 2]): all values stay >= 0 and no product underflows."""
+    def src(s):
+        return dataclasses.replace(s, negate=False)
+
+    def statement(st_):
+        if isinstance(st_, Instruction):
+            return dataclasses.replace(st_, srcs=tuple(src(s) for s in st_.srcs))
+        if isinstance(st_, Definition) and st_.kind.value == "def":
+            values = tuple(0.0 if v == 0 else float(np.float32(0.5 + 0.75 * abs(v)))
+                           for v in st_.values)
+            return dataclasses.replace(st_, values=values)
+        return st_
+    return dataclasses.replace(program, statements=tuple(map(statement, program.statements)))
+
+
+@st.composite
+def factoring_cases(draw):
+    """(positive program, target) on a target where some of its outputs are unprotected."""
+    strategies = _strategies()
+    profile = draw(st.sampled_from(sorted(STAGES)))
+    stage = STAGES[profile]
+    key = "oC0" if stage == "fragment" else "oT0"
+    target = draw(st.sampled_from(targets_where(stage, key, False)))
+    program = draw(strategies.programs(profile=profile, ops=POSITIVE_OPS,
+                                       allow_texture=False, allow_flow=False))
+    # a vs without varyings (1 in 9) has nothing unprotected but on glsl110
+    assume(any(ins.dst is not None and ins.dst.register.file.is_output
+               and not exact_outputs(target, stage)(str(ins.dst.register))
+               for ins in program.instructions))
+    return _positive(program), target
+
+
+@given(case=factoring_cases(), seed=st.integers(0, 2**32 - 1))
+@example(case=(REGRESSION, "glsl110"), seed=5)
+def test_positive_programs_within_rounding_bound_where_mesa_factors(gl_renderer, tally,
+                                                                    case, seed):
+    # The unprotected outputs only (the protected ones are the property above).  Bound per
+    # output component: 2 gamma(e) / (1 - gamma(e)) relative, e its rounding count; lanes
+    # whose value leaves [2^-100, 2^100] (products of up to 8 steps can) are left out and
+    # counted: llvmpipe flushes denormals, and overflow breaks a relative bound.
+    program, target = case
+    shader = _as_shader(program)
+    stage = STAGES[shader.profile.value]
+    rng = np.random.default_rng(seed)
+    lanes = 512
+    inputs = {str(reg): np.where(rng.random((lanes, 4)) < 0.05, 0.0, rng.uniform(
+        0.5, 2.0, (lanes, 4))).astype(np.float32) for reg in shader.info.inputs}
+    defined = {str(r) for r in shader.info.definitions}
+    constants = {f"c{i}": rng.uniform(0.5, 2.0, 4).astype(np.float32)
+                 for i in shader.info.constants_read if f"c{i}" not in defined}
+    ref, gl = both(shader, inputs, constants, None, target=target)
+    exponents = rounding_exponents(shader.program)
+    exact = exact_outputs(target, stage)
+    worst, skipped, checked = 0.0, 0, 0
+    for reg in ref.keys():
+        if exact(reg) or reg not in exponents:
+            continue
+        want = ref[reg].astype(np.float64)
+        got = gl[reg].astype(np.float64)
+        allowed = relative_bound(exponents[reg])[None, :] * np.abs(want)
+        normal = (want == 0) | ((np.abs(want) >= 2.0**-100) & (np.abs(want) <= 2.0**100))
+        skipped += int((~normal).sum())
+        checked += 1
+        err = np.where(normal, np.abs(got - want), 0.0)
+        ratio = np.where(err > 0, err / np.maximum(allowed, 1e-300), 0.0)
+        worst = max(worst, float(ratio.max()))
+        assert (err <= allowed).all(), (
+            f"{reg} on {target}: error {err.max():.3g} over the rounding bound (exponents "
+            f"{exponents[reg]}):\n{shader.text()}\n" + first_differences(ref[reg], gl[reg]))
+    tally(f"random positive programs, {stage} {target} (rounding-count bound)",
+          lanes=lanes, outputs=checked, out_of_range=skipped,
+          max_percent_of_bound=int(np.ceil(100 * worst)))
 
 
 # One inexact instruction on random inputs: bound in float32 ULPs of the interpreter's result.
@@ -110,6 +216,6 @@ def test_inexact_ops_within_ulps(gl_renderer, tally, op, target):
     t0 = rng.uniform(lo, hi, (4096, 4)).astype(np.float32)
     ref, gl = both(shader, {"t0": t0}, None, None, target=target)
     dist = ulp_distance(ref["oC0"], gl["oC0"], "fp32")
-    tally(f"single {op} (bound {ulps} ulps)", lanes=t0.shape[0],
+    tally(f"single {op}, {target} (bound {ulps} ulps)", lanes=t0.shape[0],
           exact=int((dist == 0).all(axis=-1).sum()))
     assert dist.max() <= ulps, f"{op} {target}: {int(dist.max())} ulps"
