@@ -2,6 +2,8 @@
 
 ``ps2asm.testing.strategies``: Hypothesis strategies (``programs``, ``program_inputs``).
 ``ps2asm.testing.ulp``: ``assert_close``, ``ulp_distance``, ``ulp_of`` in ULPs of a format.
+``ps2asm.testing.grid``: ``run_on_grid``, ``uv_grid`` (a shader over a grid of pixel inputs);
+the pytest plugin ``ps2asm.testing.plugin`` offers it as the ``shader_grid`` fixture.
 """
 from importlib import import_module
 
@@ -15,6 +17,8 @@ def __getattr__(name):
     if name in _LAZY:
         module = import_module(f"{__name__}.strategies")
         return module if _LAZY[name] is None else getattr(module, name)
+    if name in ("run_on_grid", "uv_grid"):  # grids of inputs (ps2asm.testing.grid)
+        return getattr(import_module(f"{__name__}.grid"), name)
     if name in ("assert_close", "ulp_distance", "ulp_of"):  # ULP helpers (ps2asm.testing.ulp)
         return getattr(import_module(f"{__name__}.ulp"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
