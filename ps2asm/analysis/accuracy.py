@@ -59,7 +59,8 @@ def scene_workload(path, view: str | None = None) -> Workload:
                                        f"{', '.join(lbl for lbl, _ in views)} (or 0.."
                                        f"{len(views) - 1}, or all)")
         views = picked
-    mipmapped = any(getattr(t, "levels", 1) > 1 for t in prepared.textures.values())
+    from ..scene.pipeline import needs_derivatives
+    mipmapped = needs_derivatives(prepared.textures)
     batches = [scene_pixel_inputs(scene, prepared, eye, image=mipmapped) for _, eye in views]
     batches = [b for b in batches if b]
     if not batches:
@@ -79,38 +80,12 @@ def scene_workload(path, view: str | None = None) -> Workload:
 def scene_pixel_inputs(scene, prepared, eye, *, image=False) -> dict:
     """The pixel shader's inputs for one view, as ``render_view_interp`` builds them: covered
     pixels as flat lanes (or the covered bounding box as an image)."""
-    from ..scene.pipeline import declared_inputs, run_vertex_stage, stage_constants
-    from ..scene.raster import rasterize
-    import re
-    w, h = scene.width, scene.height
-    vs_out = run_vertex_stage(prepared.vs, prepared.mesh, stage_constants(scene, eye, w, h),
-                              precision=scene.precision, profile=scene.profile)
-    varyings = {}
-    for name in vs_out.keys():
-        if re.match(r"^o[TD]\d$", name):
-            v = np.asarray(vs_out[name], np.float64)
-            varyings[name] = np.clip(v, 0, 1) if name.startswith("oD") else v
-    frags = rasterize(vs_out["oPos"], prepared.mesh.triangles, varyings, w, h,
-                      cull=scene.cull, color_mode=scene.color_interpolation)
-    covered = frags.covered
-    if not covered.any():
+    from ..scene.pipeline import pixel_inputs, rasterize_view
+    frags = rasterize_view(scene, prepared.vs, prepared.mesh, eye)
+    if not frags.covered.any():
         return {}
-    if image:
-        ys, xs = np.nonzero(covered)
-        box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
-        select = lambda a: a[box]  # noqa: E731
-    else:
-        select = lambda a: a[covered]  # noqa: E731
-    inputs = {}
-    for reg in sorted(declared_inputs(prepared.ps)):
-        src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
-        if src in frags.varyings:
-            inputs[reg] = np.asarray(select(frags.varyings[src]), np.float32)
-        else:
-            base = np.zeros(covered.shape + (4,), np.float32)
-            base[..., 3] = 1.0
-            inputs[reg] = select(base)
-    return inputs
+    inputs, _ = pixel_inputs(prepared.ps, frags, image=image)
+    return {k: np.asarray(v, np.float32) for k, v in inputs.items()}
 
 
 @dataclass

@@ -55,19 +55,15 @@ def run_vertex_stage(vs, mesh, constants, *, precision, profile):
     return vs.run(inputs=inputs, constants=constants, precision=precision, profile=profile)
 
 
-def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, profile=None):
-    """Render one view on the interpreter; returns a ViewImage.
+def rasterize_view(scene, vs, mesh, eye, *, precision=None, profile=None):
+    """Run the vertex shader for one eye position and rasterise its outputs (Fragments).
 
-    oD# reach v# saturated to [0, 1] (SM2 clamps vertex colours); pixel inputs the vertex
-    shader does not write read as 0 with w = 1, the values Wine's uninitialised-varyings test
-    accepts.
+    oD# reach the rasteriser saturated to [0, 1] (SM2 clamps vertex colours).
     """
-    t0 = time.perf_counter()
     w, h = scene.width, scene.height
-    precision = precision or scene.precision
-    profile = profile or scene.profile
     vs_out = run_vertex_stage(vs, mesh, stage_constants(scene, eye, w, h),
-                              precision=precision, profile=profile)
+                              precision=precision or scene.precision,
+                              profile=profile or scene.profile)
     if "oPos" not in vs_out:
         raise UsageError("vertex shader", "it writes no oPos")
     varyings = {}
@@ -75,42 +71,66 @@ def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, pr
         if re.match(r"^o[TD]\d$", name):
             v = np.asarray(vs_out[name], np.float64)
             varyings[name] = np.clip(v, 0, 1) if name.startswith("oD") else v
-    frags = rasterize(vs_out["oPos"], mesh.triangles, varyings, w, h, cull=scene.cull,
-                      color_mode=scene.color_interpolation)
-    color = np.empty((h, w, 4), np.float32)
+    return rasterize(vs_out["oPos"], mesh.triangles, varyings, w, h, cull=scene.cull,
+                     color_mode=scene.color_interpolation)
+
+
+def pixel_inputs(ps, frags, *, image: bool):
+    """The pixel shader's declared inputs over the covered pixels, and where they came from.
+
+    ``image=False``: covered pixels as flat lanes (the selection is the coverage mask);
+    ``image=True``: the covered bounding box as an (h, w) image, so that texture lookups have
+    screen derivatives (the selection is the box).  Pixel inputs the vertex shader does not
+    write read as 0 with w = 1, the values Wine's uninitialised-varyings test accepts.
+    """
+    covered = frags.covered
+    if image:
+        ys, xs = np.nonzero(covered)
+        where = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+    else:
+        where = covered
+    inputs = {}
+    for reg in sorted(declared_inputs(ps)):
+        src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
+        if src in frags.varyings:
+            inputs[reg] = frags.varyings[src][where]
+        else:
+            base = np.zeros(covered.shape + (4,), np.float32)
+            base[..., 3] = 1.0
+            inputs[reg] = base[where]
+    return inputs, where
+
+
+def needs_derivatives(textures) -> bool:
+    """Whether any texture is mip-mapped, so the pixel shader must run on an image of lanes."""
+    return any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
+
+
+def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, profile=None):
+    """Render one view on the interpreter; returns a ViewImage."""
+    t0 = time.perf_counter()
+    precision = precision or scene.precision
+    profile = profile or scene.profile
+    frags = rasterize_view(scene, vs, mesh, eye, precision=precision, profile=profile)
+    color = np.empty((scene.height, scene.width, 4), np.float32)
     color[:] = np.asarray(scene.clear, np.float32)
     covered = frags.covered.copy()
     if covered.any():
-        needs_grid = any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
-        if needs_grid:
-            ys, xs = np.nonzero(covered)
-            box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
-            select = lambda a: a[box]  # noqa: E731
-        else:
-            select = lambda a: a[covered]  # noqa: E731
-        inputs = {}
-        for reg in declared_inputs(ps):
-            src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
-            if src in frags.varyings:
-                inputs[reg] = select(frags.varyings[src])
-            else:
-                base = np.zeros(frags.covered.shape + (4,), np.float32)
-                base[..., 3] = 1.0
-                inputs[reg] = select(base)
+        image = needs_derivatives(textures)
+        inputs, where = pixel_inputs(ps, frags, image=image)
         res = ps.run(inputs=inputs, constants=scene.pixel.constants, textures=textures,
                      precision=precision, profile=profile)
         out = res["oC0"]
-        if needs_grid:
-            region = color[box]
-            keep = covered[box] & ~res.killed
+        killed = np.zeros_like(covered)
+        if image:
+            region = color[where]
+            keep = covered[where] & ~res.killed
             region[keep] = out[keep]
-            killed = np.zeros_like(covered)
-            killed[box] = res.killed & covered[box]
+            killed[where] = res.killed & covered[where]
         else:
             vals = color[covered]
             vals[~res.killed] = out[~res.killed]
             color[covered] = vals
-            killed = np.zeros_like(covered)
             killed[covered] = res.killed
         covered &= ~killed
     color = quantize(color, scene.target_format)
