@@ -24,8 +24,7 @@ from hypothesis import strategies as st
 import ps2asm
 from ps2asm.ir import Definition, Instruction
 
-from gl_engines import (FP32_TARGETS, bits, both, exact_outputs, first_differences,
-                        targets_where)
+from gl_engines import bits, both, exact_outputs, first_differences, targets_where
 from gl_rounding import POSITIVE_OPS, relative_bound, rounding_exponents
 
 pytestmark = pytest.mark.gl
