@@ -23,6 +23,7 @@ overflow or NaN are fixed afterwards by index.
 """
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -31,6 +32,8 @@ import numpy as np
 from ..diagnostics import UsageError
 
 _ROUNDINGS = ("nearest_even", "toward_zero")
+_CHUNK = 1 << 16   # lanes rounded per pass: the scratch arrays stay in cache
+_VELTKAMP_DROPS = (7, 13)   # float32 -> fp24 and -> fp16, verified exhaustively
 _OVERFLOWS = ("inf", "saturate")
 
 # (uint dtype, stored fraction bits, sign mask) of the two IEEE storage widths we compute on
@@ -38,6 +41,28 @@ _WIDE = {
     np.dtype(np.float32): (np.dtype(np.uint32), 23, np.uint32(0x80000000)),
     np.dtype(np.float64): (np.dtype(np.uint64), 52, np.uint64(0x8000000000000000)),
 }
+
+
+_MAX, _MIN = np.maximum.reduce, np.minimum.reduce   # without ndarray.max's wrapper
+_SCRATCH = threading.local()
+
+
+def _scratch(dt: np.dtype, n: int) -> tuple:
+    """Reused per-thread work arrays for rounding n values of dtype dt (fresh arrays cost
+    page faults): the uint array s, and a float one (float32: Veltkamp's c) or a uint one
+    (float64: the bits before the cast to float32), n elements each."""
+    pool = getattr(_SCRATCH, "pool", None)
+    if pool is None:
+        pool = _SCRATCH.pool = {}
+    key = (dt.char, n)
+    work = pool.get(key)
+    if work is None:
+        if len(pool) >= 6:      # a few lane counts at a time (tile sizes): memory bounded
+            pool.clear()
+        udt = _WIDE[dt][0]
+        work = (np.empty(n, udt), np.empty(n, dt if dt == np.float32 else udt))
+        pool[key] = work
+    return work
 
 
 @dataclass(frozen=True)
@@ -174,53 +199,133 @@ class Format:
                 return arr
             with np.errstate(over="ignore"):
                 return arr.astype(np.float32)
-        if native == "fp16":
-            # numpy's float->half casts are single correctly rounded RNE conversions
-            # (from float32 and from float64 alike); tests check all 65,536 halves.
-            with np.errstate(over="ignore"):
-                return arr.astype(np.float16).astype(np.float32)
+        # fp16 too: numpy's float->half casts are slow software; the bit trick gives the
+        # same single correctly rounded RNE conversion (tests check all 65,536 halves)
         return self._round_bits(arr)
 
     def round_into(self, x, out: np.ndarray) -> np.ndarray:
         """``round(x)`` written into ``out`` (any float dtype that can hold the values)."""
+        arr = np.asarray(x)
+        if self._native in (None, "fp16") and arr.dtype in _WIDE and \
+                isinstance(out, np.ndarray) and out.dtype == self.dtype and \
+                arr.dtype.itemsize >= out.dtype.itemsize and out.shape == arr.shape and \
+                out.ndim >= 1 and out.flags.c_contiguous and arr.flags.c_contiguous and \
+                (arr is out or not np.may_share_memory(arr, out)):
+            self._round_bits(arr, out)           # straight into out: no temporary result
+            return out
         r = self.round(x)
         if r is not out:
             np.copyto(out, r, casting="same_kind")
         return out
 
-    def _round_bits(self, x: np.ndarray) -> np.ndarray:
-        udt, frac, sign_mask = _WIDE[x.dtype]
+    def _round_row(self, x: np.ndarray, out: np.ndarray) -> None:
+        """The engine's entry: 1-d contiguous x (float32/float64) into 1-d contiguous out
+        of ``self.dtype`` and the same length, either x itself or not overlapping it."""
+        n = x.shape[0]
+        if n <= _CHUNK:
+            self._round_chunk(x, out)
+            return
+        for start in range(0, n, _CHUNK):
+            stop = min(n, start + _CHUNK)
+            self._round_chunk(x[start:stop], out[start:stop])
+
+    def _round_bits(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The bit trick; ``out`` (contiguous, x's shape, x's dtype or ``self.dtype``, may be
+        x itself) takes the result.  Long inputs go in chunks that stay in cache."""
         shape = x.shape
         x = np.ascontiguousarray(x).reshape(-1)   # 1-d: ufuncs on 0-d give scalars
-        b = x.view(udt)
+        if out is None:
+            out = np.empty(x.shape, self.dtype)
+        r = out.reshape(-1)
+        n = x.size
+        for start in range(0, n, _CHUNK):
+            stop = min(n, start + _CHUNK)
+            self._round_chunk(x[start:stop], r[start:stop])
+        return r.reshape(shape)
+
+    def _round_chunk(self, x: np.ndarray, r: np.ndarray) -> None:
+        """Round 1-d contiguous ``x`` into ``r`` (same size; x's dtype or ``self.dtype``).
+
+        Out-of-range lanes are found with two reductions over one scratch array s: s = 2|x|
+        (the shift drops the sign) reaches ``big2`` only for inputs that round beyond
+        max_finite (or are inf/NaN); s - 2 (zeros wrap to the top) is below ``tiny2`` only
+        for nonzero inputs whose rounded magnitude is below min_normal.  Those lanes are
+        fixed afterwards from their original values."""
+        n = x.shape[0]
+        if not n:
+            return
         k = self._consts(x.dtype)
-        one = udt.type(1)
-        a = np.bitwise_and(b, k["abs"])                  # |x| bits; one temporary (t) reused
-        t = np.empty_like(a)
-        drop = frac - self.mantissa_bits
+        work = _scratch(x.dtype, n)
+        s = work[0]
+        b = x.view(s.dtype)
+        np.left_shift(b, k["one"], out=s)
+        big = tiny = x_tiny = x_big = None
+        if _MAX(s) >= k["big2"]:
+            big = np.flatnonzero(s >= k["big2"])
+            x_big = x[big]           # originals, before r (which may be x) is overwritten
+        np.subtract(s, k["two"], out=s)
+        if _MIN(s) < k["tiny2"]:
+            tiny = np.flatnonzero(s < k["tiny2"])
+            x_tiny = x[tiny]
+        if k["veltkamp"]:
+            # Veltkamp's split c - (c - x), c = x*(2**drop + 1): three float passes instead of
+            # five integer ones; checked equal to the bit trick for every float32 in
+            # [2**-126, 2**98), which holds every lane not fixed up below
+            c, d = work[1], s.view(x.dtype)      # s is free once the lanes are found
+            if big is None:
+                np.multiply(x, k["split"], out=c)
+                np.subtract(c, x, out=d)
+                np.subtract(c, d, out=r)
+            else:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    np.multiply(x, k["split"], out=c)
+                    np.subtract(c, x, out=d)
+                    np.subtract(c, d, out=r)
+            self._fix(r, tiny, x_tiny, big, x_big)
+            return
+        rb = r.view(s.dtype) if r.dtype == x.dtype else work[1]
+        drop = k["drop_int"]
         if drop > 0:
             if self.rounding == "nearest_even":
-                np.right_shift(a, k["drop"], out=t)
-                np.bitwise_and(t, one, out=t)
-                np.add(t, k["half_m1"], out=t)
-                np.add(a, t, out=a)
-            np.bitwise_and(a, k["keep"], out=a)
-        big = np.greater(a, k["max_bits"])   # overflow, inf and NaN lanes (rare)
-        # a - 1 wraps for a == 0, so zeros are not "tiny": this picks 0 < |r| < min_normal
-        np.subtract(a, one, out=t)
-        tiny = np.less(t, k["min_normal_bits_m1"])
-        np.bitwise_and(b, sign_mask, out=t)
-        np.bitwise_or(a, t, out=a)
-        r = a.view(x.dtype)
-        if tiny.any():
-            idx = np.flatnonzero(tiny)
-            r.flat[idx] = self._subnormal(x.flat[idx])
-        if big.any():
-            idx = np.flatnonzero(big)
-            r.flat[idx] = self._special(x.flat[idx])
-        if r.dtype != self.dtype:
-            r = r.astype(self.dtype)
-        return r.reshape(shape)
+                np.right_shift(b, k["drop"], out=s)
+                np.bitwise_and(s, k["one"], out=s)
+                np.add(s, k["half_m1"], out=s)
+                np.add(b, s, out=rb)       # the sign bit is untouched below inf/NaN
+                np.bitwise_and(rb, k["keep"], out=rb)
+            else:
+                np.bitwise_and(b, k["keep"], out=rb)
+        elif rb is not b:
+            np.copyto(rb, b)
+        if r.dtype != x.dtype:
+            with np.errstate(invalid="ignore", over="ignore"):   # NaN payloads
+                np.copyto(r, rb.view(x.dtype), casting="unsafe")
+        self._fix(r, tiny, x_tiny, big, x_big)
+
+    def _fix(self, r, tiny, x_tiny, big, x_big) -> None:
+        if tiny is not None:
+            r[tiny] = self._subnormal(x_tiny)
+        if big is not None:
+            r[big] = self._special(x_big)
+
+    def _rounded_bits(self, u: int, drop: int) -> int:
+        """The bit trick on one magnitude pattern (for the thresholds in ``_consts``)."""
+        if drop <= 0:
+            return u
+        keep = ~((1 << drop) - 1)
+        if self.rounding == "nearest_even":
+            u += (1 << (drop - 1)) - 1 + ((u >> drop) & 1)
+        return u & keep
+
+    def _first_rounding_above(self, limit: int, drop: int, top: int) -> int:
+        """The smallest magnitude pattern whose rounded bits exceed ``limit`` (monotone)."""
+        lo, hi = 0, top
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if self._rounded_bits(mid, drop) > limit:
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo
 
     def _consts(self, dt: np.dtype) -> dict:
         key = dt.str
@@ -228,23 +333,37 @@ class Format:
             udt, frac, _ = _WIDE[dt]
             drop = frac - self.mantissa_bits
             mask = (1 << (8 * udt.itemsize)) - 1
+            top = mask >> 1
             ftype = dt.type
 
             def bits(v: float) -> int:
                 return int(np.array(ftype(v)).view(udt))
+            max_bits = bits(self.max_finite) if self.max_finite <= float(
+                np.finfo(dt).max) else bits(np.inf)
+            # big: rounded bits > max_bits; tiny: 0 < rounded bits < min_normal's bits
+            big_in = self._first_rounding_above(max_bits, drop, top + 1)
+            tiny_lo = 1   # lanes that round to zero are fixed up too: the same signed zero
+            tiny_hi = self._first_rounding_above(bits(self.min_normal) - 1, drop, top + 1)
             self._cache[key] = {
-                "abs": udt.type(mask >> 1),
                 "drop": udt.type(max(drop, 0)),
                 "half_m1": udt.type((1 << (drop - 1)) - 1 if drop > 0 else 0),
                 "keep": udt.type(mask & ~((1 << drop) - 1)),
-                "max_bits": udt.type(bits(self.max_finite) if self.max_finite <= float(
-                    np.finfo(dt).max) else bits(np.inf)),
-                "min_normal_bits_m1": udt.type(bits(self.min_normal) - 1),
+                "split": ftype(2.0 ** max(drop, 0) + 1),
+                "veltkamp": dt == np.float32 and drop in _VELTKAMP_DROPS
+                and self.rounding == "nearest_even",
+                "drop_int": drop,
+                "one": udt.type(1),
+                "two": udt.type(2),
+                "big2": udt.type(2 * big_in),
+                "tiny2": udt.type(2 * (tiny_hi - tiny_lo)),
             }
         return self._cache[key]
 
     def _subnormal(self, v: np.ndarray) -> np.ndarray:
         """Lanes whose rounded magnitude fell below min_normal (never zero lanes)."""
+        if self._native == "fp16":
+            with np.errstate(over="ignore"):
+                return v.astype(np.float16).astype(np.float32)
         if not self.denormals:
             return np.copysign(np.zeros_like(v), v)
         w = v.astype(np.float64) / self.min_subnormal     # exact: a power-of-two scaling
@@ -253,6 +372,10 @@ class Format:
 
     def _special(self, v: np.ndarray) -> np.ndarray:
         """Lanes beyond max_finite after rounding: overflow, +-inf, NaN."""
+        if self._native == "fp16":
+            # numpy's cast, as before the bit trick took over: NaN signs and payloads kept
+            with np.errstate(over="ignore", invalid="ignore"):
+                return v.astype(np.float16).astype(np.float32)
         with np.errstate(invalid="ignore"):      # signalling NaN inputs
             v = v.astype(np.float64)
         nan = np.isnan(v)
