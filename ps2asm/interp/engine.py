@@ -12,7 +12,9 @@ Precision: every register write rounds to the destination's format: ps registers
 (their sources are rounded to that format as they are read), vs registers in
 ``profile.vertex``.  All arithmetic runs in one compute dtype per run, the widest
 ``compute_dtype`` of the formats involved (one elementary op then a round is correctly
-rounded in it).
+rounded in it), except that fp24 (``kernels.float32_repairs``) runs in float32 and
+recomputes in float64 only the lanes where a float32 step landed exactly on an fp24
+midpoint (``Repair``): the results are those of the float64 engine, bit for bit.
 """
 from __future__ import annotations
 
@@ -21,8 +23,9 @@ import numpy as np
 from ..ir import INSTRUCTIONS, Opcode, RegisterFile, Role, TEXTURE_LOOKUPS, components_read
 from ..ir import format_instruction
 from .flow import schedule
-from .kernels import KERNELS, Arith, mova_round, saturate
-from .operands import ConstantFile, TileState, make_reader, matrix_reader
+from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
+from .operands import (ConstantFile, TileState, make_reader, matrix_reader, plain_store,
+                       rounding_store)
 from .texturing import TextureOp, KillOp
 
 TILE_BUDGET = 24 << 20  # bytes of register state per tile
@@ -31,9 +34,68 @@ SELECTING = frozenset({Opcode.MOV, Opcode.ABS, Opcode.MIN, Opcode.MAX, Opcode.CM
                        Opcode.SLT, Opcode.SGE, Opcode.SGN})
 
 
+MIN_TILE, MAX_TILE = 1024, 1 << 16
+
+
 def _identity(x):
     return x
-MIN_TILE, MAX_TILE = 1024, 1 << 16
+
+
+class Repair:
+    """Float32 steps of a ``float32_repairs`` format that landed on a midpoint: those lanes
+    are recomputed by the same kernel in float64 (what the float64 engine computes).
+
+    Results with few significant bits (exact products of short values, say) sit on
+    midpoints often; an instruction that has needed many lanes recomputed runs in
+    float64 from then on (``always``): gathering lanes would cost more than that."""
+
+    MANY = 1 / 32   # the fraction of a tile's lanes beyond which float64 is cheaper
+
+    def __init__(self, kern, wide_arith, mask, sat):
+        self.kern = kern
+        self.wide = wide_arith
+        self.mask = mask
+        self.sat = sat
+        self.always = False
+
+    def __call__(self, arith, srcs, finals, n):
+        """(lane indices or None for all lanes, {component: rounded values}), or None when
+        no lane needs it."""
+        hit = arith.hits
+        for _, v in finals:
+            h = arith.midpoints(v)
+            if h is not None:
+                hit = h if hit is None else (hit | h)
+        if hit is None:
+            return None
+        hit = np.broadcast_to(hit, (n,))
+        count = np.count_nonzero(hit)
+        if count > self.MANY * n:
+            self.always = True
+            idx = None
+        else:
+            idx = np.flatnonzero(hit)
+        with np.errstate(all="ignore"):
+            vals = self.kern(self.wide, _lanes_of(srcs, idx, n), self.mask)
+            fmt = arith.fmt
+            fixed = {}
+            for c in self.mask:
+                v = vals[c]
+                if v is None:
+                    continue
+                v = np.broadcast_to(np.asarray(v, np.float64), (n,) if idx is None else idx.shape)
+                fixed[c] = fmt.round(saturate(v) if self.sat else v)
+        return idx, fixed
+
+
+def _lanes_of(srcs, idx, n):
+    """The sources at lanes ``idx`` (None: all), in float64 (uniform values stay (1,))."""
+    if srcs is None:
+        return None
+    if isinstance(srcs, list):
+        return [_lanes_of(s, idx, n) for s in srcs]
+    a = np.asarray(srcs, np.float64)
+    return a[idx] if idx is not None and a.ndim and a.shape[0] == n else a
 
 
 class CompiledOp:
@@ -71,7 +133,8 @@ class Plan:
         self.full, self.partial, self.vertex = formats
         self.reg_fmt = self.full if self.is_pixel else self.vertex
         used = [self.reg_fmt] + ([self.partial] if self.is_pixel and prof.honour_partial else [])
-        self.cdt = np.result_type(*[np.dtype(f.compute_dtype) for f in used])
+        self.cdt = np.result_type(*[np.dtype(np.float32) if float32_repairs(f) else
+                                    np.dtype(f.compute_dtype) for f in used])
         self.out_dtype = np.dtype(np.float64) if self.cdt == np.float64 and \
             np.dtype(self.reg_fmt.dtype) == np.float64 else np.dtype(np.float32)
         self.args = args
@@ -102,7 +165,9 @@ class Plan:
             if reg.file is RegisterFile.CONST:
                 table[reg.index] = [float(v) for v in d.values]
         with np.errstate(all="ignore"):
-            return np.asarray(self.reg_fmt.round(table.astype(self.cdt)), self.cdt)
+            if not float32_repairs(self.reg_fmt):
+                table = table.astype(self.cdt)   # (a repaired format rounds from float64)
+            return np.asarray(self.reg_fmt.round(table), self.cdt)
 
     # -- compile ---------------------------------------------------------------------------
     def _format_of(self, ins):
@@ -140,33 +205,54 @@ class Plan:
         reg = ins.dst.register
         sat = ins.saturate
         aliased = any(s.register == reg for s in ins.srcs)
-        rnd = fmt.round
-        if ins.opcode in SELECTING and fmt is self.reg_fmt:
-            # the result is one of the (already rounded) source values, its negation or
-            # 0/1 (and _sat of such a value is too): rounding again would change nothing
-            rnd = _identity
+        selecting = ins.opcode in SELECTING and fmt is self.reg_fmt
+        # the result is one of the (already rounded) source values, its negation or 0/1
+        # (and _sat of such a value is too): rounding again would change nothing
+        rnd = _identity if selecting else fmt.round
+        store = plain_store if selecting else rounding_store(fmt, self.cdt)
+        repair = None
+        if arith.repair and not selecting:
+            # mova ignores _sat (the address register is an integer)
+            repair = Repair(kern, Arith(fmt, self.prof, np.float64), mask,
+                            sat and reg.file is not RegisterFile.ADDR)
         if reg.file is RegisterFile.ADDR:
             def write(st, srcs):
+                arith.hits = None
                 vals = kern(arith, srcs, mask)
                 if st.a0 is None:
                     st.a0 = np.zeros((4, st.n), np.int32)
-                for c in mask:
-                    st.a0[c][...] = mova_round(rnd(vals[c]))
+                finals = [(c, vals[c]) for c in mask]
+                fix = repair(arith, srcs, finals, st.n) if repair is not None else None
+                for c, v in finals:
+                    st.a0[c][...] = mova_round(rnd(v))
+                if fix is not None:
+                    idx = Ellipsis if fix[0] is None else fix[0]
+                    for c, v in fix[1].items():
+                        st.a0[c][idx] = mova_round(v)
             return write, (lambda st: st.a0)
         rows_of = self._rows_of(reg)
 
         def write(st, srcs):
-            vals = kern(arith, srcs, mask)
+            a = arith
+            if repair is not None and repair.always:
+                a, srcs = repair.wide, _lanes_of(srcs, None, st.n)
+            arith.hits = None
+            vals = kern(a, srcs, mask)
             dst = rows_of(st)
             if aliased:
                 vals = [v.copy() if v is not None and np.may_share_memory(v, dst) else v
                         for v in vals]
             with np.errstate(all="ignore"):
-                for c in mask:
-                    v = vals[c]
-                    if v is None:
-                        continue
-                    dst[c][...] = rnd(saturate(v) if sat else v)
+                finals = [(c, saturate(vals[c]) if sat else vals[c]) for c in mask
+                          if vals[c] is not None]
+                fix = repair(arith, srcs, finals, st.n) if repair is not None and a is arith \
+                    else None
+                for c, v in finals:
+                    store(v, dst[c])
+                if fix is not None:
+                    idx = Ellipsis if fix[0] is None else fix[0]
+                    for c, v in fix[1].items():
+                        dst[c][idx] = v
         return write, rows_of
 
     def _rows_of(self, reg):

@@ -53,10 +53,32 @@ def kernel(*opcodes: Opcode):
     return register
 
 
-class Arith:
-    """What a kernel needs to know about one instruction: its format and the profile."""
+def float32_repairs(fmt) -> bool:
+    """Whether ``fmt`` (compute dtype float64) can run in float32 with midpoint repair.
 
-    __slots__ = ("fmt", "profile", "cdt", "maxf", "legacy")
+    One op on operands of such a format (p = m + 1 <= 23 bits, 7-bit exponent, no
+    subnormals) gives a float32 result y = RN24(exact) that is a normal float32 or zero
+    (products, quotients and sums of its values stay within [2**-126, 2**128)).  If y is
+    not exactly a midpoint between two neighbours of the format, rounding y gives the
+    same as rounding the exact value: the midpoints around y are float32 values, and RN24
+    is monotone, so the exact value lies strictly between the same two midpoints.  Lanes
+    where y is a midpoint are recomputed in float64 (53 >= 2p + 2 bits: one rounding
+    there is correct, Figueroa), which is what the float64 engine computes everywhere.
+    """
+    return (np.dtype(fmt.dtype) == np.float32 and np.dtype(fmt.compute_dtype) == np.float64
+            and fmt.rounding == "nearest_even" and not fmt.denormals
+            and fmt.exponent_bits <= 7 and fmt.mantissa_bits <= 22)
+
+
+class Arith:
+    """What a kernel needs to know about one instruction: its format and the profile.
+
+    ``repair``: the instruction's format is computed in float32 (``float32_repairs``);
+    ``r`` then notes in ``hits`` the lanes whose float32 step landed on a midpoint of the
+    format, for the engine to recompute in float64.
+    """
+
+    __slots__ = ("fmt", "profile", "cdt", "maxf", "legacy", "repair", "hits", "_mid")
 
     def __init__(self, fmt, profile, cdt):
         self.fmt = fmt
@@ -64,10 +86,31 @@ class Arith:
         self.cdt = np.dtype(cdt)
         self.maxf = self.cdt.type(fmt.max_finite)  # FLT_MAX of the instruction's format
         self.legacy = profile.mul_zero == "legacy"
+        self.repair = self.cdt == np.float32 and float32_repairs(fmt)
+        self.hits = None
+        drop = 23 - fmt.mantissa_bits
+        self._mid = (np.uint32((1 << drop) - 1), np.uint32(1 << (drop - 1))) \
+            if self.repair else None
 
     def r(self, x):
         """Round one elementary step to the format, staying in the compute dtype."""
+        if self.repair:
+            self.note_midpoints(x)
         return np.asarray(self.fmt.round(x), dtype=self.cdt)
+
+    def midpoints(self, x):
+        """Bool lanes where float32 ``x`` is exactly a midpoint of the format, or None."""
+        x = np.asarray(x)
+        if x.dtype != np.float32:
+            return None           # float64 steps (transcendentals) round once: no repair
+        low, mid = self._mid
+        hit = np.equal(np.bitwise_and(x.view(np.uint32), low), mid)
+        return hit if np.count_nonzero(hit) else None
+
+    def note_midpoints(self, x):
+        hit = self.midpoints(x)
+        if hit is not None:
+            self.hits = hit if self.hits is None else (self.hits | hit)
 
     def wide(self, x):
         """float64 view of a value for the transcendental evaluations."""
@@ -382,5 +425,10 @@ def mova_round(x):
 
 
 def saturate(x):
-    """_sat: clamp to [0, 1]; NaN becomes 0 (GPU min/max semantics)."""
-    return np.fmin(np.fmax(x, 0), 1)
+    """_sat: clamp to [0, 1]; NaN becomes 0 (GPU min/max semantics); -0 becomes +0.
+
+    (numpy's fmax(-0, 0) gives +0 in its vector loops but -0 in the scalar loop that
+    float64 arrays use for their last few lanes: adding +0 makes every lane alike.)"""
+    r = np.fmin(np.fmax(x, 0), 1)
+    r += 0.0
+    return r

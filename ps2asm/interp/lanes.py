@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernels import float32_repairs
+
 DEFAULT_COMPONENTS = (0.0, 0.0, 0.0, 1.0)  # what components an input does not give read as
 
 
@@ -28,12 +30,17 @@ def load_input(arr, lead, start, count, quad, fmt, cdt, color: bool):
 
     ``color``: a ps colour input is quantised to 8-bit UNORM first (profile colour_input_bits).
     """
+    # a float32_repairs format rounds inputs float32 cannot hold from float64, once
+    build = np.dtype(cdt)
+    if arr is not None and build == np.float32 and float32_repairs(fmt) and \
+            not np.can_cast(arr.dtype, np.float32, "safe"):
+        build = np.dtype(np.float64)
     if arr is None:
         vals = np.array(DEFAULT_COMPONENTS, cdt).reshape(4, 1)
     else:
         x = _tile_slice(arr, lead, start, count, quad)
         k = x.shape[-1]
-        vals = np.empty((4, x.shape[0]), cdt)
+        vals = np.empty((4, x.shape[0]), build)
         vals[:k] = x.T
         for c in range(k, 4):
             vals[c] = DEFAULT_COMPONENTS[c]

@@ -133,3 +133,23 @@ def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=Non
         reg = Register(src.register.file, src.register.index + k)
         readers.append(make_reader(Src(reg, relative=src.relative), comps, consts, round_fn))
     return lambda st: [r(st) for r in readers]
+
+
+def plain_store(v, row):
+    row[...] = v
+
+
+def rounding_store(fmt, cdt):
+    """``store(v, row)``: row = fmt.round(v), straight into the row where the format's
+    rounding can write there (no temporary, no copy)."""
+    direct = fmt._native in (None, "fp16") and np.dtype(fmt.dtype) == cdt
+    rnd = fmt.round
+
+    def store(v, row):
+        if direct and type(v) is np.ndarray and v.shape == row.shape and \
+                v.dtype.kind == "f" and v.dtype.itemsize >= 4 and v.flags.c_contiguous and \
+                row.flags.c_contiguous:
+            fmt._round_row(v, row)
+        else:
+            row[...] = rnd(v)
+    return store

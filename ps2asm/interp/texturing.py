@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import INSTRUCTIONS, Opcode, components_read, format_instruction
-from .operands import make_reader
+from .operands import make_reader, rounding_store
 
 
 def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
@@ -67,6 +67,7 @@ class TextureOp:
         self.readers = [make_reader(ins.srcs[0], comps, plan.consts, narrow),
                         lambda st: [None] * 4]
         self.cdt = plan.cdt
+        self.store = rounding_store(fmt, plan.cdt)
         self.dst = ins.dst.register.index
         self.dst_rows = lambda st: st.temps[self.dst]
 
@@ -81,24 +82,28 @@ class TextureOp:
         a = self.arith
         op = self.ins.opcode
         n = st.n
-        coords = [np.broadcast_to(s[c], (n,)) for c in range(self.ncoord)]
+        # a float32_repairs format samples (and divides) in float64 as the float64 engine
+        # did: a float32 result would be rounded twice
+        wide = a.repair
+        cdt = np.dtype(np.float64) if wide else self.cdt
+        coords = [np.broadcast_to(np.asarray(s[c], cdt), (n,)) for c in range(self.ncoord)]
         if op is Opcode.TEXLDP:
-            w = s[3]
+            w = np.asarray(s[3], cdt)
             with np.errstate(all="ignore"):
-                coords = [np.broadcast_to(a.r(c / w), (n,)) for c in coords]
+                coords = [np.broadcast_to(a.r(c / w).astype(cdt), (n,)) for c in coords]
         if self.texture is None:
-            res = np.zeros((n, 4), self.cdt)
+            res = np.zeros((n, 4), cdt)
             res[:, 3] = 1
         else:
             lod = self._lod(coords, st)
             if op is Opcode.TEXLDB and _uses_lod(self.texture):
                 bias = np.broadcast_to(s[3], (n,)).astype(np.float64)
                 lod = bias if lod is None else lod + bias
-            res = self.texture.sample(np.stack(coords, axis=-1), lod=lod, out_dtype=self.cdt)
+            res = self.texture.sample(np.stack(coords, axis=-1), lod=lod, out_dtype=cdt)
         dst = st.temps[self.dst]
         with np.errstate(all="ignore"):
             for c in range(4):
-                dst[c][...] = self.fmt.round(res[:, c])
+                self.store(res[:, c], dst[c])
 
     def _lod(self, coords, st):
         tex = self.texture
