@@ -7,13 +7,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..ir import (INSTRUCTIONS, Opcode, Program, Register, RegisterFile, Role, SamplerType,
-                  components_read)
+from ..ir import (INSTRUCTIONS, REGISTER_COUNTS, Opcode, Profile, Program, Register,
+                  RegisterFile, Role, SamplerType, components_read)
 
-# sm2-reference §7: vs_2_0 has at least 256 float constants, ps_2_0 has 32.  A relatively
-# addressed constant file is declared this long (any index can be reached through a0/aL).
-CONSTANT_FILE_SIZE = {"vs_2_0": 256, "ps_2_0": 32}
-INT_BOOL_FILE_SIZE = 16
+# A relatively addressed constant file is declared as long as the profile's (any index can be
+# reached through a0/aL).
+CONSTANT_FILE_SIZE = {str(p): n[RegisterFile.CONST] for p, n in REGISTER_COUNTS.items()}
+INT_BOOL_FILE_SIZE = REGISTER_COUNTS[Profile.VS_2_0][RegisterFile.CONST_INT]
 
 
 @dataclass

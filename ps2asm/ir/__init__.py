@@ -5,6 +5,7 @@ from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Declaration, Definition, De
                     float32_from_bits, format_float32, to_float32)
 from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, InstructionInfo, Kind,
                       Opcode, Result, Role, components_read)
+from .registers import REGISTER_COUNTS, register_count
 from .printer import format_instruction, format_src, format_statement, print_program
 
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -11,11 +11,12 @@ import numbers
 import re
 
 from ..diagnostics import UsageError
-from ..ir import COMPONENTS, Register, RegisterFile, WriteMask
+from ..ir import COMPONENTS, Register, RegisterFile, WriteMask, register_count
 from . import facts as F
 from .transfer import SCALAR_OUTPUTS
 
 _CONST = re.compile(r"^(c|i|b)(\d+)$")
+_FILES = {"c": RegisterFile.CONST, "i": RegisterFile.CONST_INT, "b": RegisterFile.CONST_BOOL}
 _OUTPUT = re.compile(r"^(oc|od|ot)(\d)$|^(opos|odepth|ofog|opts)$")
 _OUT_FILES = {"oc": RegisterFile.RENDER_TARGET, "od": RegisterFile.COLOR_OUT,
               "ot": RegisterFile.TEXCOORD_OUT, "opos": RegisterFile.POSITION_OUT,
@@ -42,7 +43,7 @@ def scene_constants(constants, profile) -> tuple[dict, dict, dict]:
         if not m or (str(profile) == "ps_2_0" and m.group(1) != "c"):
             raise UsageError(arg, f"{name!r} is not a constant register of {profile}")
         kind, index = m.group(1), int(m.group(2))
-        limit = {"c": 32 if str(profile) == "ps_2_0" else 256, "i": 16, "b": 16}[kind]
+        limit = register_count(profile, _FILES[kind])
         if index >= limit:
             raise UsageError(arg, f"{name} is out of range ({kind}0..{kind}{limit - 1})")
         if kind == "b":

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 
-from ..ir import Definition, DefinitionKind, Register, RegisterFile
+from ..ir import REGISTER_COUNTS, Definition, DefinitionKind, Register, RegisterFile
 
-CONST_COUNT = {"ps_2_0": 32, "vs_2_0": 256}
+CONST_COUNT = {str(p): n[RegisterFile.CONST] for p, n in REGISTER_COUNTS.items()}
 
 
 def _same(a: float, b: float) -> bool:

@@ -3,22 +3,11 @@ may name them, and the per-instruction read-port limits."""
 from __future__ import annotations
 
 from ..ir import Profile, Register, RegisterFile, Role
+from ..ir.registers import REGISTER_COUNTS
 
 R = RegisterFile
 
-# How many registers of each file the profile has (unnumbered registers count 1).
-COUNTS: dict[Profile, dict[RegisterFile, int]] = {
-    Profile.PS_2_0: {
-        R.TEMP: 12, R.INPUT: 2, R.CONST: 32, R.TEXCOORD: 8, R.SAMPLER: 16,
-        R.RENDER_TARGET: 4, R.DEPTH_OUT: 1,
-    },
-    Profile.VS_2_0: {
-        # c#: MaxVertexShaderConst is at least 256; 256 is what every vs_2_0 device offers.
-        R.TEMP: 12, R.INPUT: 16, R.CONST: 256, R.ADDR: 1, R.CONST_BOOL: 16, R.CONST_INT: 16,
-        R.LOOP: 1, R.LABEL: 16, R.POSITION_OUT: 1, R.COLOR_OUT: 2, R.TEXCOORD_OUT: 8,
-        R.FOG_OUT: 1, R.POINT_SIZE_OUT: 1,
-    },
-}
+COUNTS = REGISTER_COUNTS  # sizes live in ir.registers, beside the instruction table
 NATIVE_LABEL_COUNT = 2048  # the native assembler encodes l0..l2047
 
 DESTINATIONS: dict[Profile, frozenset[RegisterFile]] = {
