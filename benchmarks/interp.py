@@ -78,20 +78,23 @@ def hand_written(uv, dp, n, blend, texels, filt):
 
 
 def measure(fn, repeat):
+    """(median seconds of ``repeat`` timed runs, peak bytes of one more traced run).
+
+    Timed runs go without tracemalloc: its hook on every allocation slows Python-heavy code
+    (the interpreter) far more than whole-array numpy, which would skew the comparison."""
     times = []
-    peak = 0
     for _ in range(repeat):
-        tracemalloc.start()
-        base = tracemalloc.get_traced_memory()[0]
         t0 = time.perf_counter()
         result = fn()
         times.append(time.perf_counter() - t0)
-        current, top = tracemalloc.get_traced_memory()
-        tracemalloc.stop()
-        out_bytes = sum(a.nbytes for a in _arrays(result))
-        peak = max(peak, top - base - out_bytes)
         del result
-    return statistics.median(times), peak
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    result = fn()
+    top = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    out_bytes = sum(a.nbytes for a in _arrays(result))
+    return statistics.median(times), top - base - out_bytes
 
 
 def _arrays(result):
