@@ -14,6 +14,7 @@ from ..shader import load
 from .files import atomic_path
 
 PANEL = 192  # pixels per side of one panel of the default sweep
+DEFAULT_GRID = 256  # lanes per side of the default run of other shaders
 
 
 def add_run_parser(sub) -> None:
@@ -128,7 +129,7 @@ def default_run_arguments(shader):
         constants = {"c0": (float(n), 0, 0, 0), "c1": (0.0, 0, 0, 0)}
         textures = {"s0": Texture(atlas(n, 768), filter="linear", address="clamp")}
         return inputs, constants, textures
-    size = 256
+    size = DEFAULT_GRID
     y, x = np.mgrid[0:size, 0:size].astype(np.float32)
     uv = np.stack([(x + 0.5) / size, (y + 0.5) / size, np.zeros_like(x), np.ones_like(x)], -1)
     inputs = {str(r): uv for r in shader.info.inputs}
@@ -212,9 +213,12 @@ def run_command(args) -> int:
     shader = load(args.shader)
     inputs, constants, textures = gather_inputs(args, shader)
     t0 = time.perf_counter()
+    # a shader that reads no input still runs over the default grid of lanes
+    shape = None if args.input or inputs else (DEFAULT_GRID, DEFAULT_GRID)
     result = shader.run(inputs=inputs, constants=constants, textures=textures,
                         precision=args.precision, profile=args.profile,
-                        trace=parse_trace(args.trace), target_format=args.target_format)
+                        trace=parse_trace(args.trace), target_format=args.target_format,
+                        shape=shape)
     elapsed = time.perf_counter() - t0
     out = Path(args.output) if args.output else Path("out") / f"{Path(args.shader).stem}.png"
     if args.output is None and result["oC0" if "oC0" in result else next(iter(result.keys()))].ndim != 3:
