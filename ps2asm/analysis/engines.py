@@ -89,13 +89,8 @@ def all_engines(*, gl: bool = True, specialized: bool = True) -> list[Engine]:
     out += [Engine(f"interp profile {name}", "interp", profile=name,
                    runner=_interp(profile=name)) for name in PROFILES]
     if specialized:
-        try:
-            from ..passes import specialize  # noqa: F401
-            out.append(Engine("interp fp32 specialized", "interp-specialized",
-                              precision="fp32", runner=_specialized(_constants_key)))
-        except ImportError as exc:
-            out.append(Engine("interp fp32 specialized", "interp-specialized",
-                              unavailable=f"no specialiser: {exc}"))
+        out.append(Engine("interp fp32 specialized", "interp-specialized",
+                          precision="fp32", runner=_specialized(_constants_key)))
     why = gl_status() if gl else "GL engines not requested (--no-gl)"
     for emulate in (None, "fp16", "fp24"):
         name = "gl llvmpipe" + (f" emulate {emulate}" if emulate else "")

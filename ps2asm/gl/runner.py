@@ -26,10 +26,7 @@ def _module(shader, target, emulate, profile):
 def emitter():
     """``ps2asm.glsl.emit``, imported only when a Shader is given (hand-written GLSL needs
     no emitter)."""
-    try:
-        from ..glsl import emit
-    except ImportError:
-        from ..glsl.emitter import emit
+    from ..glsl import emit
     return emit
 
 

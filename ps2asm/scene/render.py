@@ -17,7 +17,7 @@ from ..shader import load
 from .agreement import Agreement, compare_views
 from .config import Scene
 from .mesh import mesh_for
-from .pipeline import declared_inputs, render_view_interp
+from .pipeline import render_view_interp
 from .sheets import contact_sheet, difference_image, save_gif, save_png
 
 
@@ -161,7 +161,7 @@ def format_summary(summary: dict) -> str:
     lines = [f"scene: {summary['scene']} ({summary['size'][0]}x{summary['size'][1]}, "
              f"{len(summary['views'])} views: {', '.join(summary['views'])})"]
     for stage, table in summary["specialization"].items():
-        lines += [f"", f"specialisation of the {stage} shader:", table]
+        lines += ["", f"specialisation of the {stage} shader:", table]
     lines.append("")
     lines.append(f"time per view: interpreter {summary['interp_seconds_per_view'] * 1e3:.1f} ms"
                  + (f", GL {summary['gl_seconds_per_view'] * 1e3:.1f} ms "

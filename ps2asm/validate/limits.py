@@ -8,7 +8,7 @@ max(1, level(coordinate), level(destination)).  Orders above 3 are errors.
 """
 from __future__ import annotations
 
-from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFile, Role
+from ..ir import TEXTURE_LOOKUPS, Kind, Profile, RegisterFile, Role
 from .operands import op_span, operand_span
 from .rules import Reporter
 

@@ -4,7 +4,7 @@ masks written to each output.  The per-instruction forms (mov only, masks, swizz
 written in order / combined masks."""
 from __future__ import annotations
 
-from ..ir import FULL_MASK, Instruction, Profile, Register, RegisterFile, WriteMask
+from ..ir import FULL_MASK, Profile, Register, RegisterFile, WriteMask
 from .operands import operand_span
 from .rules import Reporter
 

@@ -5,7 +5,6 @@ import functools
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from ps2asm.gl import run_glsl
 
@@ -48,11 +47,7 @@ def shader_file(name):
     """A shader of the repository's shaders/ folder, loaded once (a plain function, not a
     fixture, so Hypothesis does not print the whole Shader with a failing example)."""
     import ps2asm
-    root = ROOT
-    try:
-        return ps2asm.load(root / "shaders" / name)
-    except ImportError as exc:  # a part written in parallel has not landed yet
-        pytest.skip(f"cannot load {name} yet: {exc}")
+    return ps2asm.load(ROOT / "shaders" / name)
 
 
 _MODULES: dict = {}  # (id(shader), target, emulate, profile) -> (shader, module)
@@ -61,11 +56,8 @@ _MODULES: dict = {}  # (id(shader), target, emulate, profile) -> (shader, module
 def _module(shader, target, emulate, profile):
     key = (id(shader), target, emulate, str(profile))
     if key not in _MODULES:  # the shader is kept in the value, so its id stays unique
-        try:
-            from ps2asm.gl.runner import emitter
-            emit = emitter()
-        except ImportError as exc:
-            pytest.skip(f"the GLSL emitter is not importable yet: {exc}")
+        from ps2asm.gl.runner import emitter
+        emit = emitter()
         _MODULES[key] = (shader, emit(shader, target, emulate=emulate, profile=profile))
     return _MODULES[key][1]
 

@@ -36,10 +36,7 @@ EXACT_OPS = ("mov", "add", "sub", "mul", "mad", "abs", "min", "max", "cmp", "frc
 
 
 def _strategies():
-    try:
-        from ps2asm.testing import strategies
-    except ImportError as exc:
-        pytest.skip(f"ps2asm.testing.strategies is not importable yet: {exc}")
+    from ps2asm.testing import strategies
     return strategies
 
 
