@@ -40,11 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for module, attr in SUBCOMMANDS:
-        try:
-            builder = getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError):
-            continue  # a layer that is not installed in this build
-        builder(sub)
+        getattr(importlib.import_module(module), attr)(sub)
     return parser
 
 

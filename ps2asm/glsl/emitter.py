@@ -91,13 +91,7 @@ class Emitter:
 
     # --- numerics -------------------------------------------------------------------------
     def _formats(self):
-        try:
-            from ..numerics import get_profile
-        except ImportError:
-            if self.emulate is not None or self.profile_name not in (None, "ieee"):
-                raise UsageError("profile", "the numerics layer (ps2asm.numerics) is not "
-                                 "available") from None
-            return None, None, None
+        from ..numerics import get_profile
         # the same resolution as the interpreter's run(profile=, precision=)
         prof = get_profile(self.profile_name, self.emulate)
         if self.is_vertex:

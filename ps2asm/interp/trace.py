@@ -19,19 +19,12 @@ def bits_hex(value: float, fmt) -> str:
     them (fp24, fp16), float32 bits for fp32 and float64 bits for the float64 reference."""
     if value is None:
         return "-"
-    try:
-        from ..numerics import formats as _formats
-        bits_of = getattr(_formats, "bits_of", None)
-    except ImportError:  # pragma: no cover - numerics is part of the package
-        bits_of = None
+    from ..numerics.formats import bits_of
     name = getattr(fmt, "name", "fp32")
-    if bits_of is not None and name not in ("fp32", "ref"):
-        try:
-            b = int(np.asarray(bits_of(np.asarray([value]), fmt)).reshape(-1)[0])
-            width = 1 + int(fmt.mantissa_bits) + int(fmt.exponent_bits)
-            return f"0x{b:0{(width + 3) // 4}x}"
-        except Exception:  # noqa: BLE001 - a trace must never fail a run
-            pass
+    if name not in ("fp32", "ref"):
+        b = int(np.asarray(bits_of(np.asarray([value]), fmt)).reshape(-1)[0])
+        width = 1 + int(fmt.mantissa_bits) + int(fmt.exponent_bits)
+        return f"0x{b:0{(width + 3) // 4}x}"
     if np.dtype(getattr(fmt, "dtype", np.float32)) == np.float64:
         return "0x" + np.float64(value).tobytes()[::-1].hex()
     return "0x" + np.float32(value).tobytes()[::-1].hex()

@@ -56,10 +56,7 @@ def _texture(text: str):
 
 
 def _from_scene(path, shader):
-    try:
-        from ..scene import load_scene
-    except ImportError:
-        raise UsageError("--scene", "scenes are not available yet") from None
+    from ..scene import load_scene
     scene = load_scene(path)
     stage = getattr(scene, "pixel" if shader.profile.is_pixel else "vertex", None)
     constants = dict(getattr(stage, "constants", None) or {})
