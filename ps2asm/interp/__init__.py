@@ -61,8 +61,8 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
     killed = np.zeros(n, bool)
     tracer = Tracer(args.trace_lanes) if args.trace_lanes else None
     for start, count, quad in plan.tiles():
-        st = plan.new_state(start, count, quad)
         traced = tracer is not None and tracer.enter_tile(start, count)
+        st = plan.new_state(start, count, quad, zero_temps=traced)
         plan.run_tile(st, tracer if traced else None)
         for reg, rows in st.outputs.items():
             vals = rows.T
