@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import INSTRUCTIONS, Opcode, RegisterFile, Role, TEXTURE_LOOKUPS, components_read
-from ..ir import format_instruction
+from ..ir import format_instruction, register_count
 from .flow import schedule
 from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
 from .operands import (ConstantFile, TileState, make_reader, matrix_reader, plain_store,
@@ -151,13 +151,14 @@ class Plan:
                 bools[reg.index] = bool(d.values[0])
         self.schedule = schedule(self.instructions, ints, bools)
         self.ops = {}
+        self.input_reads = {}   # Register -> components some executed instruction reads
         for index in sorted({i for i, _ in self.schedule}):
             self.ops[index] = self._compile(index, self.instructions[index])
         self._buffers = None
 
     # -- constants -------------------------------------------------------------------------
     def _constant_table(self):
-        size = 32 if self.is_pixel else 256
+        size = register_count(self.shader.profile, RegisterFile.CONST)
         table = np.zeros((size, 4), np.float64)
         for i, vals in self.args.floats.items():
             table[i] = vals
@@ -189,10 +190,10 @@ class Plan:
         for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
             if role is Role.MATRIX:
                 readers.append(matrix_reader(src, info.matrix_rows, components_read(info, k, mask),
-                                             self.consts, narrow))
+                                             self.consts, narrow, self.input_reads))
             elif role in (Role.VALUE, Role.SCALAR, Role.KILL):
                 readers.append(make_reader(src, components_read(info, k, mask), self.consts,
-                                           narrow))
+                                           narrow, self.input_reads))
             else:
                 readers.append(lambda st: [None] * 4)
         kern = KERNELS[ins.opcode]
@@ -285,14 +286,15 @@ class Plan:
     def load_inputs(self, start, count, quad):
         from .lanes import load_input
         out = {}
-        for reg, dcl in self.info.inputs.items():
+        for reg, comps in self.input_reads.items():
+            dcl = self.info.inputs.get(reg)
             fmt = self.reg_fmt
-            if self.is_pixel and dcl.partial and self.prof.honour_partial:
+            if self.is_pixel and dcl is not None and dcl.partial and self.prof.honour_partial:
                 fmt = self.partial
             color = self.is_pixel and reg.file is RegisterFile.INPUT and \
                 self.prof.color_input_bits == 8
             out[reg] = load_input(self.args.inputs.get(reg), self.args.lead, start, count, quad,
-                                  fmt, self.cdt, color)
+                                  fmt, self.cdt, color, comps)
         return out
 
     def new_state(self, start, count, quad, zero_temps=False):

@@ -28,16 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..ir import Register, RegisterFile
+from ..ir import Register, RegisterFile, register_count
 
 _NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
 _FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,
           "i": RegisterFile.CONST_INT, "b": RegisterFile.CONST_BOOL, "s": RegisterFile.SAMPLER}
-# register counts per model (sm2-reference §2.1, §3.1)
-_COUNTS = {
-    "ps_2_0": {"v": 2, "t": 8, "c": 32, "s": 16},
-    "vs_2_0": {"v": 16, "c": 256, "i": 16, "b": 16},
-}
 TARGET_FORMATS = (None, "rgba8", "rgba16f", "rgba32f")
 
 
@@ -65,8 +60,8 @@ def _register(name, argument: str, profile: str, allowed: str) -> Register:
         kinds = ", ".join(f"{k}#" for k in allowed)
         raise UsageError(f"{argument}[{name!r}]", f"not a register name here (expected {kinds})")
     letter, index = m.group(1), int(m.group(2))
-    count = _COUNTS[profile].get(letter)
-    if count is None:
+    count = register_count(profile, _FILES[letter])
+    if not count:
         raise UsageError(f"{argument}[{name!r}]", f"{profile} has no {letter}# registers")
     if index >= count:
         raise UsageError(f"{argument}[{name!r}]",

@@ -25,29 +25,49 @@ def _tile_slice(arr, lead, start, count, quad):
     return arr[idx]
 
 
-def load_input(arr, lead, start, count, quad, fmt, cdt, color: bool):
-    """A ``(4, n)`` input register (``(4, 1)`` when uniform), rounded to its format.
+def load_input(arr, lead, start, count, quad, fmt, cdt, color: bool, comps=(0, 1, 2, 3)):
+    """An input register as 4 rows rounded to its format: ``(n,)`` arrays, ``(1,)`` for a
+    value shared by every lane (a uniform input, a default component), ``None`` for the
+    components not in ``comps`` (nothing reads them, so they are not loaded).
 
     ``color``: a ps colour input is quantised to 8-bit UNORM first (profile colour_input_bits).
+    A component already in its format (fp32 from float32, ref from float64) is a view of
+    ``arr``, strided or not: input registers are never written.
     """
     # a float32_repairs format rounds inputs float32 cannot hold from float64, once
     build = np.dtype(cdt)
     if arr is not None and build == np.float32 and float32_repairs(fmt) and \
             not np.can_cast(arr.dtype, np.float32, "safe"):
         build = np.dtype(np.float64)
-    if arr is None:
-        vals = np.array(DEFAULT_COMPONENTS, cdt).reshape(4, 1)
-    else:
-        x = _tile_slice(arr, lead, start, count, quad)
-        k = x.shape[-1]
-        vals = np.empty((4, x.shape[0]), build)
-        vals[:k] = x.T
-        for c in range(k, 4):
-            vals[c] = DEFAULT_COMPONENTS[c]
+    x = _tile_slice(arr, lead, start, count, quad) if arr is not None else None
+    k = x.shape[-1] if x is not None else 0
+    rows = [None] * 4
     with np.errstate(all="ignore"):
-        if color:
-            vals = quantise_unorm8(vals)
-        return np.asarray(fmt.round(vals), cdt)
+        for c in comps:
+            if c >= k:
+                rows[c] = np.full(1, DEFAULT_COMPONENTS[c], cdt)  # 0 or 1: exact everywhere
+            else:
+                rows[c] = _component(x[:, c], build, fmt, cdt, color)
+    return rows
+
+
+def _component(col, build, fmt, cdt, color):
+    """One input component: cast to ``build`` (as an assignment casts), quantised when
+    ``color``, rounded to ``fmt``, in ``cdt``."""
+    v = col.astype(build, copy=False)         # col itself when the dtype matches
+    if color:
+        return np.asarray(fmt.round(quantise_unorm8(v)), cdt)
+    if _rounds_to_itself(fmt, v.dtype):
+        return np.asarray(v, cdt)
+    if v is col:
+        v = np.array(col, build)              # never round into the caller's array
+    return np.asarray(fmt.round_into(v, v), cdt)
+
+
+def _rounds_to_itself(fmt, dtype) -> bool:
+    """fp32 values in float32 and ref values in float64 are already in their format."""
+    return (fmt._native, np.dtype(dtype)) in (("fp32", np.dtype(np.float32)),
+                                             ("ref", np.dtype(np.float64)))
 
 
 def quantise_unorm8(x):

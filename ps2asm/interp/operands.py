@@ -20,7 +20,7 @@ class TileState:
     def __init__(self, n, temps, inputs, outputs, quad):
         self.n = n
         self.temps = temps          # (count, 4, n)
-        self.inputs = inputs        # Register -> (4, n) or (4, 1)
+        self.inputs = inputs        # Register -> 4 rows: (n,) or (1,), None where unread
         self.outputs = outputs      # Register -> (4, n)
         self.a0 = None              # (4, n) int32 once mova ran
         self.aL = None              # the loop counter (uniform), set per executed step
@@ -49,12 +49,13 @@ class ConstantFile:
         return self.neg_rows[index]
 
 
-def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None):
+def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None, reads=None):
     """A function ``state -> [4 arrays or None]``: the source after swizzle and negate.
 
     ``positions`` are the result-side components the instruction consumes; the others are
     ``None``.  ``round_fn`` (for ``_pp`` instructions) rounds each value to the instruction's
-    narrower format as it is read.
+    narrower format as it is read.  ``reads`` (a dict) collects, per input register, the
+    components the reader uses: the engine loads only those.
     """
     reg = src.register
     swz = src.swizzle.components
@@ -89,6 +90,8 @@ def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None):
             return lambda st: finish(_neg_rows(st.temps[i], reg_comps))
         return lambda st: finish(st.temps[i])
     if f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+        if reads is not None:
+            reads.setdefault(reg, set()).update(reg_comps.values())
         if neg:
             return lambda st: finish(_neg_rows(st.inputs[reg], reg_comps))
         return lambda st: finish(st.inputs[reg])
@@ -126,12 +129,14 @@ def _relative_reader(src: Src, consts: ConstantFile, finish):
     return read
 
 
-def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=None):
+def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=None,
+                  reads=None):
     """The macro-matrix operand: ``rows`` consecutive registers from ``src``, no swizzle."""
     readers = []
     for k in range(rows):
         reg = Register(src.register.file, src.register.index + k)
-        readers.append(make_reader(Src(reg, relative=src.relative), comps, consts, round_fn))
+        readers.append(make_reader(Src(reg, relative=src.relative), comps, consts, round_fn,
+                                   reads))
     return lambda st: [r(st) for r in readers]
 
 

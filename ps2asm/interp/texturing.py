@@ -64,7 +64,8 @@ class TextureOp:
         self.ncoord = 2 if kind == "2d" else 3
         narrow = arith.r if fmt is not plan.reg_fmt else None
         comps = components_read(info, 0, (0, 1, 2, 3), self.ncoord)
-        self.readers = [make_reader(ins.srcs[0], comps, plan.consts, narrow),
+        self.readers = [make_reader(ins.srcs[0], comps, plan.consts, narrow,
+                                    plan.input_reads),
                         lambda st: [None] * 4]
         self.cdt = plan.cdt
         self.store = rounding_store(fmt, plan.cdt)
@@ -129,7 +130,8 @@ class KillOp:
         self.line = ins.span.line if ins.span is not None else None
         self.fmt = fmt
         self.arith = arith
-        self.readers = [make_reader(ins.srcs[0], (0, 1, 2, 3), plan.consts)]
+        self.readers = [make_reader(ins.srcs[0], (0, 1, 2, 3), plan.consts,
+                                    reads=plan.input_reads)]
         self.dst_rows = None
 
     def read(self, st):

@@ -65,3 +65,22 @@ def test_trace_shows_unwritten_temp_components_as_zero():
     first = res.trace[0]
     assert first.before == (0.0, 0.0, 0.0, 0.0)
     assert first.after == (0.5, 0.5, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("precision", ["fp32", "fp24", "fp16", "ref"])
+def test_inputs_are_read_in_place_and_never_written(precision):
+    # fp32 reads float32 inputs as views of the caller's arrays; the rounding formats
+    # round copies.  1/3 is not an fp24/fp16 value, so rounding in place would show.
+    sh = ps2asm.parse("ps_2_0\ndcl t0.x\ndcl t1\nmov r1, t1.wzyx\nadd r0, r1, t0.x\n"
+                      "mov oC0, r0\n")
+    t0 = np.full((5, 1), 1 / 3, np.float32)
+    t1 = np.arange(40, dtype=np.float32).reshape(5, 8)[:, ::2] / 3   # strided components
+    keep0, keep1 = t0.copy(), t1.copy()
+    out = sh.run(inputs={"t0": t0, "t1": t1}, precision=precision)["oC0"]
+    assert np.array_equal(t0, keep0) and np.array_equal(t1, keep1)
+    # exact sums of the inputs' float64 values, then one rounding to the format
+    from ps2asm.numerics.formats import get_format
+    fmt = get_format(precision)
+    want = fmt.round(fmt.round(keep0.astype(np.float64)) +
+                     fmt.round(keep1[:, ::-1].astype(np.float64)))
+    assert np.array_equal(out, np.asarray(want, out.dtype))
