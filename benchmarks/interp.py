@@ -7,6 +7,11 @@ seconds per frame, Mpixel/s and the peak of memory allocated during a run beyond
 and outputs (tracemalloc, which sees numpy's buffers), and the same for the hologram's math
 written directly in numpy (float32, whole-frame arrays, one pass per operation), the baseline
 a user would write by hand.  All in one process, on the same inputs.
+
+"interp P" runs the shader as written; "interp P specialised" runs what ``ps2asm render``
+runs: the program specialised for the frame's constants, for oC0 and for an RGBA8 texture
+(``ps2asm.passes.specialize``; with blend 0 its two zero-weight lookups fold away, which is
+what the hand-written baseline leaves out too).  Both compute the same oC0 bit for bit.
 """
 from __future__ import annotations
 
@@ -23,6 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import ps2asm  # noqa: E402
+from ps2asm.passes import specialize  # noqa: E402
 from ps2asm.assets import atlas  # noqa: E402
 
 
@@ -114,6 +120,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     shader = ps2asm.load(ROOT / "shaders" / "hologram.psh")
+    specialised = {}
+    for blend in (0, 1):
+        consts = {"c0": (args.n, 0, 0, 0), "c1": (blend, 0, 0, 0)}
+        spec = specialize(shader, constants=consts, consume="oC0", textures={"s0": "unorm"})
+        specialised[blend] = ps2asm.from_program(spec.program)
     rng = np.random.default_rng(1)
     h, w = args.height, args.width
     y, x = np.mgrid[0:h, 0:w].astype(np.float32)
@@ -125,23 +136,24 @@ def main(argv=None) -> int:
     print(f"hologram.psh, {w}x{h} lanes ({mpix:.2f} Mpixel), {args.atlas}^2 RGBA8 atlas, "
           f"N = {args.n}, median of {args.repeat} runs; memory = peak allocated beyond the "
           f"outputs")
-    print(f"{'engine':<22}{'blend':>6}{'filter':>8}{'s/frame':>10}{'Mpix/s':>9}{'peak MiB':>10}"
+    print(f"{'engine':<28}{'blend':>6}{'filter':>8}{'s/frame':>10}{'Mpix/s':>9}{'peak MiB':>10}"
           f"{'vs numpy':>10}")
     for blend in (0, 1):
         for filt in ("point", "linear"):
             tex = ps2asm.Texture(img, filter=filt, address="clamp")
             base_t, base_m = measure(lambda: hand_written(uv, dp[..., 0], args.n, blend, words,
                                                           filt), args.repeat)
-            print(f"{'numpy by hand (fp32)':<22}{blend:>6}{filt:>8}{base_t:>10.3f}"
+            print(f"{'numpy by hand (fp32)':<28}{blend:>6}{filt:>8}{base_t:>10.3f}"
                   f"{mpix / base_t:>9.1f}{base_m / 2**20:>10.1f}{'1.00x':>10}")
-            for prec in args.precisions.split(","):
-                def run():
-                    return shader.run(inputs={"t0": uv, "t1": dp},
-                                      constants={"c0": (args.n, 0, 0, 0), "c1": (blend, 0, 0, 0)},
+            consts = {"c0": (args.n, 0, 0, 0), "c1": (blend, 0, 0, 0)}
+            for label, sh in (("", shader), (" specialised", specialised[blend])):
+                for prec in args.precisions.split(","):
+                    def run(sh=sh, prec=prec):
+                        return sh.run(inputs={"t0": uv, "t1": dp}, constants=consts,
                                       textures={"s0": tex}, precision=prec)
-                t, m = measure(run, args.repeat)
-                print(f"{'interp ' + prec:<22}{blend:>6}{filt:>8}{t:>10.3f}{mpix / t:>9.1f}"
-                      f"{m / 2**20:>10.1f}{t / base_t:>9.2f}x")
+                    t, m = measure(run, args.repeat)
+                    print(f"{'interp ' + prec + label:<28}{blend:>6}{filt:>8}{t:>10.3f}"
+                          f"{mpix / t:>9.1f}{m / 2**20:>10.1f}{t / base_t:>9.2f}x")
     return 0
 
 
