@@ -123,6 +123,31 @@ class Arith:
         return a * b
 
 
+_BITS = {np.dtype(np.float32): np.uint32, np.dtype(np.float64): np.uint64}
+
+
+def select(cond, x, y):
+    """``np.where(cond, x, y)`` bit for bit (NaN payloads, signed zeros) for float arrays of
+    one dtype, as a bit-mask blend y ^ ((x ^ y) & mask): numpy's where takes a branch per
+    lane, which mispredicts on mixed conditions (clamps, frame choices) and then costs
+    about five times the few whole-array passes of the blend."""
+    x, y, cond = np.asarray(x), np.asarray(y), np.asarray(cond)
+    bits = _BITS.get(x.dtype)
+    if bits is None or y.dtype != x.dtype or cond.dtype != bool or \
+            min(x.ndim, y.ndim, cond.ndim) == 0:
+        return np.where(cond, x, y)
+    mask = cond.astype(bits)
+    np.negative(mask, out=mask)               # all ones where cond holds
+    yb = y.view(bits)
+    d = np.bitwise_xor(x.view(bits), yb)
+    if d.shape == np.broadcast_shapes(d.shape, mask.shape):
+        np.bitwise_and(d, mask, out=d)
+    else:
+        d = np.bitwise_and(d, mask)
+    np.bitwise_xor(d, yb, out=d)
+    return d.view(x.dtype)
+
+
 def _dot(a: Arith, s0, s1, comps):
     """((x0*y0 + x1*y1) + x2*y2) + x3*y3 with every product and partial sum rounded.
 
@@ -189,13 +214,13 @@ def k_abs(a, s, mask):
 def _min(a):
     if a.profile.minmax == "ieee":
         return np.fmin
-    return lambda x, y: np.where(x < y, x, y)
+    return lambda x, y: select(x < y, x, y)
 
 
 def _max(a):
     if a.profile.minmax == "ieee":
         return np.fmax
-    return lambda x, y: np.where(x >= y, x, y)
+    return lambda x, y: select(x >= y, x, y)
 
 
 @kernel(Opcode.MIN)
@@ -227,8 +252,8 @@ def k_sgn(a, s, mask):
 @kernel(Opcode.CMP)
 def k_cmp(a, s, mask):
     if a.profile.cmp_nan == "src1":
-        return _per_component(lambda x, y, z: np.where(x < 0, z, y), mask, s[0], s[1], s[2])
-    return _per_component(lambda x, y, z: np.where(x >= 0, y, z), mask, s[0], s[1], s[2])
+        return _per_component(lambda x, y, z: select(x < 0, z, y), mask, s[0], s[1], s[2])
+    return _per_component(lambda x, y, z: select(x >= 0, y, z), mask, s[0], s[1], s[2])
 
 
 @kernel(Opcode.FRC)
