@@ -60,11 +60,18 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
     outputs = {reg: np.zeros((n, 4), plan.out_dtype) for reg in plan.outputs}
     killed = np.zeros(n, bool)
     tracer = Tracer(args.trace_lanes) if args.trace_lanes else None
+    # outputs stored as computed are written straight into the result (a strided view),
+    # not into a tile buffer copied out afterwards
+    direct = [reg for reg in plan.outputs if plan.out_dtype == plan.cdt and not (
+        reg.file is RegisterFile.RENDER_TARGET and args.target_format is not None)]
     for start, count, quad in plan.tiles():
         traced = tracer is not None and tracer.enter_tile(start, count)
-        st = plan.new_state(start, count, quad, zero_temps=traced)
+        st = plan.new_state(start, count, quad, zero_temps=traced,
+                            outputs={reg: outputs[reg][start:start + count].T for reg in direct})
         plan.run_tile(st, tracer if traced else None)
         for reg, rows in st.outputs.items():
+            if reg in direct:
+                continue
             vals = rows.T
             if reg.file is RegisterFile.RENDER_TARGET:
                 vals = quantise_target(vals, args.target_format, plan.out_dtype)

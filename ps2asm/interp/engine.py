@@ -297,21 +297,24 @@ class Plan:
                                   fmt, self.cdt, color, comps)
         return out
 
-    def new_state(self, start, count, quad, zero_temps=False):
+    def new_state(self, start, count, quad, zero_temps=False, outputs=None):
         """The register state of one tile.  One set of buffers serves every tile (fresh
         multi-megabyte arrays would cost a page fault per 4 KiB each time).  Temps are not
         cleared: validation guarantees that no temp component is read before it is written
         (rule uninitialized-temp, never relaxed), so only a trace, which shows whole
         registers, sees them (``zero_temps``).  Outputs are zeroed once, when allocated:
         every tile writes the same rows in full (the schedule is static), and the rows it
-        never writes stay 0, which is what the result reports for them."""
+        never writes stay 0, which is what the result reports for them.  ``outputs``:
+        (4, count) views of the result (zeroed) to use instead of buffers, per register."""
         if self._buffers is None or self._buffers[0].shape[-1] < count:
             self._buffers = (np.empty((self.temp_count, 4, count), self.cdt),
                              {reg: np.zeros((4, count), self.cdt) for reg in self.outputs})
         temps = self._buffers[0][:, :, :count]
         if zero_temps:
             temps.fill(0)
-        outputs = {reg: b[:, :count] for reg, b in self._buffers[1].items()}
+        given = outputs or {}
+        outputs = {reg: given[reg] if reg in given else b[:, :count]
+                   for reg, b in self._buffers[1].items()}
         return TileState(count, temps, self.load_inputs(start, count, quad), outputs, quad)
 
     def run_tile(self, st, tracer=None):

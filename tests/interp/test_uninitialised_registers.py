@@ -19,8 +19,8 @@ from ps2asm.testing.strategies import program_inputs, programs
 def _run_with_temps(sh, args, precision, fill):
     original = engine.Plan.new_state
 
-    def poisoned(self, start, count, quad, zero_temps=False):
-        state = original(self, start, count, quad, zero_temps)
+    def poisoned(self, *args, **kwargs):
+        state = original(self, *args, **kwargs)
         state.temps[...] = fill
         return state
 
