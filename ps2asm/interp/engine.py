@@ -21,12 +21,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import INSTRUCTIONS, Opcode, RegisterFile, Role, TEXTURE_LOOKUPS, components_read
-from ..ir import format_instruction, register_count
+from ..ir import register_count
 from .flow import schedule
 from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
 from .operands import (ConstantFile, TileState, make_reader, matrix_reader, plain_store,
                        rounding_store)
-from .texturing import TextureOp, KillOp
+from .step import Step
+from .texturing import KillOp, TextureOp
 
 TILE_BUDGET = 24 << 20  # bytes of register state per tile
 # instructions whose result is a source value, its negation or a constant 0/1
@@ -98,28 +99,17 @@ def _lanes_of(srcs, idx, n):
     return a[idx] if idx is not None and a.ndim and a.shape[0] == n else a
 
 
-class CompiledOp:
-    """One instruction: ``read`` gives its sources, ``apply`` computes and writes."""
+class CompiledOp(Step):
+    """An arithmetic instruction: ``write(state, sources)`` computes and stores the result."""
 
     def __init__(self, index, ins, fmt, arith, readers, write, dst_rows=None):
-        self.index = index
-        self.ins = ins
-        self.text = format_instruction(ins)
-        self.line = ins.span.line if ins.span is not None else None
-        self.fmt = fmt
-        self.arith = arith
+        super().__init__(index, ins, fmt, arith)
         self.readers = readers
         self.write = write
         self.dst_rows = dst_rows  # state -> (4, n) of the destination register (trace)
 
-    def read(self, st):
-        return [r(st) for r in self.readers]
-
     def apply(self, st, srcs):
         self.write(st, srcs)
-
-    def __call__(self, st):
-        self.write(st, [r(st) for r in self.readers])
 
 
 class Plan:

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ir import INSTRUCTIONS, Opcode, components_read, format_instruction
+from ..ir import INSTRUCTIONS, Opcode, components_read
 from .operands import make_reader, rounding_store
+from .step import Step
 
 
 def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
@@ -46,17 +47,12 @@ def _uses_lod(tex) -> bool:
     return tex.levels > 1 and tex.state.mip_filter != "none"
 
 
-class TextureOp:
-    """A compiled texld* instruction (same interface as engine.CompiledOp)."""
+class TextureOp(Step):
+    """A compiled texld* instruction."""
 
     def __init__(self, index, ins, plan, fmt, arith):
+        super().__init__(index, ins, fmt, arith)
         info = INSTRUCTIONS[ins.opcode]
-        self.index = index
-        self.ins = ins
-        self.text = format_instruction(ins)
-        self.line = ins.span.line if ins.span is not None else None
-        self.fmt = fmt
-        self.arith = arith
         self.sampler = ins.srcs[1].register.index
         self.texture = plan.args.textures.get(self.sampler)
         kind = str(plan.info.samplers[self.sampler])
@@ -71,12 +67,6 @@ class TextureOp:
         self.store = rounding_store(fmt, plan.cdt)
         self.dst = ins.dst.register.index
         self.dst_rows = lambda st: st.temps[self.dst]
-
-    def read(self, st):
-        return [r(st) for r in self.readers]
-
-    def __call__(self, st):
-        self.apply(st, self.read(st))
 
     def apply(self, st, srcs):
         s = srcs[0]
@@ -120,25 +110,13 @@ class TextureOp:
                                         **extra)
 
 
-class KillOp:
+class KillOp(Step):
     """texkill: marks lanes killed; the program still runs to the end for every lane."""
 
     def __init__(self, index, ins, plan, fmt, arith):
-        self.index = index
-        self.ins = ins
-        self.text = format_instruction(ins)
-        self.line = ins.span.line if ins.span is not None else None
-        self.fmt = fmt
-        self.arith = arith
+        super().__init__(index, ins, fmt, arith)
         self.readers = [make_reader(ins.srcs[0], (0, 1, 2, 3), plan.consts,
                                     reads=plan.input_reads)]
-        self.dst_rows = None
-
-    def read(self, st):
-        return [r(st) for r in self.readers]
-
-    def __call__(self, st):
-        self.apply(st, self.read(st))
 
     def apply(self, st, srcs):
         s = srcs[0]
