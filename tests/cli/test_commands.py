@@ -112,3 +112,12 @@ def test_run_shader_without_inputs_uses_the_default_grid(tmp_path):
     assert main(["run", str(src), "-c", "c0=1,0.5,0,1", "-o", str(out)]) == 0
     img = np.asarray(Image.open(out))
     assert img.shape == (256, 256, 4) and (img == [255, 128, 0, 255]).all()
+
+
+def test_written_files_have_ordinary_permissions(root, tmp_path):
+    import os
+    out = tmp_path / "holo.npz"
+    assert main(["run", str(root / "shaders" / "hologram.psh"), "-o", str(out)]) == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
