@@ -111,7 +111,7 @@ def run_engine(engine: Engine, work: Workload, repeat: int):
     """(flat result, median seconds of a whole pass over the batches)."""
     prepare = getattr(engine.runner, "prepare", None)
     if prepare is not None:
-        prepare(work.shader, work.constants)
+        prepare(work.shader, work.constants, work.textures)
 
     def once():
         return [engine.runner(work.shader, inputs, work.constants, work.textures)

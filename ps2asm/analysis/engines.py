@@ -42,20 +42,31 @@ def _interp(precision=None, profile=None):
 def _specialized(constants_key):
     cache = {}
 
-    def prepare(shader, constants):
-        # specialise once per (shader, constants), before timing: the pass is not what the
-        # report times
-        key = (id(shader), constants_key(constants))
+    def texture_ranges(textures):
+        # an RGBA8 texture returns values in [0, 1]: that lets 0 * texel fold (see passes)
+        return {name: "unorm" for name, tex in (textures or {}).items()
+                if getattr(tex, "format", None) == "rgba8"}
+
+    def prepare(shader, constants, textures=None):
+        # specialise once per (shader, constants, texture ranges), before timing: the pass is
+        # not what the report times
+        ranges = texture_ranges(textures)
+        key = (id(shader), constants_key(constants), tuple(sorted(ranges)))
         if key not in cache:
             from ..passes import specialize
             from ..shader import from_program
-            cache[key] = from_program(specialize(shader, constants=constants).program,
-                                      lenient=True)
+            cache[key] = from_program(specialize(shader, constants=constants,
+                                                 textures=ranges or None).program)
         return cache[key]
 
     def run(shader, inputs, constants, textures):
-        return prepare(shader, constants).run(inputs=inputs, constants=constants,
-                                              textures=textures, precision="fp32")
+        spec = prepare(shader, constants, textures)
+        declared = {str(r) for r in spec.info.inputs}
+        samplers = {f"s{i}" for i in spec.info.samplers}
+        return spec.run(inputs={k: v for k, v in inputs.items() if k in declared},
+                        constants=constants,
+                        textures={k: v for k, v in (textures or {}).items() if k in samplers},
+                        precision="fp32")
     run.prepare = prepare
     return run
 
