@@ -55,3 +55,13 @@ def snapshot(request):
         assert text == path.read_text(), f"snapshot {path.name} differs"
 
     return check
+
+
+# GL tests skip, with the reason, where no headless EGL context can be made.
+@pytest.fixture(scope="session")
+def gl_renderer():
+    from ps2asm.gl import available
+    ok, what = available()
+    if not ok:
+        pytest.skip(f"no headless GL: {what}")
+    return what

@@ -37,17 +37,10 @@ def add_glsl_parser(subparsers):
 
 def glsl_command(args) -> int:
     from ..shader import load
-    from ..diagnostics import ShaderError, UsageError
-    try:
-        shader = load(args.shader)
-        module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
-                      d3d9_position_fixup=getattr(args, "d3d9_position_fixup", False))
-    except ShaderError as exc:
-        print(str(exc), file=sys.stderr)
-        return 1
-    except UsageError as exc:
-        print(f"ps2asm glsl: error: {exc}", file=sys.stderr)
-        return 1
+    # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
+    shader = load(args.shader)
+    module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
+                  d3d9_position_fixup=getattr(args, "d3d9_position_fixup", False))
     if args.validate:
         from .glslang import validate_glsl
         diags = validate_glsl(module)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..diagnostics import ShaderError, UsageError
+from ..diagnostics import UsageError
 
 
 def add_specialize_parser(sub) -> None:
@@ -69,23 +69,17 @@ def _from_scene(path, shader):
 def specialize_command(args) -> int:
     from ..shader import load
     from .specialize import specialize
-    try:
-        shader = load(args.shader)
-        constants, consume, textures = {}, None, {}
-        if args.scene:
-            constants, consume, textures = _from_scene(args.scene, shader)
-        for text in args.constant:
-            name, value = _constant(text)
-            constants[name] = value
-        textures.update(dict(_texture(t) for t in args.texture))
-        result = specialize(shader, constants=constants or None,
-                            consume=args.consume or consume, textures=textures or None)
-    except ShaderError as exc:
-        print(str(exc), file=sys.stderr)
-        return 1
-    except UsageError as exc:
-        print(f"ps2asm specialize: error: {exc}", file=sys.stderr)
-        return 1
+    # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
+    shader = load(args.shader)
+    constants, consume, textures = {}, None, {}
+    if args.scene:
+        constants, consume, textures = _from_scene(args.scene, shader)
+    for text in args.constant:
+        name, value = _constant(text)
+        constants[name] = value
+    textures.update(dict(_texture(t) for t in args.texture))
+    result = specialize(shader, constants=constants or None,
+                        consume=args.consume or consume, textures=textures or None)
     sys.stdout.write(result.text())
     sys.stdout.write("\n" + result.table())
     return 0

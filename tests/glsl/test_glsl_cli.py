@@ -2,17 +2,13 @@
 half-written -o file."""
 from __future__ import annotations
 
-import argparse
 import json
 
-from ps2asm.glsl.cli import add_glsl_parser
+from ps2asm.cli import main
 
 
 def run(argv):
-    parser = argparse.ArgumentParser()
-    add_glsl_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["glsl"] + argv)
-    return args.func(args)
+    return main(["glsl"] + argv)  # the real command line: main prints errors and exits 1
 
 
 def test_prints_glsl_and_interface(root, capsys):

@@ -13,14 +13,6 @@ import pytest
 _TALLY: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
 
 
-@pytest.fixture(scope="session")
-def gl_renderer():
-    from ps2asm.gl import available
-    ok, what = available()
-    if not ok:
-        pytest.skip(f"no headless GL: {what}")
-    return what
-
 
 @pytest.fixture(scope="session")
 def tally():

@@ -34,11 +34,7 @@ pytestmark = pytest.mark.gl
 
 
 @pytest.fixture(scope="module")
-def gl():
-    from ps2asm.gl import available
-    ok, what = available()
-    if not ok:
-        pytest.skip(f"no headless GL context through EGL: {what}")
+def gl(gl_renderer):
     from ps2asm.gl.scene import GlScenePipeline
     return GlScenePipeline
 
