@@ -8,7 +8,8 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared"
+# External test data, copied into the repository with its provenance (tests/conformance/*/README.md)
+CONFORMANCE = Path(__file__).resolve().parent / "conformance"
 SNAPSHOTS = Path(__file__).resolve().parent / "snapshots"
 
 # "ci" keeps `make test` inside CI's budget; "thorough" is `make test-thorough`.
@@ -30,10 +31,10 @@ def root() -> Path:
 
 
 @pytest.fixture(scope="session")
-def shared() -> Path:
-    if not SHARED.is_dir():
-        pytest.fail(f"the shared data folder is missing: {SHARED}")
-    return SHARED
+def conformance() -> Path:
+    if not CONFORMANCE.is_dir():
+        pytest.fail(f"the conformance data folder is missing: {CONFORMANCE}")
+    return CONFORMANCE
 
 
 @pytest.fixture

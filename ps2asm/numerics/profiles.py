@@ -3,7 +3,7 @@
 The D3D9 docs leave NaN, inf and most zero cases open (reference §8.3-8.4), so a profile
 names each choice.  ``ieee`` is plain IEEE fp32; ``d3d9`` is the documented rule set;
 the vendor profiles reproduce the colours Wine's ``fp_special_test`` recorded on real
-GPUs (``shared/conformance/wine_visual/cases.json``).
+GPUs (``tests/conformance/wine_visual/cases.json``).
 
 How the vendor rules were read off that test.  The vertex shader computes X, then writes
 oT0 = (X, flag) with flag 1 when X == 2X (0 or +-inf, or +-max on a saturating format) and

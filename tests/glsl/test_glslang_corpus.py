@@ -61,8 +61,8 @@ def test_project_shaders_in_every_target(root, capsys):
     assert all(counts[t] == len(files) for t in TARGETS)
 
 
-def test_wine_conformance_cases_in_every_target(shared, capsys):
-    data = json.loads((shared / "conformance" / "wine_asm" / "cases.json").read_text())
+def test_wine_conformance_cases_in_every_target(conformance, capsys):
+    data = json.loads((conformance / "wine_asm" / "cases.json").read_text())
     shaders, strict = [], 0
     for case in data["assemble"]:
         if case["profile"] not in ("vs_2_0", "ps_2_0"):

@@ -1,4 +1,4 @@
-"""Wine's d3d9 visual tests (shared/conformance/wine_visual/cases.json) on the interpreter.
+"""Wine's d3d9 visual tests (tests/conformance/wine_visual/cases.json) on the interpreter.
 
 Each case runs its vertex and/or pixel shader with the case's constants and inputs; the
 fixed-function stages are emulated as the data's README says (ps2asm.interp.pipeline); the
@@ -28,18 +28,14 @@ SKIPPED = {"test_nrm_instruction/nrm_c0_swizzle": "ps_2_0 has no .yzwx swizzle"}
 VENDORS = {"r500", "r600", "nv40", "nv50", "warp"}
 
 
-def _cases(shared_dir):
-    return json.loads((shared_dir / "conformance/wine_visual/cases.json").read_text())["cases"]
-
-
-def _load(shared_root):
-    return _cases(shared_root)
+def _cases(conformance_dir):
+    return json.loads((conformance_dir / "wine_visual/cases.json").read_text())["cases"]
 
 
 from pathlib import Path  # noqa: E402
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared"
-CASES = _cases(SHARED) if SHARED.is_dir() else []
+CONFORMANCE = Path(__file__).resolve().parents[1] / "conformance"
+CASES = _cases(CONFORMANCE)
 
 
 def _vs_inputs(case):

@@ -1,4 +1,4 @@
-"""The vendor profiles against Wine's fp_special_test colours (shared/conformance/wine_visual).
+"""The vendor profiles against Wine's fp_special_test colours (tests/conformance/wine_visual).
 
 A small scalar model of the test's shaders (written here, independent of ps2asm.interp)
 applies a profile's special-value rules and its formats' rounding; the resulting colour must
@@ -17,8 +17,8 @@ VENDORS = ["r500", "r600", "nv40", "nv50", "warp"]
 NV40_NAN_GAP = {"pow", "nrm", "def1"}     # nv40 reads 00ff00 there; the model gives 008000
 
 
-def _cases(shared):
-    data = json.loads((shared / "conformance" / "wine_visual" / "cases.json").read_text())
+def _cases(conformance):
+    data = json.loads((conformance / "wine_visual" / "cases.json").read_text())
     return {c["variant"]: c for c in data["cases"] if c["test_function"] == "fp_special_test"}
 
 
@@ -125,8 +125,8 @@ def close(a, b, tol):
 
 
 @pytest.mark.parametrize("vendor", VENDORS)
-def test_vendor_profile_reproduces_its_column(shared, vendor):
-    cases = _cases(shared)
+def test_vendor_profile_reproduces_its_column(conformance, vendor):
+    cases = _cases(conformance)
     assert len(cases) == 11
     for variant, case in sorted(cases.items()):
         probe = case["probes"][0]
@@ -138,8 +138,8 @@ def test_vendor_profile_reproduces_its_column(shared, vendor):
             assert close(got, want, probe["tolerance"]), (variant, hex(got), hex(want))
 
 
-def test_ieee_profile_matches_the_recorded_fp32_reference(shared):
-    for variant, case in _cases(shared).items():
+def test_ieee_profile_matches_the_recorded_fp32_reference(conformance):
+    for variant, case in _cases(conformance).items():
         probe = case["probes"][0]
         got = model_colour(case, PROFILES["ieee"])
         assert close(got, int(probe["ieee_fp32"]["prediction"], 16), 1), variant

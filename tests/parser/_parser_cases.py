@@ -4,13 +4,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-SHARED = Path(__file__).resolve().parents[3] / "shared"
-WINE_CASES = SHARED / "conformance" / "wine_asm" / "cases.json"
+CONFORMANCE = Path(__file__).resolve().parents[1] / "conformance"
+WINE_CASES = CONFORMANCE / "wine_asm" / "cases.json"
 SUPPORTED = ("vs_2_0", "ps_2_0")
 
 
 def wine_cases() -> dict:
-    # Missing data fails loudly through the `shared` fixture; collection must not crash.
+    # Missing data fails loudly through the `conformance` fixture; collection must not crash.
     if not WINE_CASES.is_file():
         return {"assemble": [], "must_fail": []}
     return json.loads(WINE_CASES.read_text())

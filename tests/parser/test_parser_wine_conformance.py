@@ -1,4 +1,4 @@
-"""Wine's assembler vectors (shared/conformance/wine_asm): what must parse, what is refused.
+"""Wine's assembler vectors (tests/conformance/wine_asm): what must parse, what is refused.
 
 Every ``assemble`` case of vs_2_0/ps_2_0 is text the native assembler takes, so it must parse
 (validation off: Wine assembles with D3DCOMPILE_SKIP_VALIDATION, and vs_2_0-9/-10/-11 would
@@ -17,9 +17,9 @@ from _parser_cases import SUPPORTED, wine_assemble, wine_cases
 RECLASSIFIED: dict[str, str] = {}
 
 
-def test_the_vectors_are_there(shared):
+def test_the_vectors_are_there(conformance):
     data = wine_cases()
-    assert (shared / "conformance" / "wine_asm" / "cases.json").is_file()
+    assert (conformance / "wine_asm" / "cases.json").is_file()
     counts = {}
     for case in data["assemble"]:
         counts[case["profile"]] = counts.get(case["profile"], 0) + 1

@@ -1,4 +1,4 @@
-"""Wine's assembler vectors (shared/conformance/wine_asm/cases.json) for vs_2_0 / ps_2_0.
+"""Wine's assembler vectors (tests/conformance/wine_asm/cases.json) for vs_2_0 / ps_2_0.
 
 * every ``must_fail`` case is rejected by parsing or validation with located diagnostics
   (no exceptions to list: all of them are refused);
@@ -17,18 +17,18 @@ import ps2asm
 PROFILES = ("vs_2_0", "ps_2_0")
 
 
-def _cases(shared, kind):
-    data = json.loads((shared / "conformance" / "wine_asm" / "cases.json").read_text())
+def _cases(conformance, kind):
+    data = json.loads((conformance / "wine_asm" / "cases.json").read_text())
     return [c for c in data[kind] if c["profile"] in PROFILES]
 
 
 @pytest.fixture(scope="module")
-def assemble(shared):
-    return {c["id"]: c for c in _cases(shared, "assemble")}
+def assemble(conformance):
+    return {c["id"]: c for c in _cases(conformance, "assemble")}
 
 
-def test_must_fail_cases_are_rejected(shared):
-    cases = _cases(shared, "must_fail")
+def test_must_fail_cases_are_rejected(conformance):
+    cases = _cases(conformance, "must_fail")
     assert len(cases) == 13  # README: vs_2_0 7 + ps_2_0 6
     for case in cases:
         with pytest.raises(ps2asm.ShaderError) as err:
