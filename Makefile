@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 DEB_PACKAGES := glslang-tools spirv-tools libegl1 libgl1 libgl1-mesa-dri python3-venv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all demo test test-thorough bench deps install clean
+.PHONY: all demo test test-thorough lint bench deps install clean
 
 all: test
 
@@ -36,7 +36,11 @@ demo: install
 	@echo "      the scene's views are out/interp_sheet.png (interpreter), out/gl_sheet.png (GL),"
 	@echo "      out/diff_sheet.png (difference), out/sweep.gif, out/summary.txt"
 
-test: install
+lint: install
+	$(VENV)/bin/ruff check ps2asm tests benchmarks
+	$(VENV)/bin/mypy
+
+test: lint
 	$(PY) -m pytest
 
 test-thorough: install
