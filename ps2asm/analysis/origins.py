@@ -16,10 +16,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Callable
 
 import numpy as np
 
-from ..ir import Opcode, RegisterFile, Result, Role, components_read
+from ..ir import (MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role,
+                  components_read)
 from ..testing.ulp import ulp_of
 
 INPUT_STEP = -1  # pseudo step of a register nobody wrote (input, constant)
@@ -29,42 +31,62 @@ def _frac(v):
     return Fraction(float(v)) if v is not None and math.isfinite(v) else None
 
 
-def _exact_op(op: Opcode, s):
-    """Exact value of one result component from exact source values (None: not modelled)."""
-    if any(v is None for v in s):
-        return None
-    if op is Opcode.MOV:
-        return s[0]
-    if op is Opcode.ADD:
-        return s[0] + s[1]
-    if op is Opcode.SUB:
-        return s[0] - s[1]
-    if op is Opcode.MUL:
-        return s[0] * s[1]
-    if op is Opcode.MAD:
-        return s[0] * s[1] + s[2]
-    if op is Opcode.MIN:
-        return s[0] if s[0] < s[1] else s[1]
-    if op is Opcode.MAX:
-        return s[0] if s[0] >= s[1] else s[1]
-    if op is Opcode.FRC:
-        return s[0] - math.floor(s[0])
-    if op is Opcode.RCP:
-        return None if s[0] == 0 else 1 / s[0]
-    if op is Opcode.ABS:
-        return abs(s[0])
-    if op is Opcode.CMP:
-        return s[1] if s[0] >= 0 else s[2]
-    if op is Opcode.SLT:
-        return Fraction(int(s[0] < s[1]))
-    if op is Opcode.SGE:
-        return Fraction(int(s[0] >= s[1]))
-    if op is Opcode.LRP:
-        return s[0] * (s[1] - s[2]) + s[2]
+# opcode -> rule(sources) -> exact value of one result component, or None where it is not
+# modelled (the traced value is taken).  ``sources`` holds, per operand read, the exact values
+# of the components it feeds (for a per-component result: the one component).  Every
+# instruction with a destination has a rule (``tests/ir/test_registries.py``).
+REPLAY: dict[Opcode, Callable[[list], Fraction | None]] = {}
+
+
+def replay(*opcodes: Opcode):
+    def register(fn):
+        for op in opcodes:
+            if op in REPLAY:
+                raise RuntimeError(f"two replay rules for {op}")
+            REPLAY[op] = fn
+        return fn
+    return register
+
+
+def _per_component(fn):
+    """A rule from the exact value of each source's (last) component."""
+    def rule(srcs):
+        s = [v[-1] for v in srcs]
+        return None if any(v is None for v in s) else fn(*s)
+    return rule
+
+
+for _op, _fn in {
+    Opcode.MOV: lambda x: x,
+    Opcode.ADD: lambda x, y: x + y,
+    Opcode.SUB: lambda x, y: x - y,
+    Opcode.MUL: lambda x, y: x * y,
+    Opcode.MAD: lambda x, y, z: x * y + z,
+    Opcode.MIN: lambda x, y: x if x < y else y,
+    Opcode.MAX: lambda x, y: x if x >= y else y,
+    Opcode.FRC: lambda x: x - math.floor(x),
+    Opcode.RCP: lambda x: None if x == 0 else 1 / x,
+    Opcode.ABS: abs,
+    Opcode.CMP: lambda x, y, z: y if x >= 0 else z,
+    Opcode.SLT: lambda x, y: Fraction(int(x < y)),
+    Opcode.SGE: lambda x, y: Fraction(int(x >= y)),
+    Opcode.LRP: lambda f, x, y: f * (x - y) + y,
+}.items():
+    replay(_op)(_per_component(_fn))
+
+
+@replay(Opcode.DP3, Opcode.DP4)
+def _dot(srcs):
+    a, b = srcs[0], srcs[1]  # the components the table says each reads (xyz or xyzw)
+    return None if None in a + b else sum((x * y for x, y in zip(a, b)), Fraction(0))
+
+
+# not modelled: lookups (the texel is taken as traced), transcendentals, macros and the rest
+@replay(*sorted(TEXTURE_LOOKUPS), Opcode.MOVA, Opcode.DP2ADD, Opcode.SGN, Opcode.RSQ,
+        Opcode.EXP, Opcode.EXPP, Opcode.LOG, Opcode.LOGP, Opcode.POW, Opcode.NRM, Opcode.CRS,
+        Opcode.DST, Opcode.LIT, Opcode.SINCOS, *sorted(MACROS))
+def _traced(srcs):
     return None
-
-
-_DOTS = {Opcode.DP3: 3, Opcode.DP4: 4}
 
 
 @dataclass
@@ -135,7 +157,7 @@ class ExactReplay:
             for i, src in enumerate(ins.srcs):
                 if info.roles[i] is Role.SAMPLER:
                     continue
-                if info.result is Result.VECTOR and ins.opcode not in _DOTS:
+                if info.result is Result.VECTOR:
                     comps = components_read(info, i, (c,))
                 else:
                     comps = components_read(info, i, mask)
@@ -147,14 +169,7 @@ class ExactReplay:
                     vals.append(v)
                     deps.append(origin)
                 srcs.append(vals)
-            if ins.opcode in _DOTS:
-                n = _DOTS[ins.opcode]
-                a, b = srcs[0][:n], srcs[1][:n]
-                e = None if None in a + b else sum((x * y for x, y in zip(a, b)), Fraction(0))
-            elif info.roles and info.roles[0] is Role.COORD:
-                e = _frac(rec.after[c])  # a lookup: its texel is taken as it is
-            else:
-                e = _exact_op(ins.opcode, [v[-1] for v in srcs])
+            e = REPLAY[ins.opcode](srcs)  # None: not modelled, the traced value is taken
             if e is not None and ins.saturate:
                 e = min(max(e, Fraction(0)), Fraction(1))
             a = rec.after[c]

@@ -10,13 +10,10 @@ from __future__ import annotations
 
 from typing import Callable
 
-from ..ir import COMPONENTS, INSTRUCTIONS, Opcode, SamplerType
+from ..ir import COMPONENTS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode, SamplerType
 from .operands import InstructionContext
 
 RULES: dict[Opcode, Callable[[InstructionContext], None]] = {}
-
-# lit clamps its exponent to +-127.9961 (8.8 fixed point, sm2-reference §6.2)
-LIT_POWER_LIMIT = 127.9961
 
 
 def rule(*opcodes: Opcode):
@@ -134,10 +131,10 @@ def g_dp2add(ctx):
     ctx.write(ctx.add(d, ctx.scalar(2)), scalar=True)
 
 
-@rule(Opcode.M4X4, Opcode.M4X3, Opcode.M3X4, Opcode.M3X3, Opcode.M3X2)
+@rule(*sorted(MACROS))
 def g_matrix(ctx):
     info = INSTRUCTIONS[ctx.ins.opcode]
-    comps = (0, 1, 2, 3) if ctx.ins.opcode in (Opcode.M4X4, Opcode.M4X3) else (0, 1, 2)
+    comps = tuple(range(info.matrix_width))
     v = ctx.vec(0)
     values = {}
     for c in ctx.ins.dst.mask.components:

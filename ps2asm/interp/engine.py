@@ -30,11 +30,6 @@ from .step import Step
 from .texturing import KillOp, TextureOp
 
 TILE_BUDGET = 24 << 20  # bytes of register state per tile
-# instructions whose result is a source value, its negation or a constant 0/1
-SELECTING = frozenset({Opcode.MOV, Opcode.ABS, Opcode.MIN, Opcode.MAX, Opcode.CMP,
-                       Opcode.SLT, Opcode.SGE, Opcode.SGN})
-
-
 MIN_TILE, MAX_TILE = 1024, 1 << 16
 
 
@@ -196,7 +191,7 @@ class Plan:
         reg = ins.dst.register
         sat = ins.saturate
         aliased = any(s.register == reg for s in ins.srcs)
-        selecting = ins.opcode in SELECTING and fmt is self.reg_fmt
+        selecting = INSTRUCTIONS[ins.opcode].exact_result and fmt is self.reg_fmt
         # the result is one of the (already rounded) source values, its negation or 0/1
         # (and _sat of such a value is too): rounding again would change nothing
         rnd = _identity if selecting else fmt.round

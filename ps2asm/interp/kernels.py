@@ -34,12 +34,9 @@ from typing import Callable
 
 import numpy as np
 
-from ..ir import Opcode
+from ..ir import INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode
 
 KERNELS: dict[Opcode, Callable] = {}
-
-# lit clamps its exponent to +-127.9961 (8.8 fixed point, D3D9 docs)
-LIT_POWER_LIMIT = 127.9961
 
 
 def kernel(*opcodes: Opcode):
@@ -293,8 +290,8 @@ def _matrix(comps):
     return k
 
 
-KERNELS[Opcode.M4X4] = KERNELS[Opcode.M4X3] = _matrix((0, 1, 2, 3))
-KERNELS[Opcode.M3X4] = KERNELS[Opcode.M3X3] = KERNELS[Opcode.M3X2] = _matrix((0, 1, 2))
+for _op in MACROS:  # rows x width from the table
+    kernel(_op)(_matrix(tuple(range(INSTRUCTIONS[_op].matrix_width))))
 
 
 # --- scalar and transcendental ------------------------------------------------------------

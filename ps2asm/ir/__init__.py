@@ -3,8 +3,9 @@ from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Declaration, Definition, De
                     Dst, Instruction, Profile, Program, Register, RegisterFile, RelativeAddress,
                     SamplerType, Src, Statement, Swizzle, Usage, WriteMask, float32_bits,
                     float32_from_bits, format_float32, to_float32)
-from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, InstructionInfo, Kind,
-                      Opcode, Result, Role, components_read)
+from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, PROFILES,
+                      TEXTURE_LOOKUPS, InstructionInfo, Kind, Lookup, Opcode, Result, Role, Trait,
+                      components_read, undefined_after)
 from .registers import REGISTER_COUNTS, register_count
 from .printer import format_instruction, format_src, format_statement, print_program
 

@@ -126,10 +126,6 @@ class Swizzle:
     def __getitem__(self, i: int) -> int:
         return self.components[i]
 
-    def compose(self, inner: "Swizzle") -> "Swizzle":
-        """The swizzle equal to applying ``inner`` first, then ``self``."""
-        return Swizzle(tuple(inner.components[c] for c in self.components))  # type: ignore[arg-type]
-
     def text(self) -> str:
         """Shortest canonical spelling, without the dot ('' for the identity)."""
         if self.is_identity:

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..ir import (INSTRUCTIONS, Instruction, Opcode, Register, RegisterFile, Role, Src,
-                  components_read)
+                  components_read, undefined_after)
 from . import facts as F
 from .pool import ConstantPool
 from .structure import IfBlock, LoopBlock, Structure, instructions_in
@@ -28,7 +28,6 @@ from .transfer import SCALAR_OUTPUTS, result_facts, source_facts, written_compon
 _VALUE_ROLES = (Role.VALUE, Role.SCALAR)
 _FOLD_DST = (RegisterFile.TEMP, RegisterFile.TEXCOORD_OUT, RegisterFile.COLOR_OUT,
              RegisterFile.POSITION_OUT)
-_NO_FOLD = (Opcode.MOVA, Opcode.SGN, Opcode.SINCOS)
 
 
 def const_keys(srcs) -> set:
@@ -115,14 +114,8 @@ class Folder:
             return
         for c, f in results.items():
             state[(reg, c)] = f
-        if ins.opcode is Opcode.SINCOS:  # the other components are undefined afterwards
-            for c in (0, 1, 2):
-                if c not in results:
-                    state.pop((reg, c), None)
-        if ins.opcode is Opcode.SGN:  # scratch temporaries hold garbage afterwards
-            for s in ins.srcs[1:]:
-                for c in range(4):
-                    state.pop((s.register, c), None)
+        for key in undefined_after(ins):  # sincos's other components, sgn's scratch registers
+            state.pop(key, None)
 
     # -- rewrites ----------------------------------------------------------------------------
     def resolve_relative(self, ins: Instruction, state: dict) -> Instruction:
@@ -145,7 +138,7 @@ class Folder:
         return replace(ins, srcs=tuple(srcs))
 
     def fold_whole(self, ins: Instruction, results: dict) -> list | None:
-        if ins.dst.register.file not in _FOLD_DST or ins.opcode in _NO_FOLD:
+        if ins.dst.register.file not in _FOLD_DST or not INSTRUCTIONS[ins.opcode].folds:
             return None
         if ins.opcode is Opcode.MOV and ins.srcs[0].register.file is RegisterFile.CONST:
             return None
@@ -199,10 +192,11 @@ class Folder:
         elif op is Opcode.CMP:
             ge = [not s[0][c].nan and s[0][c].lo >= 0 for c in comps]
             lt = [not s[0][c].nan and s[0][c].hi < 0 for c in comps]
+            when_ge, when_lt = INSTRUCTIONS[op].selects
             if all(ge):
-                return mov(ins.srcs[1])
+                return mov(ins.srcs[when_ge])
             if all(lt):
-                return mov(ins.srcs[2])
+                return mov(ins.srcs[when_lt])
         return None
 
     def substitute(self, ins: Instruction, state: dict) -> Instruction:
@@ -241,7 +235,6 @@ def _writes(nodes: list, sub_writes: dict | None = None) -> set:
             out |= sub_writes.get(ins.srcs[0].register.index, set())
         if ins.dst is not None:
             out |= {(ins.dst.register, c) for c in range(4)}
-        if ins.opcode is Opcode.SGN:
-            out |= {(s.register, c) for s in ins.srcs[1:] for c in range(4)}
+        out |= set(undefined_after(ins))
     return out
 

@@ -6,7 +6,10 @@ transcendental, ``nrm``, ``sincos``, ``crs``, ``lit``, ``dst`` and ``sgn`` resul
 """
 from __future__ import annotations
 
-from ..ir import INSTRUCTIONS, Instruction, Opcode, Register, RegisterFile, Src
+from typing import Callable
+
+from ..ir import (INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Instruction, Opcode, Register,
+                  RegisterFile, Src)
 from . import facts as F
 
 SCALAR_OUTPUTS = frozenset({RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT,
@@ -33,55 +36,151 @@ def source_facts(src: Src, reg_fact) -> list:
     return out
 
 
+class Sources:
+    """What a transfer rule sees: the instruction, its sources' facts (``s[i][p]``, four per
+    source after swizzle and negate), the components it writes and the fact look-ups."""
+
+    __slots__ = ("ins", "s", "comps", "reg_fact", "sampler_fact", "legacy")
+
+    def __init__(self, ins, s, comps, reg_fact, sampler_fact, legacy):
+        self.ins, self.s, self.comps = ins, s, comps
+        self.reg_fact, self.sampler_fact, self.legacy = reg_fact, sampler_fact, legacy
+
+    def each(self, fn) -> dict[int, F.Fact]:
+        """{c: fn(c)} over the written components."""
+        return {c: fn(c) for c in self.comps}
+
+    def same(self, fact: F.Fact) -> dict[int, F.Fact]:
+        return {c: fact for c in self.comps}
+
+
+# opcode -> rule(Sources) -> {component: fact}; every instruction with a destination has one
+# (``tests/ir/test_registries.py``)
+TRANSFERS: dict[Opcode, Callable[[Sources], dict[int, F.Fact]]] = {}
+
+
+def transfer(*opcodes: Opcode):
+    def register(fn):
+        for op in opcodes:
+            if op in TRANSFERS:
+                raise RuntimeError(f"two transfer rules for {op}")
+            TRANSFERS[op] = fn
+        return fn
+    return register
+
+
+@transfer(Opcode.MOV, Opcode.MOVA)  # mova: the source's fact; the folder keeps only an integer
+def t_mov(a: Sources):
+    return a.each(lambda c: a.s[0][c])
+
+
+@transfer(Opcode.ABS)
+def t_abs(a: Sources):
+    return a.each(lambda c: F.absolute(a.s[0][c]))
+
+
+@transfer(Opcode.FRC)
+def t_frc(a: Sources):
+    return a.each(lambda c: F.fraction(a.s[0][c]))
+
+
+@transfer(Opcode.ADD)
+def t_add(a: Sources):
+    return a.each(lambda c: F.add(a.s[0][c], a.s[1][c]))
+
+
+@transfer(Opcode.SUB)
+def t_sub(a: Sources):
+    return a.each(lambda c: F.add(a.s[0][c], F.neg(a.s[1][c])))
+
+
+@transfer(Opcode.MUL)
+def t_mul(a: Sources):
+    return a.each(lambda c: F.dot([(a.s[0][c], a.s[1][c])], None, a.legacy))
+
+
+@transfer(Opcode.MAD)
+def t_mad(a: Sources):
+    return a.each(lambda c: F.dot([(a.s[0][c], a.s[1][c])], a.s[2][c], a.legacy))
+
+
+@transfer(Opcode.MIN)
+def t_min(a: Sources):
+    return a.each(lambda c: F.minimum(a.s[0][c], a.s[1][c]))
+
+
+@transfer(Opcode.MAX)
+def t_max(a: Sources):
+    return a.each(lambda c: F.maximum(a.s[0][c], a.s[1][c]))
+
+
+@transfer(Opcode.SLT)
+def t_slt(a: Sources):
+    return a.each(lambda c: F.compare(a.s[0][c], a.s[1][c], True))
+
+
+@transfer(Opcode.SGE)
+def t_sge(a: Sources):
+    return a.each(lambda c: F.compare(a.s[0][c], a.s[1][c], False))
+
+
+@transfer(Opcode.CMP)
+def t_cmp(a: Sources):
+    return a.each(lambda c: F.select_ge0(a.s[0][c], a.s[1][c], a.s[2][c]))
+
+
+@transfer(Opcode.LRP)
+def t_lrp(a: Sources):
+    return a.each(lambda c: F.lerp(a.s[0][c], a.s[1][c], a.s[2][c], a.legacy))
+
+
+@transfer(Opcode.DP3, Opcode.DP4)
+def t_dot(a: Sources):
+    n = len(INSTRUCTIONS[a.ins.opcode].reads[0])  # "xyz" or "xyzw"
+    return a.same(F.dot([(a.s[0][i], a.s[1][i]) for i in range(n)], None, a.legacy))
+
+
+@transfer(Opcode.DP2ADD)
+def t_dp2add(a: Sources):
+    s = a.s
+    return a.same(F.dot([(s[0][0], s[1][0]), (s[0][1], s[1][1])], s[2][3], a.legacy))
+
+
+@transfer(*sorted(MACROS))
+def t_matrix(a: Sources):
+    if a.ins.srcs[1].relative is not None:
+        return a.same(F.TOP)
+    n = INSTRUCTIONS[a.ins.opcode].matrix_width
+    base = a.ins.srcs[1].register
+    per = {}
+    for c in a.comps:
+        row = Register(base.file, base.index + c)
+        per[c] = F.dot([(a.s[0][i], a.reg_fact(row, i)) for i in range(n)], None, a.legacy)
+    return per
+
+
+@transfer(*sorted(TEXTURE_LOOKUPS))
+def t_lookup(a: Sources):
+    if a.sampler_fact is None:
+        return a.same(F.TOP)
+    return a.same(a.sampler_fact(a.ins.srcs[1].register.index))
+
+
+# no simple interval rule: unknown, which is always sound
+@transfer(Opcode.RCP, Opcode.RSQ, Opcode.EXP, Opcode.EXPP, Opcode.LOG, Opcode.LOGP, Opcode.POW,
+          Opcode.NRM, Opcode.CRS, Opcode.DST, Opcode.LIT, Opcode.SINCOS, Opcode.SGN)
+def t_unknown(a: Sources):
+    return a.same(F.TOP)
+
+
 def result_facts(ins: Instruction, reg_fact, sampler_fact=None,
                  legacy: bool = False) -> dict[int, F.Fact]:
     """{component: fact} for the components ``ins`` writes (``reg_fact(register, comp)``)."""
     comps = written_components(ins)
     if not comps:
         return {}
-    op = ins.opcode
-    info = INSTRUCTIONS[op]
     s = [source_facts(src, reg_fact) for src in ins.srcs]
-    per: dict[int, F.Fact] = {}
-    if op in (Opcode.MOV, Opcode.MOVA, Opcode.ABS, Opcode.FRC):
-        # (mova: the source's fact; the folder keeps it only for an exact integer)
-        fn = {Opcode.ABS: F.absolute, Opcode.FRC: F.fraction}.get(op, lambda f: f)
-        per = {c: fn(s[0][c]) for c in comps}
-    elif op is Opcode.ADD:
-        per = {c: F.add(s[0][c], s[1][c]) for c in comps}
-    elif op is Opcode.SUB:
-        per = {c: F.add(s[0][c], F.neg(s[1][c])) for c in comps}
-    elif op is Opcode.MUL:
-        per = {c: F.dot([(s[0][c], s[1][c])], None, legacy) for c in comps}
-    elif op is Opcode.MAD:
-        per = {c: F.dot([(s[0][c], s[1][c])], s[2][c], legacy) for c in comps}
-    elif op in (Opcode.MIN, Opcode.MAX):
-        fn = F.minimum if op is Opcode.MIN else F.maximum
-        per = {c: fn(s[0][c], s[1][c]) for c in comps}
-    elif op in (Opcode.SLT, Opcode.SGE):
-        per = {c: F.compare(s[0][c], s[1][c], op is Opcode.SLT) for c in comps}
-    elif op is Opcode.CMP:
-        per = {c: F.select_ge0(s[0][c], s[1][c], s[2][c]) for c in comps}
-    elif op is Opcode.LRP:
-        per = {c: F.lerp(s[0][c], s[1][c], s[2][c], legacy) for c in comps}
-    elif op in (Opcode.DP3, Opcode.DP4):
-        n = 3 if op is Opcode.DP3 else 4
-        v = F.dot([(s[0][i], s[1][i]) for i in range(n)], None, legacy)
-        per = {c: v for c in comps}
-    elif op is Opcode.DP2ADD:
-        v = F.dot([(s[0][0], s[1][0]), (s[0][1], s[1][1])], s[2][3], legacy)
-        per = {c: v for c in comps}
-    elif info.matrix_rows and ins.srcs[1].relative is None:
-        n = 4 if op in (Opcode.M4X4, Opcode.M4X3) else 3
-        base = ins.srcs[1].register
-        for c in comps:
-            row = Register(base.file, base.index + c)
-            per[c] = F.dot([(s[0][i], reg_fact(row, i)) for i in range(n)], None, legacy)
-    elif op in (Opcode.TEXLD, Opcode.TEXLDP, Opcode.TEXLDB) and sampler_fact is not None:
-        f = sampler_fact(ins.srcs[1].register.index)
-        per = {c: f for c in comps}
-    else:
-        per = {c: F.TOP for c in comps}
+    per = TRANSFERS[ins.opcode](Sources(ins, s, comps, reg_fact, sampler_fact, legacy))
     if ins.saturate:
         per = {c: F.saturate(f) for c, f in per.items()}
     return per

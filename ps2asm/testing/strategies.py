@@ -40,7 +40,7 @@ from ..diagnostics import UsageError
 from ..ir import (FULL_MASK, INSTRUCTIONS, IDENTITY, TEXTURE_LOOKUPS, Declaration, Definition,
                   DefinitionKind, Dst, Instruction, Kind, Opcode, Profile, Program, Register,
                   RegisterFile, RelativeAddress, Result, Role, SamplerType, Src, Swizzle, Usage,
-                  WriteMask, components_read, to_float32)
+                  WriteMask, components_read, to_float32, undefined_after)
 
 R = RegisterFile
 BODY_CONSTANTS = 8  # c0..c7
@@ -54,6 +54,20 @@ _PS_SWIZZLES = [IDENTITY] + [Swizzle.replicate(c) for c in range(4)] + \
     [Swizzle((1, 2, 0, 3)), Swizzle((2, 0, 1, 3)), Swizzle((3, 2, 1, 0))]
 _LIMITS = {Profile.PS_2_0: (63, 32), Profile.VS_2_0: (200, 0)}  # leave room for the outputs
 _FLOW_BLOCKS = 4
+
+# opcode -> the _Generator method that draws one instruction of it (``_builds``); flow
+# control is drawn by ``flow_block`` instead (``tests/ir/test_registries.py`` checks both)
+BUILDERS: dict = {}
+
+
+def _builds(*opcodes: Opcode):
+    def register(fn):
+        for op in opcodes:
+            if op in BUILDERS:
+                raise RuntimeError(f"two builders for {op}")
+            BUILDERS[op] = fn
+        return fn
+    return register
 
 
 def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, ...]:
@@ -226,7 +240,7 @@ class _Generator:
         if self.in_repeat:
             # sgn/sincos make components undefined; in a loop body that would reach the
             # next pass's earlier reads
-            ops = [op for op in ops if op not in (Opcode.SGN, Opcode.SINCOS)]
+            ops = [op for op in ops if not INSTRUCTIONS[op].leaves_undefined]
         ins = None
         if ops:
             ins = self._instruction(self.draw(st.sampled_from(ops)))
@@ -257,9 +271,9 @@ class _Generator:
         self._record_writes(ins)
 
     def _record_writes(self, ins: Instruction) -> None:
-        if ins.opcode is Opcode.SGN:
-            for scratch in ins.srcs[1:]:
-                self.written.pop(scratch.register.index, None)
+        for reg, c in undefined_after(ins):  # sgn's scratch registers, sincos's other comps
+            if reg.file is R.TEMP and reg.index in self.written:
+                self.written[reg.index] = self.written[reg.index] - {c}
         dst = ins.dst
         if dst is None:
             return
@@ -268,8 +282,6 @@ class _Generator:
             self.a0 |= comps
         elif dst.register.file is R.TEMP:
             old = self.written.get(dst.register.index, frozenset())
-            if ins.opcode is Opcode.SINCOS:
-                old = old - ({0, 1, 2} - comps)
             self.written[dst.register.index] = old | comps
 
     def _modifiers(self, info, dst: Register | None) -> dict:
@@ -291,14 +303,24 @@ class _Generator:
         return Register(R.TEMP, self.draw(st.sampled_from(choices)))
 
     def _instruction(self, op: Opcode) -> Instruction | None:
+        return BUILDERS[op](self, op)
+
+    @_builds(Opcode.NOP)
+    def _nop(self, op: Opcode) -> Instruction:
+        return Instruction(op)
+
+    @_builds(Opcode.TEXKILL)
+    def _kill(self, op: Opcode) -> Instruction | None:
+        src = self._source(Role.KILL, (0, 1, 2, 3), {}, files=(R.TEMP, R.TEXCOORD))
+        if src is None:
+            return None
+        return Instruction(op, None, (src,), **self._modifiers(INSTRUCTIONS[op], None))
+
+    # every other arithmetic instruction: operands drawn by their table roles
+    @_builds(*(op for op, info in INSTRUCTIONS.items()
+               if info.kind is Kind.ARITHMETIC and op is not Opcode.NOP))
+    def _arithmetic(self, op: Opcode) -> Instruction | None:
         info = INSTRUCTIONS[op]
-        if op is Opcode.NOP:
-            return Instruction(op)
-        if op in TEXTURE_LOOKUPS:
-            return self._lookup(op)
-        if op is Opcode.TEXKILL:
-            src = self._source(Role.KILL, (0, 1, 2, 3), {}, files=(R.TEMP, R.TEXCOORD))
-            return None if src is None else Instruction(op, None, (src,), **self._modifiers(info, None))
         mask = self._mask(info)
         ports: dict = {}
         srcs: list[Src | None] = [None] * len(info.roles)
@@ -324,7 +346,7 @@ class _Generator:
             dst = Register(R.ADDR, 0)
         else:
             dst = self._temp(avoid)
-        if op is Opcode.SGN:
+        if info.clobbers_srcs:  # sgn: two distinct scratch temps, neither the destination
             first = self._temp({dst.index})
             second = self._temp({dst.index, first.index})
             srcs[1], srcs[2] = Src(first), Src(second)
@@ -335,6 +357,7 @@ class _Generator:
         self._define(DefinitionKind.FLOAT, reg, SINCOS_VALUES[i - 1])
         return Src(reg)
 
+    @_builds(*sorted(TEXTURE_LOOKUPS))
     def _lookup(self, op: Opcode) -> Instruction | None:
         info = INSTRUCTIONS[op]
         sampler = self.draw(st.sampled_from(sorted(self.samplers)))

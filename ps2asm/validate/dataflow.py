@@ -14,7 +14,7 @@ The state is the set of (register, component) pairs written on every path so far
 """
 from __future__ import annotations
 
-from ..ir import Instruction, Opcode, Register, RegisterFile, Role
+from ..ir import TEXTURE_LOOKUPS, Instruction, Opcode, Register, RegisterFile, Role, undefined_after
 from .flow import Block, Routine, Step, Structure
 from .operands import Context, comps_text, operand_span, source_components
 
@@ -81,8 +81,7 @@ class DataFlow:
             return
         rep = self.ctx.reporter
         info = ins.info
-        coord = self.ctx.coord_count(ins) if ins.opcode in (Opcode.TEXLD, Opcode.TEXLDP,
-                                                            Opcode.TEXLDB) else 2
+        coord = self.ctx.coord_count(ins) if ins.opcode in TEXTURE_LOOKUPS else 2
         for i, (src, role) in enumerate(zip(ins.srcs, info.roles)):
             span = operand_span(src, ins)
             rel = src.relative
@@ -114,13 +113,8 @@ def _scope_message(routine) -> str:
 
 def apply_writes(ins: Instruction, state: State) -> State:
     """The state after ``ins`` (temps and a0 only)."""
-    written = set(state)
-    if ins.opcode is Opcode.SGN and len(ins.srcs) == 3:
-        for scratch in ins.srcs[1:]:
-            written -= {(scratch.register, c) for c in range(4)}
+    written = set(state) - set(undefined_after(ins))  # the table's undefined components
     dst = ins.dst
     if dst is not None and dst.register.file in (R.TEMP, R.ADDR):
-        if ins.opcode is Opcode.SINCOS:
-            written -= {(dst.register, c) for c in (0, 1, 2) if c not in dst.mask}
         written |= {(dst.register, c) for c in dst.mask.components}
     return frozenset(written)

@@ -1,0 +1,144 @@
+"""Every per-opcode registry covers every opcode the instruction table says it must.
+
+The opcodes a registry deliberately leaves out are derived from table columns (kind, has_dst,
+roles), each with its reason, never listed by hand.  The second half checks the table's own
+columns against facts that do not come from the table (mnemonics, the kernels' values).
+"""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+import ps2asm
+from ps2asm.analysis.origins import REPLAY
+from ps2asm.glsl.rules import RULES
+from ps2asm.interp.flow import FLOW_OPCODES
+from ps2asm.interp.kernels import KERNELS, Arith
+from ps2asm.ir import (INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Kind, Lookup, Opcode, Register,
+                       RegisterFile, Role, undefined_after)
+from ps2asm.numerics.formats import get_format
+from ps2asm.numerics.profiles import get_profile
+from ps2asm.passes.transfer import TRANSFERS
+from ps2asm.testing.strategies import BUILDERS, FLOW_CLOSER
+
+ALL = set(Opcode)
+WITH_DST = {op for op, info in INSTRUCTIONS.items() if info.has_dst}
+BY_KIND = {k: {op for op, info in INSTRUCTIONS.items() if info.kind is k} for k in Kind}
+
+
+def test_the_table_has_one_row_per_opcode():
+    assert set(INSTRUCTIONS) == ALL
+    assert all(info.opcode is op for op, info in INSTRUCTIONS.items())
+
+
+def test_interpreter_kernels_cover_the_arithmetic():
+    # texture instructions run in interp/texturing.py, flow control in interp/flow.py
+    assert set(KERNELS) == BY_KIND[Kind.ARITHMETIC]
+    assert set(FLOW_OPCODES) == BY_KIND[Kind.FLOW]
+
+
+def test_glsl_rules_cover_every_opcode():
+    assert set(RULES) == ALL
+
+
+def test_range_transfer_covers_every_instruction_with_a_destination():
+    # the ones without a destination write no register, so have no result facts
+    assert set(TRANSFERS) == WITH_DST
+
+
+def test_exact_replay_covers_every_instruction_with_a_destination():
+    # the ones without a destination write nothing a deviation could appear in
+    assert set(REPLAY) == WITH_DST
+
+
+def test_program_strategies_draw_every_body_instruction():
+    assert set(BUILDERS) == BY_KIND[Kind.ARITHMETIC] | BY_KIND[Kind.TEXTURE]
+    # flow control comes from flow_block: rep/loop/if blocks with their closers and else
+    drawn = set(FLOW_CLOSER) | set(FLOW_CLOSER.values()) | {Opcode.IF, Opcode.ELSE,
+                                                            Opcode.ENDIF}
+    # not drawn: subroutines (the ops taking a label operand) and the ret that ends them
+    subroutines = {op for op in BY_KIND[Kind.FLOW] if Role.LABEL in INSTRUCTIONS[op].roles}
+    assert drawn | subroutines | {Opcode.RET} == BY_KIND[Kind.FLOW]
+    assert not drawn & subroutines
+
+
+# -- the columns against facts from elsewhere ------------------------------------------------
+
+def test_matrix_shape_is_what_the_mnemonic_says():
+    # m<width>x<rows>: src0 . row for each of <rows> consecutive registers
+    for op in Opcode:
+        info = INSTRUCTIONS[op]
+        m = re.fullmatch(r"m(\d)x(\d)", op.value)
+        if m is None:
+            assert (info.matrix_rows, info.matrix_width) == (0, 0)
+            continue
+        assert op in MACROS
+        assert (info.matrix_width, info.matrix_rows) == (int(m[1]), int(m[2]))
+        assert info.reads[0] == "xyzw"[:int(m[1])]
+
+
+def test_lookup_kinds():
+    kinds = {op: INSTRUCTIONS[op].lookup for op in Opcode}
+    assert {op for op, k in kinds.items() if k is not Lookup.NONE} == TEXTURE_LOOKUPS == \
+        {Opcode.TEXLD, Opcode.TEXLDP, Opcode.TEXLDB}
+    assert (kinds[Opcode.TEXLD], kinds[Opcode.TEXLDP], kinds[Opcode.TEXLDB]) == \
+        (Lookup.PLAIN, Lookup.PROJECTED, Lookup.BIASED)
+    assert kinds[Opcode.TEXKILL] is Lookup.NONE
+
+
+def _ins(text: str, profile: str = "vs_2_0"):
+    head = "vs_2_0\ndcl_position v0\n" if profile == "vs_2_0" else "ps_2_0\n"
+    return ps2asm.parse(head + text + "\n", validate=False).program.instructions[0]
+
+
+def test_sgn_leaves_its_scratch_registers_undefined():
+    ins = _ins("sgn r0.xy, v0, r1, r2")
+    t = RegisterFile.TEMP
+    assert set(undefined_after(ins)) == {(Register(t, n), c) for n in (1, 2) for c in range(4)}
+
+
+def test_sincos_leaves_the_rest_of_xyz_undefined():
+    ins = _ins("sincos r0.y, v0.x, c8, c9")
+    r0 = Register(RegisterFile.TEMP, 0)
+    assert set(undefined_after(ins)) == {(r0, 0), (r0, 2)}  # w is kept
+    assert undefined_after(_ins("mad r0.y, v0, v0, v0")) == ()
+
+
+def test_only_the_undefining_and_a0_writing_ops_do_not_fold():
+    assert {op for op, info in INSTRUCTIONS.items() if not info.folds} == \
+        {op for op, info in INSTRUCTIONS.items() if info.leaves_undefined} | {Opcode.MOVA}
+
+
+_RNG = np.random.default_rng(9)
+
+
+def _sources(n: int, lanes: int = 64):
+    vals = np.concatenate([_RNG.uniform(-3, 3, lanes - 8).astype(np.float32),
+                           np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 1.0, -1.0, 0.5],
+                                    np.float32)])
+    return [[_RNG.permutation(vals) for _ in range(4)] for _ in range(n)]
+
+
+@pytest.mark.parametrize("op", sorted(op for op, info in INSTRUCTIONS.items()
+                                      if info.exact_result))
+@pytest.mark.parametrize("profile", ["ieee", "d3d9", "r300"])
+def test_exact_results_need_no_rounding(op, profile):
+    """What the interpreter's no-rounding shortcut relies on: a ``selects`` result is one of
+    the selected sources up to sign, bit for bit; a small-integer result is -1, 0 or 1."""
+    info = INSTRUCTIONS[op]
+    prof = get_profile(profile)
+    a = Arith(get_format("fp32"), prof, np.float32)
+    s = _sources(len(info.roles))
+    out = KERNELS[op](a, s, (0, 1, 2, 3))
+    for c in range(4):
+        got = np.asarray(out[c], np.float32).view(np.uint32) & 0x7FFFFFFF  # sign dropped
+        if info.selects:
+            ok = np.zeros(got.shape, bool)
+            for k in info.selects:
+                ok |= got == (s[k][c].view(np.uint32) & 0x7FFFFFFF)
+        else:
+            v = np.asarray(out[c], np.float32)
+            ok = np.isin(v, (-1.0, 0.0, 1.0)) | (np.isnan(v) & np.isnan(s[0][c]))
+        assert ok.all(), (op, c)
