@@ -5,6 +5,7 @@ import sys
 
 from ..diagnostics import ShaderError
 from ..shader import load
+from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
 def add_check_parser(sub) -> None:
@@ -31,8 +32,10 @@ def summary_line(shader) -> str:
     n = len(shader.program.instructions)
     if shader.profile.is_pixel:
         return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
-                f"{info.arithmetic_slots}/64 arithmetic + {info.texture_slots}/32 texture slots)")
-    return f"{shader.filename}: ok ({shader.profile}, {n} instructions, {info.arithmetic_slots}/256 slots)"
+                f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
+                f"{info.texture_slots}/{PS_TEXTURE_SLOTS} texture slots)")
+    return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
+            f"{info.arithmetic_slots}/{VS_SLOTS} slots)")
 
 
 def check_command(args) -> int:

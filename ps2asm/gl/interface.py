@@ -63,10 +63,6 @@ class Bindings:
     def is_es(self) -> bool:
         return self.version.endswith("es") or self.version.strip() == "100"
 
-    @property
-    def uses_builtin_outputs(self) -> bool:
-        return any(n.startswith("gl_Frag") for n in self.outputs.values())
-
 
 def declarations(source: str) -> list[GlslVar]:
     text = _COMMENTS.sub(" ", source)

@@ -36,7 +36,3 @@ def float_literal(value: float, target: Target) -> str:
 
 def vec4_literal(values, target: Target) -> str:
     return "vec4(" + ", ".join(float_literal(v, target) for v in values) + ")"
-
-
-def int_literal(value: int) -> str:
-    return str(int(value))

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..ir import (INSTRUCTIONS, REGISTER_COUNTS, Opcode, Profile, Program, Register,
+from ..ir import (INSTRUCTIONS, REGISTER_COUNTS, Profile, Program, Register,
                   RegisterFile, Role, SamplerType, components_read)
 
 # A relatively addressed constant file is declared as long as the profile's (any index can be
@@ -148,9 +148,3 @@ def input_name(profile, reg: Register) -> str:
     if reg.file is RegisterFile.INPUT:
         return f"v_d{reg.index}"  # ps v0/v1 are the vs colour outputs oD0/oD1
     return varying_name(reg)
-
-
-def flow_opcodes() -> frozenset:
-    return frozenset({Opcode.IF, Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP,
-                      Opcode.LOOP, Opcode.ENDLOOP, Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL,
-                      Opcode.RET})

@@ -2,7 +2,7 @@
 may name them, and the per-instruction read-port limits."""
 from __future__ import annotations
 
-from ..ir import Profile, Register, RegisterFile, Role
+from ..ir import Profile, RegisterFile, Role
 from ..ir.registers import REGISTER_COUNTS
 
 R = RegisterFile
@@ -65,7 +65,3 @@ def describe(profile: Profile, file: RegisterFile) -> str:
     if not file.numbered:
         return f"{file.value}"
     return f"{profile} has {file.value}0-{file.value}{n - 1}"
-
-
-def reg_name(reg: Register) -> str:
-    return str(reg)
