@@ -1,0 +1,77 @@
+"""``ps2asm ops``: the instruction reference printed from the table, and the committed page."""
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+
+import pytest
+
+from ps2asm.cli.ops import COLUMNS, REGENERATE, add_ops_parser, reference
+from ps2asm.ir import Opcode
+
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "instructions.md"
+
+
+def _run(argv, capsys) -> str:
+    parser = argparse.ArgumentParser(prog="ps2asm")
+    add_ops_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(argv)
+    assert args.func(args) == 0
+    return capsys.readouterr().out
+
+
+def _markdown_rows(text: str) -> dict[str, list[str]]:
+    rows = {}
+    for line in text.splitlines():
+        if line.startswith("| ") and not line.startswith("| mnemonic"):
+            cells = [c.strip().replace("\\|", "|")
+                     for c in re.split(r"(?<!\\)\|", line.strip("|"))]
+            rows[cells[0]] = cells
+    return rows
+
+
+def test_the_committed_page_is_current():
+    assert PAGE.read_text(encoding="utf-8") == reference(markdown=True), \
+        f"docs/instructions.md is out of date; regenerate it with: {REGENERATE}"
+
+
+def test_text_lists_every_instruction_once(capsys):
+    out = _run(["ops"], capsys)
+    lines = out.splitlines()
+    assert lines[0].split() == list(COLUMNS)
+    firsts = [ln.split()[0] for ln in lines[1:]]
+    assert sorted(firsts) == sorted(op.value for op in Opcode)
+
+
+def test_markdown_rows_have_every_column(capsys):
+    rows = _markdown_rows(_run(["ops", "--markdown"], capsys))
+    assert set(rows) == {op.value for op in Opcode}
+    assert all(len(cells) == len(COLUMNS) for cells in rows.values())
+    assert rows["abs"][-1] == "d = |s|"  # the escaped bar reads back
+
+
+# slot costs and availability from the D3D9 instruction tables (vs_2_0 / ps_2_0)
+@pytest.mark.parametrize("mnemonic, vs, ps", [
+    ("sincos", "8", "8"), ("m4x4", "4", "4"), ("m3x2", "2", "2"), ("dp2add", "-", "2"),
+    ("cmp", "-", "1"), ("texld", "-", "1"), ("sgn", "3", "-"), ("lit", "3", "-"),
+    ("pow", "3", "3"), ("label", "0", "-"), ("loop", "3", "-"),
+])
+def test_slot_columns(mnemonic, vs, ps, capsys):
+    cells = _markdown_rows(_run(["ops", "--markdown"], capsys))[mnemonic]
+    at = {name: i for i, name in enumerate(COLUMNS)}
+    assert (cells[at["vs_2_0"]], cells[at["ps_2_0"]]) == (vs, ps)
+
+
+def test_notes_come_from_the_table_columns(capsys):
+    rows = _markdown_rows(_run(["ops", "--markdown"], capsys))
+    assert "matrix: 3 rows of 4" in rows["m4x3"][-1]
+    assert "lookup: projected" in rows["texldp"][-1]
+    assert "src1, src2 undefined after" in rows["sgn"][-1]
+    assert "127.9961" in rows["lit"][-1]
+
+
+def test_unknown_option_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        _run(["ops", "--html"], capsys)
+    assert exc.value.code == 2
