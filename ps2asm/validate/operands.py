@@ -293,14 +293,39 @@ def _check_read_ports(ins: Instruction, pos: int, ctx: Context) -> None:
                                 ins, pos)
 
 
+# opcode -> check(ins, pos, ctx) for the rules of one instruction that no table column states
+# (``tests/ir/test_registries.py`` checks which opcodes need one)
+OPCODE_CHECKS: dict = {}
+
+
+def _opcode_check(*opcodes: Opcode):
+    def register(fn):
+        for op in opcodes:
+            OPCODE_CHECKS[op] = fn
+        return fn
+    return register
+
+
+@_opcode_check(Opcode.SINCOS)
+def _sincos_constants(ins: Instruction, pos: int, ctx: Context) -> None:
+    if ins.srcs[1].register == ins.srcs[2].register:
+        ctx.reporter.report("sincos-constants", "sincos needs two different c# constants "
+                            "(D3DSINCOSCONST1, D3DSINCOSCONST2)", operand_span(ins.srcs[2], ins),
+                            ins, pos)
+
+
+@_opcode_check(Opcode.SGN)
+def _sgn_scratch(ins: Instruction, pos: int, ctx: Context) -> None:
+    if ins.srcs[1].register == ins.srcs[2].register:
+        ctx.reporter.report("sgn-scratch", "sgn needs two different scratch temporaries",
+                            operand_span(ins.srcs[2], ins), ins, pos)
+
+
 def _check_special(ins: Instruction, pos: int, ctx: Context) -> None:
     rep, info = ctx.reporter, ins.info
-    if ins.opcode is Opcode.SINCOS and ins.srcs[1].register == ins.srcs[2].register:
-        rep.report("sincos-constants", "sincos needs two different c# constants "
-                   "(D3DSINCOSCONST1, D3DSINCOSCONST2)", operand_span(ins.srcs[2], ins), ins, pos)
-    if ins.opcode is Opcode.SGN and ins.srcs[1].register == ins.srcs[2].register:
-        rep.report("sgn-scratch", "sgn needs two different scratch temporaries",
-                   operand_span(ins.srcs[2], ins), ins, pos)
+    check = OPCODE_CHECKS.get(ins.opcode)
+    if check is not None:
+        check(ins, pos, ctx)
     for j in info.dst_not_src:
         src = ins.srcs[j]
         rows = info.matrix_rows if info.roles[j] is Role.MATRIX else 1

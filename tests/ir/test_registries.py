@@ -22,6 +22,7 @@ from ps2asm.numerics.formats import get_format
 from ps2asm.numerics.profiles import get_profile
 from ps2asm.passes.transfer import TRANSFERS
 from ps2asm.testing.strategies import BUILDERS, FLOW_CLOSER
+from ps2asm.validate.operands import OPCODE_CHECKS
 
 ALL = set(Opcode)
 WITH_DST = {op for op, info in INSTRUCTIONS.items() if info.has_dst}
@@ -62,6 +63,15 @@ def test_program_strategies_draw_every_body_instruction():
     subroutines = {op for op in BY_KIND[Kind.FLOW] if Role.LABEL in INSTRUCTIONS[op].roles}
     assert drawn | subroutines | {Opcode.RET} == BY_KIND[Kind.FLOW]
     assert not drawn & subroutines
+
+
+def test_validator_checks_the_paired_operands():
+    # the per-opcode rules: two operands of one role that must name different registers
+    # (sincos's two constants, sgn's two scratch temporaries); everything else the
+    # validator checks from the table's columns
+    paired = {op for op, info in INSTRUCTIONS.items()
+              if any(info.roles.count(r) == 2 for r in (Role.SINCOS_CONST, Role.SCRATCH))}
+    assert set(OPCODE_CHECKS) == paired == {Opcode.SINCOS, Opcode.SGN}
 
 
 # -- the columns against facts from elsewhere ------------------------------------------------
