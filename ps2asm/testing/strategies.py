@@ -41,6 +41,7 @@ from ..ir import (FULL_MASK, INSTRUCTIONS, IDENTITY, TEXTURE_LOOKUPS, Declaratio
                   DefinitionKind, Dst, Instruction, Kind, Opcode, Profile, Program, Register,
                   RegisterFile, RelativeAddress, Result, Role, SamplerType, Src, Swizzle, Usage,
                   WriteMask, components_read, to_float32, undefined_after)
+from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 R = RegisterFile
 BODY_CONSTANTS = 8  # c0..c7
@@ -52,7 +53,10 @@ TEMPS = 6  # fewer than the 12 available, so that values get reused
 _MASKS = [WriteMask(b) for b in (15, 1, 2, 4, 8, 3, 5, 9, 6, 10, 12, 7, 11, 13, 14)]
 _PS_SWIZZLES = [IDENTITY] + [Swizzle.replicate(c) for c in range(4)] + \
     [Swizzle((1, 2, 0, 3)), Swizzle((2, 0, 1, 3)), Swizzle((3, 2, 1, 0))]
-_LIMITS = {Profile.PS_2_0: (63, 32), Profile.VS_2_0: (200, 0)}  # leave room for the outputs
+# (arithmetic, texture) slots the body may use: the validator's limits less room for the
+# output moves (ps: one mov oC0; vs: oPos and up to four more, with a wide margin)
+_LIMITS = {Profile.PS_2_0: (PS_ARITHMETIC_SLOTS - 1, PS_TEXTURE_SLOTS),
+           Profile.VS_2_0: (VS_SLOTS - 56, 0)}
 _FLOW_BLOCKS = 4
 
 # opcode -> the _Generator method that draws one instruction of it (``_builds``); flow

@@ -54,6 +54,14 @@ def test_exact_replay_covers_every_instruction_with_a_destination():
     assert set(REPLAY) == WITH_DST
 
 
+def test_exact_replay_docstring_names_the_modelled_instructions():
+    import ps2asm.analysis.origins as origins
+    line = re.search(r"Modelled exactly: ([a-z0-9 ]+) and _sat", origins.__doc__)[1]
+    traced = REPLAY[Opcode.NRM]  # the rule of an instruction that is not modelled
+    modelled = {op.value for op, rule in REPLAY.items() if rule is not traced}
+    assert set(line.split()) == modelled
+
+
 def test_program_strategies_draw_every_body_instruction():
     assert set(BUILDERS) == BY_KIND[Kind.ARITHMETIC] | BY_KIND[Kind.TEXTURE]
     # flow control comes from flow_block: rep/loop/if blocks with their closers and else
