@@ -164,10 +164,6 @@ class InstructionInfo:
         return dict(self.profile_slots).get(str(profile))
 
     @property
-    def profiles(self) -> tuple[str, ...]:
-        return tuple(name for name, _ in self.profile_slots)
-
-    @property
     def folds(self) -> bool:
         """Whether an instruction with exact results may become ``mov d, c#``."""
         return Trait.NO_FOLD not in self.traits
