@@ -19,36 +19,101 @@ COLOR_COMPONENTS = "rgba"
 
 
 class Profile(StrEnum):
+    """Every Direct3D 9 shader model.  The value is the canonical version line.
+
+    Version tokens (D3DPS_VERSION / D3DVS_VERSION in d3d9types.h, "Shader version token",
+    learn.microsoft.com .../direct3d9/shader-version-token): 0xFFFF for pixel and 0xFFFE for
+    vertex shaders in the high word, then major and minor; ``_2_x`` is written as minor 1
+    (what fxc and Wine write for vs_2_x/ps_2_x), so ``ps_2_x`` is 0xFFFF0201.
+    """
+
+    VS_1_1 = "vs_1_1"
     VS_2_0 = "vs_2_0"
+    VS_2_X = "vs_2_x"
+    VS_3_0 = "vs_3_0"
+    PS_1_1 = "ps_1_1"
+    PS_1_2 = "ps_1_2"
+    PS_1_3 = "ps_1_3"
+    PS_1_4 = "ps_1_4"
     PS_2_0 = "ps_2_0"
+    PS_2_X = "ps_2_x"
+    PS_3_0 = "ps_3_0"
+
+    @classmethod
+    def parse(cls, text: str) -> "Profile":
+        """``ps_1_4``, ``PS.1.4``, ``vs.2.X`` → the profile; ValueError names the accepted ones."""
+        name = text.strip().lower().replace(".", "_")
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(f"'{text}' is not a shader profile (one of "
+                             f"{', '.join(p.value for p in cls)})") from None
+
+    @classmethod
+    def from_token(cls, token: int) -> "Profile":
+        """The profile a bytecode version token names; ValueError for any other DWORD."""
+        for p in cls:
+            if p.version_token == token:
+                return p
+        raise ValueError(f"0x{token & 0xFFFFFFFF:08X} is not a Direct3D 9 shader version token")
 
     @property
     def is_pixel(self) -> bool:
-        return self is Profile.PS_2_0
+        return self.value.startswith("ps")
 
     @property
     def is_vertex(self) -> bool:
-        return self is Profile.VS_2_0
+        return self.value.startswith("vs")
+
+    @property
+    def major(self) -> int:
+        return int(self.value[3])
+
+    @property
+    def minor(self) -> int:
+        """The minor version; ``_2_x`` counts as 1, as its version token does."""
+        tail = self.value[5]
+        return 1 if tail == "x" else int(tail)
+
+    @property
+    def is_2_x(self) -> bool:
+        return self.value.endswith("_x")
+
+    @property
+    def version_token(self) -> int:
+        stage = 0xFFFF if self.is_pixel else 0xFFFE
+        return stage << 16 | self.major << 8 | self.minor
 
 
 class RegisterFile(StrEnum):
-    """Register types of SM2; the value is the canonical prefix the printer writes."""
+    """Register types assembly can name, in every shader model; the value is the canonical
+    prefix the printer writes.  D3DSHADER_PARAM_REGISTER_TYPE numbers: ``registers.REGISTER_TYPE``.
+
+    ``t#`` is one file in every pixel model: the texture register of ps_1_1–ps_1_3 (a sampled
+    colour, or a coordinate after texcoord), the coordinate input of ps_1_4 and ps_2_0/2_x
+    (D3DSPR_TEXTURE in all of them).  ``o#`` is vs_3_0's output file; vPos and vFace are
+    ps_3_0's D3DSPR_MISCTYPE registers (index 0 and 1).
+    """
 
     TEMP = "r"
     INPUT = "v"
     CONST = "c"
-    TEXCOORD = "t"
+    TEXCOORD = "t"  # ps t#: texture register (ps_1_1-1_3) / texture coordinate (ps_1_4+)
     SAMPLER = "s"
     CONST_INT = "i"
     CONST_BOOL = "b"
     ADDR = "a"
     LOOP = "aL"
     LABEL = "l"
+    PREDICATE = "p"  # p0 (vs_2_x, ps_2_x with predication, vs_3_0, ps_3_0)
+    POSITION_IN = "vPos"  # ps_3_0 misc register 0
+    FACE_IN = "vFace"  # ps_3_0 misc register 1
     POSITION_OUT = "oPos"
     FOG_OUT = "oFog"
     POINT_SIZE_OUT = "oPts"
     COLOR_OUT = "oD"  # vs colour outputs oD0/oD1
     TEXCOORD_OUT = "oT"
+    OUTPUT = "o"  # vs_3_0 outputs o0..o11 (dcl'd with a usage)
     RENDER_TARGET = "oC"  # ps colour outputs oC0..oC3
     DEPTH_OUT = "oDepth"
 
@@ -64,12 +129,13 @@ class RegisterFile(StrEnum):
 
 _UNNUMBERED = frozenset(
     {RegisterFile.LOOP, RegisterFile.POSITION_OUT, RegisterFile.FOG_OUT,
-     RegisterFile.POINT_SIZE_OUT, RegisterFile.DEPTH_OUT}
+     RegisterFile.POINT_SIZE_OUT, RegisterFile.DEPTH_OUT, RegisterFile.POSITION_IN,
+     RegisterFile.FACE_IN}
 )
 _OUTPUTS = frozenset(
     {RegisterFile.POSITION_OUT, RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT,
-     RegisterFile.COLOR_OUT, RegisterFile.TEXCOORD_OUT, RegisterFile.RENDER_TARGET,
-     RegisterFile.DEPTH_OUT}
+     RegisterFile.COLOR_OUT, RegisterFile.TEXCOORD_OUT, RegisterFile.OUTPUT,
+     RegisterFile.RENDER_TARGET, RegisterFile.DEPTH_OUT}
 )
 
 
@@ -219,12 +285,83 @@ class RelativeAddress:
         return f"{self.register}{self.swizzle}"
 
 
+class SourceModifier(StrEnum):
+    """D3DSHADER_PARAM_SRCMOD_TYPE without its negation, which stays ``Src.negate``: D3D's
+    NEG variants (BIASNEG, SIGNNEG, X2NEG, ABSNEG) are a modifier plus negate.  The value is
+    the suffix as written (``r0_bias``); ``COMPLEMENT`` is written ``1 - r0`` instead.
+    ``_db`` and ``_da`` are ps_1_4's other spellings of ``_dz`` and ``_dw`` (MODIFIER_ALIASES).
+    Source: D3DSHADER_PARAM_SRCMOD_TYPE (d3d9types.h) and "Source Register Modifiers
+    (ps_1_x)" on learn.microsoft.com.
+    """
+
+    NONE = ""
+    BIAS = "bias"  # x - 0.5
+    SIGNED_SCALE = "bx2"  # 2 * (x - 0.5)
+    COMPLEMENT = "comp"  # 1 - x
+    X2 = "x2"  # 2 * x (ps_1_4)
+    DZ = "dz"  # divide xy by z (ps_1_4 texld/texcrd)
+    DW = "dw"  # divide xy by w (ps_1_4 texld/texcrd)
+    ABS = "abs"  # |x| (vs_3_0, ps_3_0)
+
+    def token(self, negate: bool = False) -> int:
+        """The D3DSPSM_* number of this modifier with ``negate`` (D3DSPSM_NOT = 13 is ``!``
+        on a b#/p0 operand, which the caller knows from the register)."""
+        key = (self, negate)
+        if key not in _SRCMOD_TOKENS:
+            raise ValueError(f"'{self.value or 'none'}' cannot be negated")
+        return _SRCMOD_TOKENS[key]
+
+
+MODIFIER_ALIASES = {"db": SourceModifier.DZ, "da": SourceModifier.DW}
+
+_M = SourceModifier
+_SRCMOD_TOKENS = {
+    (_M.NONE, False): 0, (_M.NONE, True): 1, (_M.BIAS, False): 2, (_M.BIAS, True): 3,
+    (_M.SIGNED_SCALE, False): 4, (_M.SIGNED_SCALE, True): 5, (_M.COMPLEMENT, False): 6,
+    (_M.X2, False): 7, (_M.X2, True): 8, (_M.DZ, False): 9, (_M.DW, False): 10,
+    (_M.ABS, False): 11, (_M.ABS, True): 12,
+}
+SRCMOD_NOT = 13  # D3DSPSM_NOT: '!b0', '!p0'
+
+
+# Instruction.shift → its suffix (ps_1_x result shifts, "Instruction Modifiers (ps_1_x)")
+SHIFT_SUFFIXES = {1: "x2", 2: "x4", 3: "x8", -1: "d2", -2: "d4", -3: "d8"}
+
+
+class Comparison(StrEnum):
+    """The ``_comp`` of if_comp, break_comp and setp_comp; ``token`` is D3DSHADER_COMPARISON
+    (the instruction token's bits 16-18): gt 1, eq 2, ge 3, lt 4, ne 5, le 6."""
+
+    GT = "gt"
+    EQ = "eq"
+    GE = "ge"
+    LT = "lt"
+    NE = "ne"
+    LE = "le"
+
+    @property
+    def token(self) -> int:
+        return ("gt", "eq", "ge", "lt", "ne", "le").index(self.value) + 1
+
+
 @dataclass(frozen=True)
 class Src:
     register: Register
     swizzle: Swizzle = IDENTITY
-    negate: bool = False  # '-r0', or '!b0' on a boolean operand
+    negate: bool = False  # '-r0', or '!b0' / '!p0' on a boolean or predicate operand
     relative: RelativeAddress | None = None
+    span: Span | None = field(default=None, compare=False, repr=False)
+    modifier: SourceModifier = SourceModifier.NONE  # last, so positional SM2 code is unchanged
+
+
+@dataclass(frozen=True)
+class Predicate:
+    """``(p0)``, ``(!p0)``, ``(p0.x)``: the instruction writes only where p0's (swizzled)
+    component is true (false with ``negate``)."""
+
+    register: Register
+    swizzle: Swizzle = IDENTITY
+    negate: bool = False
     span: Span | None = field(default=None, compare=False, repr=False)
 
 
@@ -245,6 +382,11 @@ class Instruction:
     centroid: bool = False
     span: Span | None = field(default=None, compare=False, repr=False)
     opcode_span: Span | None = field(default=None, compare=False, repr=False)
+    # Shader models other than SM2 (defaults keep SM2 instructions as they were):
+    shift: int = 0  # ps_1_x result shift: _x2 1, _x4 2, _x8 3, _d2 -1, _d4 -2, _d8 -3
+    coissue: bool = False  # '+' prefix: paired with the previous instruction (ps_1_x)
+    predicate: Predicate | None = None  # '(p0.x) add ...'
+    comparison: Comparison | None = None  # if_gt, break_lt, setp_ge
 
     @property
     def info(self):

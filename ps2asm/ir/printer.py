@@ -1,9 +1,17 @@
 """Canonical assembly text: lower-case mnemonics, documented register spellings, shortest
-swizzles, one statement per line.  ``parse(print_program(p)).program == p`` for every p."""
+swizzles, one statement per line.  ``parse(print_program(p)).program == p`` for every p.
+
+Fields of the other shader models print as the reference writes them: ``+`` before a
+co-issued instruction, ``(!p0.x)`` before a predicated one, ``if_gt``, ``add_x2_sat``,
+``r0_bx2``, ``1 - r0``, ``-r0_abs``.
+"""
 from __future__ import annotations
 
-from .nodes import (Declaration, Definition, DefinitionKind, Dst, Instruction, Program,
-                    RegisterFile, Src, format_float32)
+from .nodes import (SHIFT_SUFFIXES, Declaration, Definition, DefinitionKind, Dst, Instruction,
+                    Predicate, Program, RegisterFile, SourceModifier, Src, format_float32)
+from .opcodes import COMPARISON_STEMS
+
+_NOT_SIGN = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)  # negated with '!'
 
 
 def format_src(src: Src) -> str:
@@ -12,8 +20,12 @@ def format_src(src: Src) -> str:
         base = f"{reg.file.value}{reg.index}[{src.relative.text()}]"
     else:
         base = str(reg)
+    if src.modifier is SourceModifier.COMPLEMENT:
+        return f"1 - {base}{src.swizzle}"
+    if src.modifier is not SourceModifier.NONE:
+        base += f"_{src.modifier.value}"
     if src.negate:
-        base = ("!" if reg.file is RegisterFile.CONST_BOOL else "-") + base
+        base = ("!" if reg.file in _NOT_SIGN else "-") + base
     return f"{base}{src.swizzle}"
 
 
@@ -21,12 +33,26 @@ def format_dst(dst: Dst) -> str:
     return f"{dst.register}{dst.mask}"
 
 
+def format_predicate(pred: Predicate) -> str:
+    return f"({'!' if pred.negate else ''}{pred.register}{pred.swizzle})"
+
+
+def mnemonic_text(ins: Instruction) -> str:
+    """``if_gt`` for IFC with a comparison, else the opcode's spelling."""
+    if ins.comparison is not None and ins.opcode in COMPARISON_STEMS:
+        return f"{COMPARISON_STEMS[ins.opcode]}_{ins.comparison.value}"
+    return ins.opcode.value
+
+
 def format_instruction(ins: Instruction) -> str:
-    mods = ("_pp" if ins.partial else "") + ("_centroid" if ins.centroid else "") + \
+    mods = (f"_{SHIFT_SUFFIXES[ins.shift]}" if ins.shift else "") + \
+        ("_pp" if ins.partial else "") + ("_centroid" if ins.centroid else "") + \
         ("_sat" if ins.saturate else "")
     ops = [format_dst(ins.dst)] if ins.dst is not None else []
     ops += [format_src(s) for s in ins.srcs]
-    head = ins.opcode.value + mods
+    head = ("+" if ins.coissue else "") + \
+        (format_predicate(ins.predicate) + " " if ins.predicate is not None else "") + \
+        mnemonic_text(ins) + mods
     return f"{head} {', '.join(ops)}" if ops else head
 
 

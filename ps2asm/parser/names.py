@@ -12,21 +12,30 @@ import difflib
 import re
 from dataclasses import dataclass
 
-from ..ir import Opcode, RegisterFile, SamplerType, Usage
-from ..ir.opcodes import FOREIGN_MNEMONICS
+from ..ir import Comparison, Opcode, RegisterFile, SamplerType, Usage
+from ..ir.opcodes import COMPARISON_STEMS, INSTRUCTIONS
+from ..ir.profiles import ENGINE_SUPPORT
+
+# Until the SM1/SM3 front end reads them: the table's instructions that no profile this
+# parser reads has, and the comparison spellings (if_gt ...), refused by name.
+FOREIGN_MNEMONICS = frozenset(
+    {op.value for op, info in INSTRUCTIONS.items()
+     if not any(info.available(p) for p in ENGINE_SUPPORT["parser"])} |
+    {f"{stem}_{c.value}" for stem in COMPARISON_STEMS.values() for c in Comparison})
 
 INSTRUCTION_MODIFIERS = ("sat", "pp", "centroid")
 SHIFT_MODIFIERS = frozenset({"x2", "x4", "x8", "d2", "d4", "d8"})  # ps_1_x result shifts
 SM1_SOURCE_MODIFIERS = frozenset({"x2", "bx2", "bias", "dz", "dw", "db", "da"})
 SETUP_KEYWORDS = frozenset({"dcl", "def", "defi", "defb"})
 
-_REGISTER_FILES = {f.value.lower(): f for f in RegisterFile}
 _FOREIGN_REGISTERS = {
     "o": "vs_3_0 output register",
     "p": "predicate register (vs_2_x and later)",
     "vface": "ps_3_0 face register",
     "vpos": "ps_3_0 position register",
 }
+_REGISTER_FILES = {f.value.lower(): f for f in RegisterFile
+                   if f.value.lower() not in _FOREIGN_REGISTERS}
 _REGISTER_WORD = re.compile(r"([a-z]+)(\d*)")
 _VERSION_WORD = re.compile(r"[vp]s_\d+_(\d+|x|sw)")
 

@@ -14,12 +14,13 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import Profile, Program
+from ..ir.profiles import supports
 from .builder import ProgramBuilder
 from .grammar import sm2_parser
 from .syntax_errors import syntax_problem
 
 MAX_SYNTAX_ERRORS = 20
-SUPPORTED = tuple(p.value for p in Profile)
+SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
 
 
 def profile_name(version_text: str) -> str:

@@ -16,8 +16,8 @@ from ps2asm.analysis.origins import REPLAY
 from ps2asm.glsl.rules import RULES
 from ps2asm.interp.flow import FLOW_OPCODES
 from ps2asm.interp.kernels import KERNELS, Arith
-from ps2asm.ir import (INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Kind, Lookup, Opcode, Register,
-                       RegisterFile, Role, undefined_after)
+from ps2asm.ir import (ENGINE_SUPPORT, INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Kind, Lookup,
+                       Opcode, Register, RegisterFile, Role, undefined_after)
 from ps2asm.numerics.formats import get_format
 from ps2asm.numerics.profiles import get_profile
 from ps2asm.passes.transfer import TRANSFERS
@@ -25,8 +25,23 @@ from ps2asm.testing.strategies import BUILDERS, FLOW_CLOSER
 from ps2asm.validate.operands import OPCODE_CHECKS
 
 ALL = set(Opcode)
-WITH_DST = {op for op, info in INSTRUCTIONS.items() if info.has_dst}
-BY_KIND = {k: {op for op, info in INSTRUCTIONS.items() if info.kind is k} for k in Kind}
+
+
+def needed(engine: str, kind: Kind | None = None, with_dst: bool | None = None) -> set[Opcode]:
+    """The opcodes available in some profile ``engine`` supports (ir.profiles.ENGINE_SUPPORT),
+    optionally of one kind or with/without a destination: what its registry must cover.
+    Instructions of other models get their semantics with the engines' support for them."""
+    return {op for op, info in INSTRUCTIONS.items()
+            if any(info.available(p) for p in ENGINE_SUPPORT[engine])
+            and (kind is None or info.kind is kind)
+            and (with_dst is None or info.has_dst == with_dst)}
+
+
+def covers(registry, engine: str, **kw) -> None:
+    want = needed(engine, **kw)
+    assert want, "an engine with no profile has nothing to check"
+    assert want <= set(registry), sorted(want - set(registry))
+    assert set(registry) <= ALL
 
 
 def test_the_table_has_one_row_per_opcode():
@@ -36,22 +51,34 @@ def test_the_table_has_one_row_per_opcode():
 
 def test_interpreter_kernels_cover_the_arithmetic():
     # texture instructions run in interp/texturing.py, flow control in interp/flow.py
-    assert set(KERNELS) == BY_KIND[Kind.ARITHMETIC]
-    assert set(FLOW_OPCODES) == BY_KIND[Kind.FLOW]
+    covers(KERNELS, "interpreter", kind=Kind.ARITHMETIC)
+    covers(FLOW_OPCODES, "interpreter", kind=Kind.FLOW)
+    # and nothing of another kind slipped in
+    assert all(INSTRUCTIONS[op].kind is Kind.ARITHMETIC for op in KERNELS)
+    assert all(INSTRUCTIONS[op].kind is Kind.FLOW for op in FLOW_OPCODES)
 
 
 def test_glsl_rules_cover_every_opcode():
-    assert set(RULES) == ALL
+    covers(RULES, "glsl")
 
 
 def test_range_transfer_covers_every_instruction_with_a_destination():
-    # the ones without a destination write no register, so have no result facts
-    assert set(TRANSFERS) == WITH_DST
+    # the ones without a destination write no register, so have no result facts; the passes
+    # run on what the validator accepted
+    covers(TRANSFERS, "validator", with_dst=True)
 
 
 def test_exact_replay_covers_every_instruction_with_a_destination():
     # the ones without a destination write nothing a deviation could appear in
-    assert set(REPLAY) == WITH_DST
+    covers(REPLAY, "interpreter", with_dst=True)
+
+
+def test_the_completeness_rule_follows_engine_support():
+    # the rule is derived, not a hand list: SM2 engines need exactly the SM2 instructions
+    sm2 = {op for op, info in INSTRUCTIONS.items()
+           if info.available("vs_2_0") or info.available("ps_2_0")}
+    assert needed("interpreter") == sm2
+    assert Opcode.TEXBEM not in sm2 and Opcode.SETP not in sm2 and Opcode.TEXLDL not in sm2
 
 
 def test_exact_replay_docstring_names_the_modelled_instructions():
@@ -63,13 +90,15 @@ def test_exact_replay_docstring_names_the_modelled_instructions():
 
 
 def test_program_strategies_draw_every_body_instruction():
-    assert set(BUILDERS) == BY_KIND[Kind.ARITHMETIC] | BY_KIND[Kind.TEXTURE]
+    body = needed("validator", kind=Kind.ARITHMETIC) | needed("validator", kind=Kind.TEXTURE)
+    assert body <= set(BUILDERS) <= ALL
     # flow control comes from flow_block: rep/loop/if blocks with their closers and else
     drawn = set(FLOW_CLOSER) | set(FLOW_CLOSER.values()) | {Opcode.IF, Opcode.ELSE,
                                                             Opcode.ENDIF}
     # not drawn: subroutines (the ops taking a label operand) and the ret that ends them
-    subroutines = {op for op in BY_KIND[Kind.FLOW] if Role.LABEL in INSTRUCTIONS[op].roles}
-    assert drawn | subroutines | {Opcode.RET} == BY_KIND[Kind.FLOW]
+    flow = needed("validator", kind=Kind.FLOW)
+    subroutines = {op for op in flow if Role.LABEL in INSTRUCTIONS[op].roles}
+    assert drawn | subroutines | {Opcode.RET} == flow
     assert not drawn & subroutines
 
 
@@ -77,8 +106,9 @@ def test_validator_checks_the_paired_operands():
     # the per-opcode rules: two operands of one role that must name different registers
     # (sincos's two constants, sgn's two scratch temporaries); everything else the
     # validator checks from the table's columns
-    paired = {op for op, info in INSTRUCTIONS.items()
-              if any(info.roles.count(r) == 2 for r in (Role.SINCOS_CONST, Role.SCRATCH))}
+    paired = {op for op in needed("validator")
+              if any(INSTRUCTIONS[op].roles.count(r) == 2
+                     for r in (Role.SINCOS_CONST, Role.SCRATCH))}
     assert set(OPCODE_CHECKS) == paired == {Opcode.SINCOS, Opcode.SGN}
 
 
@@ -100,9 +130,10 @@ def test_matrix_shape_is_what_the_mnemonic_says():
 def test_lookup_kinds():
     kinds = {op: INSTRUCTIONS[op].lookup for op in Opcode}
     assert {op for op, k in kinds.items() if k is not Lookup.NONE} == TEXTURE_LOOKUPS == \
-        {Opcode.TEXLD, Opcode.TEXLDP, Opcode.TEXLDB}
-    assert (kinds[Opcode.TEXLD], kinds[Opcode.TEXLDP], kinds[Opcode.TEXLDB]) == \
-        (Lookup.PLAIN, Lookup.PROJECTED, Lookup.BIASED)
+        {Opcode.TEXLD, Opcode.TEXLDP, Opcode.TEXLDB, Opcode.TEXLDL, Opcode.TEXLDD}
+    assert [kinds[op] for op in (Opcode.TEXLD, Opcode.TEXLDP, Opcode.TEXLDB, Opcode.TEXLDL,
+                                 Opcode.TEXLDD)] == \
+        [Lookup.PLAIN, Lookup.PROJECTED, Lookup.BIASED, Lookup.LOD, Lookup.GRADIENTS]
     assert kinds[Opcode.TEXKILL] is Lookup.NONE
 
 
@@ -139,8 +170,8 @@ def _sources(n: int, lanes: int = 64):
     return [[_RNG.permutation(vals) for _ in range(4)] for _ in range(n)]
 
 
-@pytest.mark.parametrize("op", sorted(op for op, info in INSTRUCTIONS.items()
-                                      if info.exact_result))
+@pytest.mark.parametrize("op", sorted(op for op in needed("interpreter")
+                                      if INSTRUCTIONS[op].exact_result))
 @pytest.mark.parametrize("profile", ["ieee", "d3d9", "r300"])
 def test_exact_results_need_no_rounding(op, profile):
     """What the interpreter's no-rounding shortcut relies on: a ``selects`` result is one of

@@ -65,8 +65,10 @@ def test_special_values_print_and_read_back():
 
 
 def test_the_round_trip_corpus_uses_every_opcode():
-    from ps2asm.ir import Opcode
+    # every opcode of the profiles the parser reads (the others come with their front end)
+    from ps2asm.ir import ENGINE_SUPPORT, INSTRUCTIONS
     texts = list(EDGE_CASES.values()) + [c["text"] for c in wine_assemble(supported=True)]
     seen = {ins.opcode for t in texts for ins in ps2asm.parse(t, validate=False).program
             .instructions}
-    assert seen == set(Opcode)
+    assert seen == {op for op, info in INSTRUCTIONS.items()
+                    if any(info.available(p) for p in ENGINE_SUPPORT["parser"])}
