@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic, ShaderError, Span, UsageError
+from ..ir import require
 from ..ir import (Definition, Instruction, Opcode, Program, Register,
                   RegisterFile, SamplerType, format_instruction)
 from . import declarations
@@ -69,6 +70,7 @@ def _validated(shader):
 class Emitter:
     def __init__(self, shader, target, emulate, profile, fixup):
         self.shader = _validated(shader)
+        require("glsl", self.shader.program)
         self.program: Program = self.shader.program
         self.info = self.shader.info
         self.filename = self.shader.filename

@@ -52,6 +52,8 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
         raise UsageError("shader", f"expected a ps2asm.Shader, got {type(shader).__name__}")
     if shader.info is None:
         raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
+    from ..ir.profiles import require
+    require("interpreter", shader.program)
     prof, formats = resolve_profile(profile, precision)
     args = check_arguments(shader, inputs, constants, textures, trace, target_format, shape)
     plan = Plan(shader, prof, formats, args)

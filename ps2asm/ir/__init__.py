@@ -10,7 +10,7 @@ from .opcodes import (COMPARISON_STEMS, FLOW_OPENERS, INSTRUCTIONS, LIT_POWER_LI
                       undefined_after)
 from .registers import REGISTER_COUNTS, REGISTER_TYPE, register_count
 from .profiles import (CAPS_PRESETS, ENGINE_SUPPORT, LIMITS, Caps2x, ProfileLimits, caps_preset,
-                       profile_limits, supports, unsupported_message)
+                       profile_limits, require, supports, unsupported_message)
 from .printer import format_instruction, format_src, format_statement, print_program
 
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -158,3 +158,12 @@ def unsupported_message(engine: str, profile) -> str:
     done = [p.value for p in Profile if p in ENGINE_SUPPORT[engine]]
     what = f"it {verb}s {', '.join(done)}" if done else f"it {verb}s no profile yet"
     return f"{name} does not {verb} {Profile(str(profile))} yet ({what})"
+
+
+def require(engine: str, program) -> None:
+    """Raise ShaderError (rule ``unsupported-profile``, at the program) unless ``engine``
+    handles ``program``'s profile."""
+    if not supports(engine, program.profile):
+        from ..diagnostics import Diagnostic, ShaderError
+        raise ShaderError(Diagnostic(unsupported_message(engine, program.profile),
+                                     getattr(program, "span", None), "unsupported-profile"))

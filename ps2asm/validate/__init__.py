@@ -34,6 +34,7 @@ Decisions on points the reference leaves unconfirmed are commented where each ru
 from __future__ import annotations
 
 from ..diagnostics import ShaderError, UsageError
+from ..ir.profiles import require
 from ..ir import (Declaration, Definition, Instruction, Profile, Program, Register,
                   RegisterFile, Role)
 from .dataflow import DataFlow
@@ -57,6 +58,7 @@ def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
         raise UsageError("program", f"expected a ps2asm.ir.Program, got {type(program).__name__}")
     if not isinstance(program.profile, Profile):
         raise UsageError("program", f"unknown profile {program.profile!r}")
+    require("validator", program)  # the models whose rules are not written yet say so
     profile = program.profile
     rep = Reporter(lenient)
     ctx = Context(profile, rep)
