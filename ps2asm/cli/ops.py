@@ -7,20 +7,25 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..ir import INSTRUCTIONS, PROFILES, InstructionInfo, Lookup
+from ..ir import INSTRUCTIONS, InstructionInfo, Lookup
+from ..ir.opcodes import PS_PROFILES, VS_PROFILES
 
-COLUMNS = ("mnemonic", "kind", *PROFILES, "operands", "reads", "result", "doc")
+# The slot costs are grouped by stage: one cell per stage, the profiles' costs joined by '/'.
+STAGE_COLUMNS = {"vs": VS_PROFILES, "ps": PS_PROFILES}
+COLUMNS = ("mnemonic", "kind", "token", *STAGE_COLUMNS, "operands", "reads", "result", "doc")
 REGENERATE = "python -m ps2asm.cli.ops --markdown > docs/instructions.md"
 
 _INTRO = """\
-# SM2 instruction reference
+# Direct3D 9 shader instruction reference
 
 Generated from the instruction table (`ps2asm/ir/opcodes.py`) by `ps2asm ops --markdown`;
 do not edit by hand (regenerate: `{regenerate}`).
 
-Columns: the slot cost in each profile (`-`: not in that profile); the operands, destination
-first, by role; what each source feeds (`mask`: the destination's masked components,
-`scalar`: one replicated component, letters: those components, `coord`: the sampler's
+Columns: the D3DSIO token number (texldp/texldb: D3DSIO_TEX with control bits 1/2); the slot
+cost in each profile, `-` where the profile lacks the instruction, grouped by stage: `vs` is
+{vs}, `ps` is {ps}; the operands, destination first, by role (the
+form most profiles use; notes give the others); what each source feeds (`mask`: the
+destination's masked components, `scalar`: one replicated component, letters: those components, `coord`: the sampler's
 coordinates); how the result fills the mask (`vector` per component, `replicate` one value in
 every component, `special` per-instruction rules); the semantics, then notes from the table's
 other columns.
@@ -29,9 +34,10 @@ other columns.
 
 def add_ops_parser(sub) -> None:
     p = sub.add_parser("ops", help="print the instruction reference",
-                       description="Print every SM2 instruction from the instruction table: "
-                                   "kind, slots per profile, operands, what each source "
-                                   "reads, result kind and semantics.")
+                       description="Print every Direct3D 9 shader instruction from the "
+                                   "instruction table: kind, token number, slots per profile, "
+                                   "operands, what each source reads, result kind and "
+                                   "semantics.")
     _arguments(p)
     p.set_defaults(func=ops_command)
 
@@ -56,15 +62,23 @@ def reference(markdown: bool = False) -> str:
 def _row(info: InstructionInfo) -> tuple[str, ...]:
     operands = (["dst"] if info.has_dst else []) + [role.value for role in info.roles]
     reads = [spec or "-" for spec in info.reads]
-    slots = [str(n) if n is not None else "-" for n in map(info.slots, PROFILES)]
+    stages = ["/".join(str(n) if n is not None else "-" for n in map(info.slots, profiles))
+              for profiles in STAGE_COLUMNS.values()]
     doc = "; ".join([info.doc or "-"] + _notes(info))
-    return (info.mnemonic, info.kind.value, *slots, ", ".join(operands) or "-",
-            ", ".join(reads) or "-", info.result.value, doc)
+    return (info.mnemonic, info.kind.value, str(info.token), *stages,
+            ", ".join(operands) or "-", ", ".join(reads) or "-", info.result.value, doc)
 
 
 def _notes(info: InstructionInfo) -> list[str]:
     """The table's other columns, in words."""
     notes = []
+    for profiles, roles, _ in info.forms:
+        notes.append(f"{', '.join(profiles)}: operands " +
+                     ", ".join((["dst"] if info.has_dst else []) + [r.value for r in roles]))
+    if info.token_controls:
+        notes.append(f"token controls {info.token_controls}")
+    if info.slot_note:
+        notes.append(f"slots: {info.slot_note}")
     if info.matrix_rows:
         notes.append(f"matrix: {info.matrix_rows} rows of {info.matrix_width}")
     if info.lookup is not Lookup.NONE:
@@ -100,7 +114,9 @@ def _text(rows) -> str:
 def _markdown(rows) -> str:
     def cells(r):
         return "| " + " | ".join(c.replace("|", "\\|") for c in r) + " |"
-    lines = [_INTRO.format(regenerate=REGENERATE), cells(COLUMNS),
+    intro = _INTRO.format(regenerate=REGENERATE, vs="/".join(VS_PROFILES),
+                          ps="/".join(PS_PROFILES))
+    lines = [intro, cells(COLUMNS),
              "|" + "---|" * len(COLUMNS)]
     lines += [cells(r) for r in rows]
     return "\n".join(lines) + "\n"

@@ -7,8 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from ps2asm.cli.ops import COLUMNS, REGENERATE, add_ops_parser, reference
-from ps2asm.ir import Opcode
+from ps2asm.cli.ops import COLUMNS, REGENERATE, STAGE_COLUMNS, add_ops_parser, reference
+from ps2asm.ir import INSTRUCTIONS
+
+MNEMONICS = sorted(info.mnemonic for info in INSTRUCTIONS.values())  # if_comp for ifc
 
 PAGE = Path(__file__).resolve().parents[2] / "docs" / "instructions.md"
 
@@ -41,17 +43,24 @@ def test_text_lists_every_instruction_once(capsys):
     lines = out.splitlines()
     assert lines[0].split() == list(COLUMNS)
     firsts = [ln.split()[0] for ln in lines[1:]]
-    assert sorted(firsts) == sorted(op.value for op in Opcode)
+    assert sorted(firsts) == MNEMONICS
 
 
 def test_markdown_rows_have_every_column(capsys):
     rows = _markdown_rows(_run(["ops", "--markdown"], capsys))
-    assert set(rows) == {op.value for op in Opcode}
+    assert sorted(rows) == MNEMONICS
     assert all(len(cells) == len(COLUMNS) for cells in rows.values())
     assert rows["abs"][-1] == "d = |s|"  # the escaped bar reads back
 
 
-# slot costs and availability from the D3D9 instruction tables (vs_2_0 / ps_2_0)
+def _slots(cells, profile):
+    stage = profile[:2]
+    costs = cells[COLUMNS.index(stage)].split("/")
+    return costs[STAGE_COLUMNS[stage].index(profile)]
+
+
+# slot costs and availability from the D3D9 instruction tables ("Instructions - vs_2_0",
+# "ps_2_0 Instructions", "Instructions - vs_1_1", "ps_1_x Instructions", "ps_3_0 Instructions")
 @pytest.mark.parametrize("mnemonic, vs, ps", [
     ("sincos", "8", "8"), ("m4x4", "4", "4"), ("m3x2", "2", "2"), ("dp2add", "-", "2"),
     ("cmp", "-", "1"), ("texld", "-", "1"), ("sgn", "3", "-"), ("lit", "3", "-"),
@@ -59,8 +68,28 @@ def test_markdown_rows_have_every_column(capsys):
 ])
 def test_slot_columns(mnemonic, vs, ps, capsys):
     cells = _markdown_rows(_run(["ops", "--markdown"], capsys))[mnemonic]
-    at = {name: i for i, name in enumerate(COLUMNS)}
-    assert (cells[at["vs_2_0"]], cells[at["ps_2_0"]]) == (vs, ps)
+    assert (_slots(cells, "vs_2_0"), _slots(cells, "ps_2_0")) == (vs, ps)
+
+
+@pytest.mark.parametrize("mnemonic, profile, slots", [
+    ("exp", "vs_1_1", "10"), ("frc", "vs_1_1", "3"), ("cmp", "ps_1_2", "2"),
+    ("cmp", "ps_1_1", "-"), ("bem", "ps_1_4", "2"), ("texm3x2depth", "ps_1_3", "1"),
+    ("texkill", "ps_3_0", "2"), ("texldb", "ps_3_0", "6"), ("if_comp", "vs_2_x", "3"),
+    ("texldl", "vs_3_0", "2"), ("phase", "ps_1_4", "0"), ("loop", "ps_2_x", "-"),
+])
+def test_other_models_slot_columns(mnemonic, profile, slots, capsys):
+    cells = _markdown_rows(_run(["ops", "--markdown"], capsys))[mnemonic]
+    assert _slots(cells, profile) == slots
+
+
+def test_token_column(capsys):
+    rows = _markdown_rows(_run(["ops", "--markdown"], capsys))
+    at = COLUMNS.index("token")
+    # D3DSIO_TEX 66 for tex and texld; D3DSIO_BEM 89; D3DSIO_BREAKP 96; D3DSIO_PHASE 0xFFFD
+    assert [rows[m][at] for m in ("tex", "texld", "texldp", "bem", "breakp", "phase")] == \
+        ["66", "66", "66", "89", "96", str(0xFFFD)]
+    assert "token controls 1" in rows["texldp"][-1]
+    assert "vs_3_0, ps_3_0: operands dst, scalar" in rows["sincos"][-1]
 
 
 def test_notes_come_from_the_table_columns(capsys):
