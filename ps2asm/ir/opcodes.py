@@ -480,8 +480,9 @@ INSTRUCTIONS: dict[Opcode, InstructionInfo] = {info.opcode: info for info in _TA
 assert set(INSTRUCTIONS) == set(Opcode), "every opcode needs a table row"
 
 MACROS = frozenset(op for op, info in INSTRUCTIONS.items() if info.matrix_rows)
-FLOW_OPENERS = {Opcode.IF: Opcode.ENDIF, Opcode.REP: Opcode.ENDREP, Opcode.LOOP: Opcode.ENDLOOP,
-                Opcode.IFC: Opcode.ENDIF}
+# if_comp (IFC) and 'if p0' also close with endif; IFC is left out here because
+# validate/flow.py inverts this map (one opener per closer) — the SM3 validator adds it.
+FLOW_OPENERS = {Opcode.IF: Opcode.ENDIF, Opcode.REP: Opcode.ENDREP, Opcode.LOOP: Opcode.ENDLOOP}
 TEXTURE_LOOKUPS = frozenset(op for op, info in INSTRUCTIONS.items()
                             if info.lookup is not Lookup.NONE)
 

@@ -94,6 +94,9 @@ def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool
         prof = Profile(str(profile))
     except ValueError:
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
+    from ..ir.profiles import supports, unsupported_message
+    if not supports("validator", prof):  # drawn programs must validate
+        raise UsageError("profile", unsupported_message("validator", prof))
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)

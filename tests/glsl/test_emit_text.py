@@ -20,7 +20,11 @@ def body_line(module, asm_fragment: str) -> list[str]:
 
 
 def test_every_opcode_has_a_glsl_rule():
-    assert set(RULES) == set(Opcode)
+    # every opcode of the profiles the GLSL back end translates (ir.profiles.ENGINE_SUPPORT)
+    from ps2asm.ir import ENGINE_SUPPORT, INSTRUCTIONS
+    needed = {op for op, info in INSTRUCTIONS.items()
+              if any(info.available(p) for p in ENGINE_SUPPORT["glsl"])}
+    assert needed <= set(RULES) <= set(Opcode)
 
 
 def test_mask_and_swizzle_assign_through_the_mask():

@@ -222,3 +222,10 @@ def test_engines_refuse_a_model_they_cannot_handle_by_name():
     with pytest.raises(ShaderError, match="the GLSL back end does not translate ps_3_0"):
         require("glsl", prog)
     require("glsl", Program(Profile.PS_2_0))  # SM2 passes
+
+
+def test_strategies_refuse_models_the_validator_cannot_check():
+    from ps2asm.diagnostics import UsageError
+    from ps2asm.testing.strategies import programs
+    with pytest.raises(UsageError, match="the validator does not check ps_1_4 yet"):
+        programs("ps_1_4")
