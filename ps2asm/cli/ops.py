@@ -23,16 +23,16 @@ do not edit by hand (regenerate: `{regenerate}`).
 
 Columns: the D3DSIO token number (texldp/texldb: D3DSIO_TEX with control bits 1/2); the slot
 cost in each profile, `-` where the profile lacks the instruction, grouped by stage: `vs` is
-{vs}, `ps` is {ps}; the operands, destination first, by role (the
-form most profiles use; notes give the others); what each source feeds (`mask`: the
-destination's masked components, `scalar`: one replicated component, letters: those components, `coord`: the sampler's
-coordinates); how the result fills the mask (`vector` per component, `replicate` one value in
-every component, `special` per-instruction rules); the semantics, then notes from the table's
-other columns.
+{vs}, `ps` is {ps}; the operands, destination first, by role (the form most profiles use;
+notes give the others); what each source feeds (`mask`: the destination's masked
+components, `scalar`: one replicated component, letters: those components, `coord`: the
+sampler's coordinates); how the result fills the mask (`vector` per component, `replicate`
+one value in every component, `special` per-instruction rules); the semantics, then notes
+from the table's other columns.
 """
 
 
-def add_ops_parser(sub) -> None:
+def add_ops_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("ops", help="print the instruction reference",
                        description="Print every Direct3D 9 shader instruction from the "
                                    "instruction table: kind, token number, slots per profile, "
@@ -47,7 +47,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
                    help="print the Markdown page docs/instructions.md holds")
 
 
-def ops_command(args) -> int:
+def ops_command(args: argparse.Namespace) -> int:
     sys.stdout.write(reference(markdown=args.markdown))
     return 0
 

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import math
 import struct
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 from ..diagnostics import Span
-from .opcodes import Opcode
+from .opcodes import InstructionInfo, Opcode
 
 COMPONENTS = "xyzw"
 COLOR_COMPONENTS = "rgba"
@@ -40,7 +41,7 @@ class Profile(StrEnum):
     PS_3_0 = "ps_3_0"
 
     @classmethod
-    def parse(cls, text: str) -> "Profile":
+    def parse(cls, text: str) -> Profile:
         """``ps_1_4``, ``PS.1.4``, ``vs.2.X`` → the profile; ValueError names the accepted ones."""
         name = text.strip().lower().replace(".", "_")
         try:
@@ -50,7 +51,7 @@ class Profile(StrEnum):
                              f"{', '.join(p.value for p in cls)})") from None
 
     @classmethod
-    def from_token(cls, token: int) -> "Profile":
+    def from_token(cls, token: int) -> Profile:
         """The profile a bytecode version token names; ValueError for any other DWORD."""
         for p in cls:
             if p.version_token == token:
@@ -163,7 +164,7 @@ class Swizzle:
     components: tuple[int, int, int, int] = (0, 1, 2, 3)
 
     @classmethod
-    def parse(cls, letters: str) -> "Swizzle":
+    def parse(cls, letters: str) -> Swizzle:
         """``'xy'`` → xyyy: fewer than four letters repeat the last one (xyzw and rgba mix)."""
         idx = [_letter_index(ch) for ch in letters]
         if not 1 <= len(idx) <= 4:
@@ -173,7 +174,7 @@ class Swizzle:
         return cls(tuple(idx))  # type: ignore[arg-type]
 
     @classmethod
-    def replicate(cls, component: int) -> "Swizzle":
+    def replicate(cls, component: int) -> Swizzle:
         return cls((component,) * 4)  # type: ignore[arg-type]
 
     @property
@@ -216,7 +217,7 @@ class WriteMask:
     bits: int = 0b1111
 
     @classmethod
-    def parse(cls, letters: str) -> "WriteMask":
+    def parse(cls, letters: str) -> WriteMask:
         idx = [_letter_index(ch) for ch in letters]
         if not idx:
             raise ValueError("a write mask names at least one component")
@@ -225,7 +226,7 @@ class WriteMask:
         return cls(sum(1 << i for i in idx))
 
     @classmethod
-    def of(cls, components) -> "WriteMask":
+    def of(cls, components: Iterable[int]) -> WriteMask:
         return cls(sum(1 << c for c in set(components)))
 
     @property
@@ -242,10 +243,10 @@ class WriteMask:
     def __len__(self) -> int:
         return len(self.components)
 
-    def __and__(self, other: "WriteMask") -> "WriteMask":
+    def __and__(self, other: WriteMask) -> WriteMask:
         return WriteMask(self.bits & other.bits)
 
-    def __or__(self, other: "WriteMask") -> "WriteMask":
+    def __or__(self, other: WriteMask) -> WriteMask:
         return WriteMask(self.bits | other.bits)
 
     def text(self) -> str:
@@ -389,12 +390,12 @@ class Instruction:
     comparison: Comparison | None = None  # if_gt, break_lt, setp_ge
 
     @property
-    def info(self):
+    def info(self) -> InstructionInfo:
         from .opcodes import INSTRUCTIONS
         return INSTRUCTIONS[self.opcode]
 
     @property
-    def operands(self) -> tuple["Dst | Src", ...]:
+    def operands(self) -> tuple[Dst | Src, ...]:
         return ((self.dst,) if self.dst is not None else ()) + self.srcs
 
 

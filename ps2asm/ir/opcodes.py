@@ -16,8 +16,13 @@ checks that each covers every opcode this table says it must.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # nodes.py imports this module
+    from .nodes import Instruction
 
 
 class Opcode(StrEnum):
@@ -207,23 +212,23 @@ class InstructionInfo:
         """The reference's name: ``if_comp`` for IFC, else the opcode's spelling."""
         return f"{COMPARISON_STEMS[self.opcode]}_comp" if self.compares else self.opcode.value
 
-    def roles_in(self, profile) -> tuple[Role, ...]:
+    def roles_in(self, profile: str) -> tuple[Role, ...]:
         return self._form(profile)[0]
 
-    def reads_in(self, profile) -> tuple[Reads, ...]:
+    def reads_in(self, profile: str) -> tuple[Reads, ...]:
         return self._form(profile)[1]
 
-    def _form(self, profile):
+    def _form(self, profile: str) -> tuple[tuple[Role, ...], tuple[Reads, ...]]:
         name = str(profile)
         for profiles, roles, reads in self.forms:
             if name in profiles:
                 return roles, reads
         return self.roles, self.reads
 
-    def available(self, profile) -> bool:
+    def available(self, profile: str) -> bool:
         return self.slots(profile) is not None
 
-    def slots(self, profile) -> int | None:
+    def slots(self, profile: str) -> int | None:
         """Slot cost in ``profile``; None where the profile lacks the instruction."""
         return dict(self.profile_slots).get(str(profile))
 
@@ -496,7 +501,7 @@ STATEMENT_TOKENS = {"dcl": 31, "def": 81, "defi": 48, "defb": 47, "comment": 0xF
                     "end": 0xFFFF}
 
 
-def opcode_for_token(token: int, profile, controls: int = 0) -> Opcode | None:
+def opcode_for_token(token: int, profile: str, controls: int = 0) -> Opcode | None:
     """The instruction a D3DSIO number (with its control bits) means in ``profile``: token 66
     is tex in ps_1_1-1_3 and texld/texldp/texldb from ps_1_4 on, 64 texcoord or texcrd.
     None where the profile has no such instruction."""
@@ -508,7 +513,7 @@ def opcode_for_token(token: int, profile, controls: int = 0) -> Opcode | None:
     return None
 
 
-def components_read(info: InstructionInfo, src_index: int, dst_mask_components,
+def components_read(info: InstructionInfo, src_index: int, dst_mask_components: Iterable[int],
                     coord_count: int = 2) -> tuple[int, ...]:
     """Result-side components of source ``src_index`` that the instruction consumes.
 
@@ -532,7 +537,7 @@ def components_read(info: InstructionInfo, src_index: int, dst_mask_components,
     return tuple("xyzw".index(ch) for ch in spec)
 
 
-def undefined_after(ins) -> tuple:
+def undefined_after(ins: Instruction) -> tuple:
     """(register, component) pairs ``ins`` leaves undefined, beyond what it writes: the
     ``clobbers_srcs`` registers whole, and ``undefined_dst`` components outside its mask."""
     info = INSTRUCTIONS[ins.opcode]

@@ -7,8 +7,21 @@ co-issued instruction, ``(!p0.x)`` before a predicated one, ``if_gt``, ``add_x2_
 """
 from __future__ import annotations
 
-from .nodes import (SHIFT_SUFFIXES, Declaration, Definition, DefinitionKind, Dst, Instruction,
-                    Predicate, Program, RegisterFile, SourceModifier, Src, format_float32)
+from .nodes import (
+    SHIFT_SUFFIXES,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Predicate,
+    Program,
+    RegisterFile,
+    SourceModifier,
+    Src,
+    Statement,
+    format_float32,
+)
 from .opcodes import COMPARISON_STEMS
 
 _NOT_SIGN = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)  # negated with '!'
@@ -79,7 +92,7 @@ def format_definition(d: Definition) -> str:
     return f"{d.kind.value} {d.register}, {', '.join(vals)}"
 
 
-def format_statement(stmt) -> str:
+def format_statement(stmt: Statement) -> str:
     if isinstance(stmt, Instruction):
         return format_instruction(stmt)
     if isinstance(stmt, Declaration):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .nodes import Profile, SourceModifier
+from .nodes import Profile, Program, SourceModifier
 
 P = Profile
 _M = SourceModifier
@@ -119,7 +119,7 @@ LIMITS: dict[Profile, ProfileLimits] = {
 }
 
 
-def profile_limits(profile, caps: Caps2x | None = None) -> ProfileLimits:
+def profile_limits(profile: str, caps: Caps2x | None = None) -> ProfileLimits:
     """The profile's limits; for vs_2_x/ps_2_x, ``caps`` (a preset or a device's) widens them."""
     prof = Profile(str(profile))
     base = LIMITS[prof]
@@ -148,11 +148,11 @@ _ENGINES = {"parser": ("the parser", "read"), "validator": ("the validator", "ch
             "bytecode": ("the bytecode writer", "write")}
 
 
-def supports(engine: str, profile) -> bool:
+def supports(engine: str, profile: str) -> bool:
     return Profile(str(profile)) in ENGINE_SUPPORT[engine]
 
 
-def unsupported_message(engine: str, profile) -> str:
+def unsupported_message(engine: str, profile: str) -> str:
     """``the interpreter does not run ps_3_0 yet (it runs vs_2_0, ps_2_0)``."""
     name, verb = _ENGINES[engine]
     done = [p.value for p in Profile if p in ENGINE_SUPPORT[engine]]
@@ -160,7 +160,7 @@ def unsupported_message(engine: str, profile) -> str:
     return f"{name} does not {verb} {Profile(str(profile))} yet ({what})"
 
 
-def require(engine: str, program) -> None:
+def require(engine: str, program: Program) -> None:
     """Raise ShaderError (rule ``unsupported-profile``, at the program) unless ``engine``
     handles ``program``'s profile."""
     if not supports(engine, program.profile):

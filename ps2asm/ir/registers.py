@@ -49,7 +49,7 @@ REGISTER_COUNTS: dict[Profile, dict[RegisterFile, int]] = {
 }
 
 
-def register_count(profile, file: RegisterFile) -> int:
+def register_count(profile: str, file: RegisterFile) -> int:
     """How many ``file`` registers ``profile`` has (0 if it has none)."""
     return REGISTER_COUNTS[Profile(str(profile))].get(file, 0)
 

@@ -6,10 +6,28 @@ from __future__ import annotations
 import pytest
 
 import ps2asm
-from ps2asm.ir import (IDENTITY, Comparison, Declaration, Dst, Instruction, Opcode, Predicate,
-                       Profile, Program, Register, RegisterFile, SamplerType, SourceModifier,
-                       Src, Swizzle, Usage, WriteMask, format_instruction, format_statement,
-                       print_program)
+from ps2asm.ir import (
+    IDENTITY,
+    Comparison,
+    Declaration,
+    Dst,
+    Instruction,
+    Opcode,
+    Predicate,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    SamplerType,
+    SourceModifier,
+    Src,
+    Swizzle,
+    Usage,
+    WriteMask,
+    format_instruction,
+    format_statement,
+    print_program,
+)
 
 R, M = RegisterFile, SourceModifier
 r0, r1, r2 = (Register(R.TEMP, n) for n in range(3))

@@ -5,9 +5,22 @@ from __future__ import annotations
 import pytest
 
 from ps2asm.diagnostics import ShaderError
-from ps2asm.ir import (CAPS_PRESETS, ENGINE_SUPPORT, LIMITS, REGISTER_COUNTS, REGISTER_TYPE,
-                       Profile, Program, RegisterFile, caps_preset, profile_limits,
-                       register_count, require, supports, unsupported_message)
+from ps2asm.ir import (
+    CAPS_PRESETS,
+    ENGINE_SUPPORT,
+    LIMITS,
+    REGISTER_COUNTS,
+    REGISTER_TYPE,
+    Profile,
+    Program,
+    RegisterFile,
+    caps_preset,
+    profile_limits,
+    register_count,
+    require,
+    supports,
+    unsupported_message,
+)
 
 R = RegisterFile
 

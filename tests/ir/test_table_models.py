@@ -12,8 +12,15 @@ from __future__ import annotations
 
 import pytest
 
-from ps2asm.ir import (INSTRUCTIONS, PROFILES, STATEMENT_TOKENS, Opcode, Profile, Role,
-                       opcode_for_token)
+from ps2asm.ir import (
+    INSTRUCTIONS,
+    PROFILES,
+    STATEMENT_TOKENS,
+    Opcode,
+    Profile,
+    Role,
+    opcode_for_token,
+)
 
 # The enum in header order; D3DSIO_DEFI = 48 is followed by D3DSIO_TEXCOORD = 64.
 _ENUM_0 = ("nop mov add sub mad mul rcp rsq dp3 dp4 min max slt sge exp log lit dst lrp frc "
