@@ -7,10 +7,9 @@ from ..diagnostics import ShaderError
 from ..shader import load
 
 
-def add_check_parser(sub) -> None:
-    p = sub.add_parser("check", help="parse and validate shaders",
-                       description="Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all "
-                                   "are valid; 1 with located diagnostics on stderr.")
+def configure_check(p) -> None:
+    p.description = ("Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all are valid; 1 "
+                     "with located diagnostics on stderr.")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--lenient", action="store_true",
                    help="accept what Wine's assembler accepts beyond the D3D9 docs")
@@ -18,10 +17,9 @@ def add_check_parser(sub) -> None:
     p.set_defaults(func=check_command)
 
 
-def add_fmt_parser(sub) -> None:
-    p = sub.add_parser("fmt", help="print a shader as canonical assembly",
-                       description="Print the canonical assembly text of a shader to stdout "
-                                   "(syntax is checked, validation is not).")
+def configure_fmt(p) -> None:
+    p.description = ("Print the canonical assembly text of a shader to stdout (syntax is "
+                     "checked, validation is not).")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=fmt_command)
 

@@ -17,12 +17,11 @@ PANEL = 192  # pixels per side of one panel of the default sweep
 DEFAULT_GRID = 256  # lanes per side of the default run of other shaders
 
 
-def add_run_parser(sub) -> None:
-    p = sub.add_parser("run", help="run a shader on the interpreter",
-                       description="Run a shader over input buffers on the SIMD interpreter and "
-                                   "write its outputs (.npz, .npy, or .png for image-shaped "
-                                   "colour outputs). With no -i inputs, runs on an embedded "
-                                   "default (the hologram sweep for hologram-like shaders).")
+def configure_run(p) -> None:
+    p.description = ("Run a shader over input buffers on the SIMD interpreter and "
+                     "write its outputs (.npz, .npy, or .png for image-shaped "
+                     "colour outputs). With no -i inputs, runs on an embedded "
+                     "default (the hologram sweep for hologram-like shaders).")
     p.add_argument("shader", metavar="SHADER")
     p.add_argument("-i", "--input", action="append", default=[], metavar="NAME=FILE",
                    help="input register from a .npy file (NAME=FILE.npy), or every array of a "

@@ -12,13 +12,14 @@ import tempfile
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
-from .emitter import EMULATIONS, emit
-from .targets import TARGETS
+from ..glsl.emitter import EMULATIONS, emit
+from ..glsl.glslang import validate_glsl
+from ..glsl.targets import TARGETS
+from ..shader import load
 
 
-def add_glsl_parser(subparsers):
-    p = subparsers.add_parser("glsl", help="translate a shader to GLSL",
-                              description="Translate a vs_2_0/ps_2_0 shader to GLSL.")
+def configure_glsl(p) -> None:
+    p.description = "Translate a vs_2_0/ps_2_0 shader to GLSL."
     p.add_argument("shader", metavar="SHADER", help="assembly file (.vsh/.psh)")
     p.add_argument("--target", "-t", choices=list(TARGETS), default="glsl330")
     p.add_argument("-o", "--output", metavar="FILE", help="write here instead of stdout")
@@ -32,17 +33,14 @@ def add_glsl_parser(subparsers):
     p.add_argument("--d3d9-position-fixup", action="store_true",
                    help="apply D3D9's clip-space conventions through a posFixup uniform")
     p.set_defaults(func=glsl_command)
-    return p
 
 
 def glsl_command(args) -> int:
-    from ..shader import load
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
                   d3d9_position_fixup=getattr(args, "d3d9_position_fixup", False))
     if args.validate:
-        from .glslang import validate_glsl
         diags = validate_glsl(module)
         errors = [d for d in diags if d.severity is Severity.ERROR]
         if diags:

@@ -7,15 +7,22 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..analysis.accuracy import accuracy_report, scene_workload, shader_workload
+from ..analysis.engines import all_engines
+from ..analysis.extremes import extreme_cases
+from ..analysis.plots import error_vs_time, stability_heatmap
+from ..analysis.stability import SweepConfig, sweep
+from ..analysis.tables import accuracy_rich, extremes_rich, kinds_rich, stability_rich
 from ..diagnostics import UsageError
+from ..shader import load
+from .run import gather_inputs
 
 DEFAULT_SHADER = "shaders/hologram.psh"
 
 
-def add_report_parser(sub) -> None:
-    p = sub.add_parser("report", help="numerical reports: error against run time, stability",
-                       description="Numerical reports: how wrong each engine and precision "
-                                   "is, what it costs, and where the hologram mapping breaks.")
+def configure_report(p) -> None:
+    p.description = ("Numerical reports: how wrong each engine and precision is, what it costs, "
+                     "and where the hologram mapping breaks.")
     rsub = p.add_subparsers(dest="report", metavar="REPORT")
     rsub.required = True
 
@@ -80,9 +87,6 @@ def _write_json(path, data) -> None:
 
 
 def accuracy_command(args) -> int:
-    from .accuracy import accuracy_report, scene_workload, shader_workload
-    from .engines import all_engines
-    from .tables import accuracy_rich
     _png(args.plot, "--plot")
     if args.repeat < 1:
         raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
@@ -96,8 +100,6 @@ def accuracy_command(args) -> int:
     else:
         if args.view is not None:
             raise UsageError("--view", "only a scene has views")
-        from ..cli.run import gather_inputs
-        from ..shader import load
         shader = load(target)
         inputs, constants, textures = gather_inputs(args, shader)
         work = shader_workload(shader, inputs, constants, textures)
@@ -110,7 +112,6 @@ def accuracy_command(args) -> int:
         _write_json(args.json, report)
         console.print(f"wrote {args.json}")
     if args.plot:
-        from .plots import error_vs_time
         console.print(f"wrote {error_vs_time(report, args.plot)}")
     return 0
 
@@ -131,10 +132,6 @@ def parse_ns(text: str | None):
 
 
 def stability_command(args) -> int:
-    from ..shader import load
-    from .extremes import extreme_cases
-    from .stability import SweepConfig, sweep
-    from .tables import extremes_rich, kinds_rich, stability_rich
     _png(args.heatmap, "--heatmap")
     config = SweepConfig.quick() if args.quick else SweepConfig()
     ns = parse_ns(args.n)
@@ -160,6 +157,5 @@ def stability_command(args) -> int:
         _write_json(args.json, {"stability": result, "extremes": extremes})
         console.print(f"wrote {args.json}")
     if args.heatmap:
-        from .plots import stability_heatmap
         console.print(f"wrote {stability_heatmap([result], args.heatmap)}")
     return 0

@@ -4,15 +4,17 @@ from __future__ import annotations
 import sys
 
 from ..diagnostics import UsageError
+from ..passes.specialize import specialize
+from ..scene import load_scene
+from ..shader import load
 
 
-def add_specialize_parser(sub) -> None:
-    p = sub.add_parser("specialize", help="specialise a shader for known constants",
-                       description="Fold the given constants into the shader, drop what the "
-                                   "consumed outputs do not need, print the specialised "
-                                   "assembly and a before/after table. The result computes "
-                                   "bit-identical consumed outputs in every precision and "
-                                   "profile.")
+def configure_specialize(p) -> None:
+    p.description = ("Fold the given constants into the shader, drop what the "
+                     "consumed outputs do not need, print the specialised "
+                     "assembly and a before/after table. The result computes "
+                     "bit-identical consumed outputs in every precision and "
+                     "profile.")
     p.add_argument("shader", metavar="SHADER")
     p.add_argument("-c", "--constant", action="append", default=[], metavar="cN=x,y,z,w",
                    help="a known constant (c#, i# or b#), repeatable")
@@ -56,7 +58,6 @@ def _texture(text: str):
 
 
 def _from_scene(path, shader):
-    from ..scene import load_scene
     scene = load_scene(path)
     stage = getattr(scene, "pixel" if shader.profile.is_pixel else "vertex", None)
     constants = dict(getattr(stage, "constants", None) or {})
@@ -67,8 +68,6 @@ def _from_scene(path, shader):
 
 
 def specialize_command(args) -> int:
-    from ..shader import load
-    from .specialize import specialize
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     constants, consume, textures = {}, None, {}

@@ -1,15 +1,15 @@
 """``ps2asm render SCENE -o DIR``: the main job."""
 from __future__ import annotations
 
-from .config import load_scene
+from ..scene.config import load_scene
+from ..scene.render import format_summary, render_scene
 
 
-def add_render_parser(sub) -> None:
-    p = sub.add_parser("render", help="render a scene on the interpreter and on GL",
-                       description="Render every view of a scene file through vs -> rasteriser "
-                                   "-> ps on the interpreter and on Mesa llvmpipe, and write "
-                                   "contact sheets, a difference image, an animated GIF and a "
-                                   "summary into the output folder.")
+def configure_render(p) -> None:
+    p.description = ("Render every view of a scene file through vs -> rasteriser "
+                     "-> ps on the interpreter and on Mesa llvmpipe, and write "
+                     "contact sheets, a difference image, an animated GIF and a "
+                     "summary into the output folder.")
     p.add_argument("scene", metavar="SCENE")
     p.add_argument("-o", "--output", default="out", metavar="DIR")
     p.add_argument("--no-specialize", action="store_true",
@@ -20,7 +20,6 @@ def add_render_parser(sub) -> None:
 
 
 def render_command(args) -> int:
-    from .render import format_summary, render_scene
     scene = load_scene(args.scene)
     summary = render_scene(scene, args.output, specialize=not args.no_specialize,
                            use_gl=not args.no_gl, progress=not args.quiet)
