@@ -6,6 +6,7 @@ import re
 import numpy as np
 
 from ..diagnostics import UsageError
+from ..glsl import emit
 from ..interp.result import RunResult
 from .context import renderer
 from .interface import bind
@@ -20,14 +21,7 @@ def _module(shader, target, emulate, profile):
     """A GlslModule-like object: the emitter's, or one the caller built by hand."""
     if hasattr(shader, "source") and hasattr(shader, "stage") and isinstance(shader.source, str):
         return shader
-    return emitter()(shader, target, emulate=emulate, profile=profile)
-
-
-def emitter():
-    """``ps2asm.glsl.emit``, imported only when a Shader is given (hand-written GLSL needs
-    no emitter)."""
-    from ..glsl import emit
-    return emit
+    return emit(shader, target, emulate=emulate, profile=profile)
 
 
 def lane_inputs(inputs, stage: str, shape=None):

@@ -13,9 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..shader import load
+from ..assets import builtin_texture
+from ..gl import GlUnavailable
+from ..interp.textures import Texture
+from ..passes import specialize as run_specialize
+from ..shader import from_program, load
 from .agreement import Agreement, compare_views
 from .config import Scene
+from .gl_pipeline import GlScenePipeline
 from .mesh import mesh_for
 from .pipeline import render_view_interp
 from .sheets import contact_sheet, difference_image, save_gif, save_png
@@ -32,8 +37,6 @@ class PreparedScene:
 
 
 def build_textures(scene: Scene) -> dict:
-    from ..assets import builtin_texture
-    from ..interp.textures import Texture
     out = {}
     for name, spec in scene.pixel.textures.items():
         if spec.image.startswith("builtin:"):
@@ -63,8 +66,6 @@ def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
     prepared = PreparedScene(scene, vs, ps, build_textures(scene), mesh_for(scene.mesh))
     if not specialize:
         return prepared
-    from ..passes import specialize as run_specialize
-    from ..shader import from_program
     # The textures bound the texel values (RGBA8 reads lie in [0, 1]), which is what lets
     # `0 * texel` fold: the blend-0 hologram then keeps one lookup instead of three.
     ps_spec = run_specialize(ps, constants=scene.pixel.constants, consume=set(scene.consume),
@@ -104,9 +105,8 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
     gl_error = None
     if use_gl:
         try:
-            from ..gl.scene import GlScenePipeline
             gl_render = GlScenePipeline(prepared)
-        except Exception as exc:  # noqa: BLE001 - no GL here: render the interpreter alone
+        except GlUnavailable as exc:  # no GL context here: render the interpreter alone
             gl_error = f"{type(exc).__name__}: {exc}"
     views = scene.eyes()
     interp_imgs, gl_imgs, agreements = [], [], []

@@ -56,8 +56,7 @@ _MODULES: dict = {}  # (id(shader), target, emulate, profile) -> (shader, module
 def _module(shader, target, emulate, profile):
     key = (id(shader), target, emulate, str(profile))
     if key not in _MODULES:  # the shader is kept in the value, so its id stays unique
-        from ps2asm.gl.runner import emitter
-        emit = emitter()
+        from ps2asm.glsl import emit
         _MODULES[key] = (shader, emit(shader, target, emulate=emulate, profile=profile))
     return _MODULES[key][1]
 

@@ -35,7 +35,7 @@ pytestmark = pytest.mark.gl
 
 @pytest.fixture(scope="module")
 def gl(gl_renderer):
-    from ps2asm.gl.scene import GlScenePipeline
+    from ps2asm.scene.gl_pipeline import GlScenePipeline
     return GlScenePipeline
 
 

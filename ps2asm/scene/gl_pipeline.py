@@ -34,10 +34,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..diagnostics import UsageError
-from .context import context, moderngl_module, raw_gl, renderer
-from .interface import bind
-from .textures import make_texture
-from .uniforms import constant_table, upload_constants
+from ..gl.context import context, moderngl_module, raw_gl, renderer
+from ..gl.interface import bind
+from ..gl.textures import make_texture
+from ..gl.uniforms import constant_table, upload_constants
+from ..glsl import emit
+from .pipeline import quantize, stage_constants
 
 _CLEAR_DEPTH = 1.0
 
@@ -119,7 +121,6 @@ class GlScenePipeline:
     """
 
     def __init__(self, prepared, *, target: str = "glsl450", float_textures: bool = False):
-        from ..glsl import emit
         if target not in ("glsl330", "glsl450"):
             raise UsageError("target", f"the scene pipeline runs glsl330 or glsl450, "
                              f"not {target!r}")
@@ -182,7 +183,6 @@ class GlScenePipeline:
         self._depth = raw_gl().float_depth_texture(self._fbo, size)
 
     def render(self, eye) -> GlViewImage:
-        from ..scene.pipeline import quantize, stage_constants
         t0 = time.perf_counter()
         ctx = context()
         mgl = moderngl_module()
