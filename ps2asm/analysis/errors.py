@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..testing.ulp import NAN_DISTANCE, ulp_distance
+from ..numerics.ulp import NAN_DISTANCE, ulp_distance
 
 COLOUR_PREFIX = "oC"
 

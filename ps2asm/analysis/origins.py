@@ -20,7 +20,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..ir import Opcode, RegisterFile, Result, Role, components_read
-from ..testing.ulp import ulp_of
+from ..numerics.ulp import ulp_of
 
 INPUT_STEP = -1  # pseudo step of a register nobody wrote (input, constant)
 

@@ -1,7 +1,8 @@
 """Helpers for testing shaders with ps2asm; submodules load on first use.
 
 ``ps2asm.testing.strategies``: Hypothesis strategies (``programs``, ``program_inputs``).
-``ps2asm.testing.ulp``: ``assert_close``, ``ulp_distance``, ``ulp_of`` in ULPs of a format.
+``assert_close``, ``ulp_distance``, ``ulp_of``: distances in ULPs of a format (defined in
+``ps2asm.numerics.ulp``, below the reports that use them too).
 ``ps2asm.testing.grid``: ``run_on_grid``, ``uv_grid`` (a shader over a grid of pixel inputs);
 the pytest plugin ``ps2asm.testing.plugin`` offers it as the ``shader_grid`` fixture.
 """
@@ -19,6 +20,6 @@ def __getattr__(name):
         return module if _LAZY[name] is None else getattr(module, name)
     if name in ("run_on_grid", "uv_grid"):  # grids of inputs (ps2asm.testing.grid)
         return getattr(import_module(f"{__name__}.grid"), name)
-    if name in ("assert_close", "ulp_distance", "ulp_of"):  # ULP helpers (ps2asm.testing.ulp)
-        return getattr(import_module(f"{__name__}.ulp"), name)
+    if name in ("assert_close", "ulp_distance", "ulp_of"):
+        return getattr(import_module("ps2asm.numerics.ulp"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -4,7 +4,7 @@ import pytest
 
 from ps2asm import UsageError
 from ps2asm.numerics import FP24_IEEE, from_bits
-from ps2asm.testing.ulp import NAN_DISTANCE, assert_close, ulp_distance, ulp_of
+from ps2asm.numerics.ulp import NAN_DISTANCE, assert_close, ulp_distance, ulp_of
 
 
 def test_nextafter_neighbours_are_one_ulp_apart():

@@ -204,7 +204,7 @@ INEXACT = {
 @pytest.mark.parametrize("op", sorted(INEXACT))
 @pytest.mark.parametrize("target", ["glsl330", "es100"])
 def test_inexact_ops_within_ulps(gl_renderer, tally, op, target):
-    from ps2asm.testing.ulp import ulp_distance
+    from ps2asm.numerics.ulp import ulp_distance
     body, ulps, (lo, hi) = INEXACT[op]
     text = f"ps_2_0\ndcl t0\n{body.format(x='t0')}\nmov oC0, r0\n"
     shader = ps2asm.parse(text)

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..numerics.formats import Format, bits_of, get_format
+from .formats import Format, bits_of, get_format
 
 NAN_DISTANCE = np.iinfo(np.uint64).max   # NaN against a number
 
