@@ -11,6 +11,8 @@ from pathlib import Path
 
 from .diagnostics import Diagnostic, ShaderError, SourceFile
 from .ir import Profile, Program, print_program
+from .parser import parse_program
+from .validate import validate as validate_program
 from .validate.info import ProgramInfo
 
 
@@ -36,13 +38,13 @@ class Shader:
         """This shader with ``info`` filled in (raises ShaderError if invalid)."""
         if self.info is not None:
             return self
-        from .validate import validate
-        return Shader(self.program, validate(self.program, lenient=lenient), self.source)
+        return Shader(self.program, validate_program(self.program, lenient=lenient),
+                      self.source)
 
     def run(self, inputs=None, constants=None, textures=None, *, precision=None, profile=None,
             trace=None, target_format=None, **options):
         """Run on the interpreter; see ``ps2asm.interp.run`` for the arguments."""
-        from .interp import run
+        from .interp import run  # numpy: only when a shader runs
         return run(self.validated(), inputs=inputs, constants=constants, textures=textures,
                    precision=precision, profile=profile, trace=trace,
                    target_format=target_format, **options)
@@ -51,7 +53,6 @@ class Shader:
 def parse(text: str, filename: str = "<string>", *, validate: bool = True,
           lenient: bool = False) -> Shader:
     """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``."""
-    from .parser import parse_program
     source = SourceFile(filename, text)
     program = parse_program(source)
     shader = Shader(program, None, source)

@@ -12,6 +12,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..diagnostics import UsageError
+from ..scene.config import load_scene
+from ..scene.pipeline import needs_derivatives, pixel_inputs, rasterize_view
+from ..scene.render import prepare
 from .engines import Engine, all_engines, engine_by_name, lanes_of, timed
 from .errors import headline, result_error
 
@@ -47,8 +50,6 @@ def shader_workload(shader, inputs, constants=None, textures=None, label=None) -
 def scene_workload(path, view: str | None = None) -> Workload:
     """The scene's pixel shader (as written) on the rasterised inputs of ``view`` (a label
     such as '+15°', an index, or None/'all' for every view)."""
-    from ..scene.config import load_scene
-    from ..scene.render import prepare
     scene = load_scene(path)
     prepared = prepare(scene, specialize=False)
     views = scene.eyes()
@@ -59,7 +60,6 @@ def scene_workload(path, view: str | None = None) -> Workload:
                                        f"{', '.join(lbl for lbl, _ in views)} (or 0.."
                                        f"{len(views) - 1}, or all)")
         views = picked
-    from ..scene.pipeline import needs_derivatives
     mipmapped = needs_derivatives(prepared.textures)
     batches = [scene_pixel_inputs(scene, prepared, eye, image=mipmapped) for _, eye in views]
     batches = [b for b in batches if b]
@@ -80,7 +80,6 @@ def scene_workload(path, view: str | None = None) -> Workload:
 def scene_pixel_inputs(scene, prepared, eye, *, image=False) -> dict:
     """The pixel shader's inputs for one view, as ``render_view_interp`` builds them: covered
     pixels as flat lanes (or the covered bounding box as an image)."""
-    from ..scene.pipeline import pixel_inputs, rasterize_view
     frags = rasterize_view(scene, prepared.vs, prepared.mesh, eye)
     if not frags.covered.any():
         return {}

@@ -6,13 +6,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import TEXTURE_LOOKUPS
+from .frames import LOOKUP_OFFSETS, CoordinateProbe, exact_fraction, exact_frame, selected, window
 from .origins import ExactReplay, describe, signature
 
 
 def _wrong_lookup(lookups, lane, dp, f, n, blend, offsets, case, stray: bool):
     """(index, frame, exact frame) of the first lookup the exact output uses whose frame is
     wrong at ``lane`` (for a stray lane: outside the boundary window, as ``classify`` counts)."""
-    from .stability import exact_frame, selected, window
     d = dp[lane:lane + 1]
     w = window(d, case.fmt)
     for j, (coords, o) in enumerate(zip(lookups, offsets)):
@@ -33,7 +33,6 @@ def trace_kinds(kinds: dict, shader, res, dp, uv, n, blend, case, lookups,
                 categories=("stray", "boundary")) -> None:
     """Add the deviation kinds of ``res``'s example lanes (of ``categories``) to ``kinds``
     (keyed by (category, signature))."""
-    from .stability import LOOKUP_OFFSETS, exact_fraction
     lanes = [(cat, int(i)) for cat, idx in res.examples.items() if cat in categories
              for i in idx]
     if not lanes:
@@ -42,7 +41,6 @@ def trace_kinds(kinds: dict, shader, res, dp, uv, n, blend, case, lookups,
     inputs = {"t0": np.broadcast_to(np.asarray(uv, np.float32), (pick.size, 2)),
               "t1": np.asarray(dp[pick], np.float32)[:, None]}
     constants = {"c0": (float(n), 0.0, 0.0, 0.0), "c1": (float(blend), 0.0, 0.0, 0.0)}
-    from .stability import CoordinateProbe
     run = shader.run(inputs=inputs, constants=constants, textures={"s0": CoordinateProbe()},
                      precision=case.precision, profile=case.profile,
                      trace=list(range(pick.size)))

@@ -15,7 +15,10 @@ from typing import Callable
 import numpy as np
 
 from ..diagnostics import UsageError
+from ..gl import available, run_glsl
 from ..numerics import PROFILES
+from ..passes import specialize
+from ..shader import from_program
 
 FORMAT_NAMES = ("ref", "fp32", "fp24", "fp16")
 GL_TARGET = "glsl450"  # the target meant to be bit-identical to the interpreter (precise)
@@ -53,8 +56,6 @@ def _specialized(constants_key):
         ranges = texture_ranges(textures)
         key = (id(shader), constants_key(constants), tuple(sorted(ranges)))
         if key not in cache:
-            from ..passes import specialize
-            from ..shader import from_program
             cache[key] = from_program(specialize(shader, constants=constants,
                                                  textures=ranges or None).program)
         return cache[key]
@@ -73,7 +74,6 @@ def _specialized(constants_key):
 
 def _gl(emulate=None):
     def run(shader, inputs, constants, textures):
-        from ..gl import run_glsl
         return run_glsl(shader, inputs=inputs, constants=constants, textures=textures,
                         target=GL_TARGET, emulate=emulate)
     return run
@@ -86,7 +86,6 @@ def _constants_key(constants):
 def gl_status() -> str | None:
     """None when GL runs here, else the reason it does not."""
     try:
-        from ..gl import available
         ok, why = available()
     except Exception as exc:  # noqa: BLE001 - any import/driver failure means "no GL"
         return f"{type(exc).__name__}: {exc}"

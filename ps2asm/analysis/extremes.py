@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .stability import CoordinateProbe, cases, count_lookups, selected
+from .frames import CoordinateProbe, selected
+from .stability import cases, count_lookups
 
 F32 = np.finfo(np.float32)
 ONE_BELOW = float(np.nextafter(np.float32(1), np.float32(0)))

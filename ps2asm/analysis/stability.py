@@ -29,38 +29,14 @@ from fractions import Fraction
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..interp.textures import Texture
+from ..ir import TEXTURE_LOOKUPS
 from ..numerics import PROFILES, get_profile
-from ..testing.ulp import ulp_of
+from .deviations import trace_kinds
+from .frames import (LOOKUP_OFFSETS, WINDOW_ULPS, CoordinateProbe, exact_fraction, exact_frame,
+                     selected, window)
 
 ATLAS_TEXELS = 1024
-LOOKUP_OFFSETS = (0, -1, 1)          # hologram contract: texld of k, k-1, k+1 in that order
 FORMATS = ("ref", "fp32", "fp24", "fp16")
-WINDOW_ULPS = 2                      # "a DP within 2 ULPs of the format" (see module doc)
-
-
-class CoordinateProbe(Texture):
-    """A texture that records the coordinates of every lookup (in call order) and samples a
-    tiny constant texel, so the run's cost is the shader's, not the atlas's."""
-
-    def __init__(self, data=None):
-        super().__init__(np.zeros((2, 2, 4), np.float32) if data is None else data,
-                         address="clamp")
-        self.calls: list[np.ndarray] = []
-
-    def sample(self, coords, lod=None, out_dtype=np.float32):
-        self.calls.append(np.array(coords, np.float64))
-        return super().sample(coords, lod=lod, out_dtype=out_dtype)
-
-    def lookups(self, count: int, lanes: int) -> list[np.ndarray]:
-        """Coordinates per lookup: the interpreter runs every texld once per tile, in program
-        order, tile after tile (ps_2_0 has no dynamic flow control)."""
-        if len(self.calls) % count:
-            raise RuntimeError(f"{len(self.calls)} lookups recorded for {count} texld")
-        out = [np.concatenate(self.calls[j::count]) for j in range(count)]
-        if any(len(c) != lanes for c in out):
-            raise RuntimeError("recorded lookups do not cover the lanes")
-        return out
 
 
 # -- float32 grid --------------------------------------------------------------------------
@@ -93,32 +69,6 @@ def sweep_values(n: int, half_width: int):
         which.append(np.full(steps.size, b))
         offs.append(steps)
     return np.concatenate(dps), np.concatenate(which), np.concatenate(offs)
-
-
-def exact_whole(dp, n: int) -> np.ndarray:
-    """floor(clamp(dp, 0, 1) * N^2), exactly: dp carries at most 26 significant bits here
-    and N^2 at most 16, so the float64 product is exact.  N^2 at DP = 1 (the contract clamps
-    k and each neighbour afterwards, so k-1 at DP = 1 is the last frame too)."""
-    d = np.clip(np.asarray(dp, np.float64), 0.0, 1.0)
-    return np.floor(d * (n * n)).astype(np.int64)
-
-
-def exact_frame(dp, n: int, offset: int = 0) -> np.ndarray:
-    """The frame of lookup k + offset: clamp(floor(clamp(dp, 0, 1) * N^2) + offset)."""
-    return np.clip(exact_whole(dp, n) + offset, 0, n * n - 1)
-
-
-def exact_fraction(dp, n: int) -> np.ndarray:
-    x = np.clip(np.asarray(dp, np.float64), 0.0, 1.0) * (n * n)
-    return x - np.floor(x)
-
-
-def window(dp: np.ndarray, fmt) -> np.ndarray:
-    """Half-width of the DP interval whose frames count as boundary rounding, per lane (0 for
-    the float64 reference: its products of float32 DP are exact)."""
-    if isinstance(fmt, str) and fmt == "ref":
-        return np.zeros(dp.shape)
-    return WINDOW_ULPS * ulp_of(np.asarray(dp, np.float64), fmt)
 
 
 # -- the cases -----------------------------------------------------------------------------
@@ -171,26 +121,12 @@ def run_probe(shader, dp, uv, n, blend, case: Case):
 
 
 def count_lookups(shader) -> int:
-    from ..ir import TEXTURE_LOOKUPS
     count = sum(1 for ins in shader.program.instructions if ins.opcode in TEXTURE_LOOKUPS)
     if count != len(LOOKUP_OFFSETS):
         raise UsageError("shader", f"the stability sweep needs the hologram contract's "
                                    f"{len(LOOKUP_OFFSETS)} lookups (k, k-1, k+1); "
                                    f"{shader.filename} has {count}")
     return count
-
-
-def selected(coords: np.ndarray, n: int):
-    """(frame, row, column) a lookup reads: clamp addressing keeps rows/columns in range; a
-    NaN coordinate selects nothing (-1)."""
-    u, v = coords[:, 0], coords[:, 1]
-    bad = ~(np.isfinite(u) & np.isfinite(v))
-    with np.errstate(all="ignore"):
-        col = np.clip(np.floor(np.nan_to_num(u) * n), 0, n - 1).astype(np.int64)
-        row = np.clip(np.floor(np.nan_to_num(v) * n), 0, n - 1).astype(np.int64)
-    col[bad] = -1
-    row[bad] = -1
-    return np.where(bad, -1, row * n + col), row, col
 
 
 def classify(lookups, dp, which, offsets, uv, n, blend, case: Case, half_width: int,
@@ -258,7 +194,6 @@ class SweepConfig:
 def sweep(shader, config: SweepConfig | None = None, progress=None) -> dict:
     """The whole stiff-case sweep of one shader: results per (N, blend, case) and the kinds of
     deviation the traces found."""
-    from .deviations import trace_kinds
     config = config or SweepConfig()
     chosen = [c for c in cases() if config.case_labels is None or c.label in config.case_labels]
     if not chosen:

@@ -53,7 +53,8 @@ Vulkan: glsl450 output also compiles as Vulkan GLSL with ``glslangValidator -V -
 --amb`` (relaxed rules: loose uniforms are allowed and get auto-mapped locations/bindings);
 ``validate_glsl`` does exactly that and runs ``spirv-val`` on the result.
 """
-from .emitter import EMULATIONS, GlslModule, emit
+from .emitter import EMULATIONS, emit
+from .glsl_module import GlslModule
 from .glslang import validate_glsl, validate_many
 from .interface import Interface
 from .targets import TARGETS, Target, get_target

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..ir import Register, RegisterFile, SamplerType
 from .interface import (BakedConstant, ConstantArray, ExtraUniform, Interface, SamplerBinding,
                         StageInput, StageOutput)
+from .glsl_module import GlslModule
 from .literals import vec4_literal
 from .resources import (CONSTANT_FILE_SIZE, constant_array_name, register_variable,
                         sampler_name, varying_location, varying_name)
@@ -33,7 +34,6 @@ class _Text:
 
 
 def assemble(em, main_rows):
-    from .emitter import GlslModule
     t = em.target
     prog = em.program
     res = em.res

@@ -7,14 +7,14 @@ line that comes from an instruction ends with ``// asm line N: <asm text>``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
-from ..diagnostics import Diagnostic, ShaderError, Span, UsageError
+from ..diagnostics import Diagnostic, ShaderError, UsageError
 from ..ir import (Definition, Instruction, Opcode, Program, Register,
                   RegisterFile, SamplerType, format_instruction)
+from ..numerics import get_profile
+from ..shader import Shader, from_program
 from . import declarations
+from .glsl_module import GlslModule
 from .helpers import helper_source
-from .interface import Interface
 from .operands import InstructionContext
 from .precision import (exact_step_helpers, format_key, needs_exact_steps, needs_rounding,
                         rounding_function_name, rounding_helper)
@@ -24,24 +24,6 @@ from .rules import RULES
 from .targets import Target, get_target
 
 EMULATIONS = ("fp16", "fp24")
-
-
-@dataclass(frozen=True)
-class GlslModule:
-    source: str
-    interface: Interface
-    stage: str  # 'vertex' | 'fragment'
-    target: str
-    line_map: dict[int, int]  # GLSL line -> asm source line
-    spans: dict[int, Span] = field(default_factory=dict, repr=False, compare=False)
-    filename: str = "<program>"
-
-    def asm_line(self, glsl_line: int) -> int | None:
-        return self.line_map.get(glsl_line)
-
-    def span_of(self, glsl_line: int) -> Span | None:
-        """Source span of the asm statement a GLSL line comes from (None if it has none)."""
-        return self.spans.get(glsl_line)
 
 
 def emit(shader, target: str = "glsl330", *, emulate: str | None = None,
@@ -57,7 +39,6 @@ def emit(shader, target: str = "glsl330", *, emulate: str | None = None,
 
 
 def _validated(shader):
-    from ..shader import Shader, from_program
     if isinstance(shader, Program):
         return from_program(shader)
     if isinstance(shader, Shader):
@@ -91,7 +72,6 @@ class Emitter:
 
     # --- numerics -------------------------------------------------------------------------
     def _formats(self):
-        from ..numerics import get_profile
         # the same resolution as the interpreter's run(profile=, precision=)
         prof = get_profile(self.profile_name, self.emulate)
         if self.is_vertex:
@@ -230,26 +210,26 @@ class Emitter:
 
     # --- the body -------------------------------------------------------------------------
     def _routines(self):
-        """(main instructions, [(label, instructions)]): split at the top-level rets."""
+        """(main's (asm line, instruction) pairs, [(label, pairs)]): split at the top-level
+        rets.  An instruction without a span (one a pass made) gets its line in the canonical
+        printout, counted from its position: identical instructions have different lines."""
         routines: list[tuple[int | None, list]] = [(None, [])]
-        for ins in self.program.instructions:
+        for position, ins in enumerate(self.program.statements):
+            if not isinstance(ins, Instruction):
+                continue
+            line = ins.span.line if ins.span is not None else position + 2  # after the version
             if ins.opcode is Opcode.LABEL:
                 routines.append((ins.srcs[0].register.index, []))
             elif ins.opcode is not Opcode.RET:
-                routines[-1][1].append(ins)
+                routines[-1][1].append((line, ins))
         return routines[0][1], routines[1:]
 
-    def _asm_line(self, ins: Instruction) -> int:
-        if ins.span is not None:
-            return ins.span.line
-        return self.program.statements.index(ins) + 2  # line in the canonical printout
-
     def _body(self, instructions, out: list) -> None:
-        """Append (text, asm line, span) rows for a routine's instructions."""
-        for ins in instructions:
+        """Append (text, asm line, span) rows for a routine's (asm line, instruction) pairs."""
+        for line, ins in instructions:
             op = ins.opcode
             if op in (Opcode.CALL, Opcode.CALLNZ):
-                self._inline_call(ins, out)
+                self._inline_call(ins, line, out)
                 continue
             if op in (Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
                 self.indent -= 1
@@ -260,26 +240,26 @@ class Emitter:
             block = ctx._locals > 0 and op not in RULES_WITHOUT_BLOCK
             if block:
                 lines = ["{"] + ["    " + ln for ln in lines] + ["}"]
-            comment = f"  // asm line {self._asm_line(ins)}: {format_instruction(ins)}"
+            comment = f"  // asm line {line}: {format_instruction(ins)}"
             for ln in lines:
-                out.append(("    " * self.indent + ln + comment, self._asm_line(ins), ins.span))
+                out.append(("    " * self.indent + ln + comment, line, ins.span))
             if op in (Opcode.IF, Opcode.ELSE, Opcode.REP, Opcode.LOOP):
                 self.indent += 1
 
-    def _inline_call(self, ins: Instruction, out: list) -> None:
+    def _inline_call(self, ins: Instruction, line: int, out: list) -> None:
         """A subroutine call, inlined: vs_2_0 has no nested calls, and GLSL functions that
         touch ``precise`` globals make glslang 12 emit invalid SPIR-V (spirv-val: "does not
         dominate its use")."""
         label = ins.srcs[0].register.index
-        comment = f"  // asm line {self._asm_line(ins)}: {format_instruction(ins)}"
+        comment = f"  // asm line {line}: {format_instruction(ins)}"
         head = "{" if ins.opcode is Opcode.CALL else \
             f"if ({self.bool_constant(ins.srcs[1])}) {{"
         out.append(("    " * self.indent + head + f"  // l{label}" + comment,
-                    self._asm_line(ins), ins.span))
+                    line, ins.span))
         self.indent += 1
         self._body(self._subroutines[label], out)
         self.indent -= 1
-        out.append(("    " * self.indent + "}" + comment, self._asm_line(ins), ins.span))
+        out.append(("    " * self.indent + "}" + comment, line, ins.span))
 
     def run(self) -> GlslModule:
         self._loop_stack: list[str] = []

@@ -16,7 +16,7 @@ import shutil
 import subprocess
 import tempfile
 
-from ..diagnostics import Diagnostic, Severity
+from ..diagnostics import Diagnostic, Severity, UsageError
 
 GLSLANG = "glslangValidator"
 SPIRV_VAL = "spirv-val"
@@ -76,7 +76,6 @@ def validate_many(items, *, spirv: bool | None = None) -> list[list[Diagnostic]]
         stage = stage or (module.stage if module is not None else None)
         target = target or (module.target if module is not None else None)
         if stage not in _STAGE_FLAG:
-            from ..diagnostics import UsageError
             raise UsageError("stage", f"expected 'vertex' or 'fragment', not {stage!r}")
         norm.append((module, source, stage, target))
     results: list[list[Diagnostic]] = [[] for _ in norm]

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..ir import RegisterFile
+from ..ir import Program, RegisterFile
+from ..numerics.formats import get_format
+from ..numerics.profiles import get_profile
 from .result import RunResult
 from .trace import TraceRecord, format_trace
 
@@ -23,8 +25,6 @@ _SCALAR_OUTPUTS = (RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT, RegisterFile.PO
 
 def resolve_profile(profile=None, precision=None):
     """(HardwareProfile, (full, partial, vertex) formats) for ``run``'s two arguments."""
-    from ..numerics.formats import get_format
-    from ..numerics.profiles import get_profile
     try:
         prof = get_profile(profile=profile, precision=precision)
     except UsageError:
@@ -42,13 +42,14 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
     constants), broadcast with the inputs' lead shapes.  Returns a ``RunResult`` whose outputs
     have shape ``lead + (4,)`` (float32; float64 for precision 'ref').
     """
-    from ..shader import Shader
     from .engine import Plan
     from .inputs import check_arguments
     from .lanes import quantise_target
     from .trace import Tracer
 
-    if not isinstance(shader, Shader):
+    # a Shader (ps2asm.shader sits above the engines: it is what calls them), checked by
+    # what the engine reads from it
+    if not isinstance(getattr(shader, "program", None), Program) or not hasattr(shader, "info"):
         raise UsageError("shader", f"expected a ps2asm.Shader, got {type(shader).__name__}")
     if shader.info is None:
         raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")

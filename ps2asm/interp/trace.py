@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..ir import format_src
+from ..numerics.formats import bits_of
 
 
 def bits_hex(value: float, fmt) -> str:
@@ -19,7 +20,6 @@ def bits_hex(value: float, fmt) -> str:
     them (fp24, fp16), float32 bits for fp32 and float64 bits for the float64 reference."""
     if value is None:
         return "-"
-    from ..numerics.formats import bits_of
     name = getattr(fmt, "name", "fp32")
     if name not in ("fp32", "ref"):
         b = int(np.asarray(bits_of(np.asarray([value]), fmt)).reshape(-1)[0])

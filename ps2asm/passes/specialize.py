@@ -9,7 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..diagnostics import UsageError
-from ..ir import Program, RegisterFile
+from ..ir import Program, RegisterFile, print_program
+from ..numerics.profiles import PROFILES
+from ..validate import validate
 from . import options
 from .cleanup import cleanup
 from .dce import INIT, VALUE, Eliminator, Live
@@ -58,12 +60,10 @@ class SpecializeResult:
         return "\n".join(lines) + "\n"
 
     def text(self) -> str:
-        from ..ir import print_program
         return print_program(self.program)
 
 
 def _validate(program: Program):
-    from ..validate import validate
     return validate(program)
 
 
@@ -71,7 +71,6 @@ def _legacy_only(profile_rules) -> bool:
     """True when every profile the result must agree under multiplies 0 * x = 0."""
     if profile_rules is None:
         return False
-    from ..numerics.profiles import PROFILES
     names = [profile_rules] if isinstance(profile_rules, str) else list(profile_rules)
     if not names:
         raise UsageError("profile_rules", "name at least one profile")

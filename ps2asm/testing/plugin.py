@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from ..shader import load as load_file
+from ..shader import parse
+
 
 @pytest.fixture
 def shader_grid():
@@ -19,12 +22,10 @@ def shader_grid():
 
 @pytest.fixture
 def load_shader():
-    import ps2asm
-
     def load(source, **kw):
         if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
                                         and Path(source).suffix in (".psh", ".vsh", ".asm")):
-            return ps2asm.load(source, **kw)
-        return ps2asm.parse(source, **kw)
+            return load_file(source, **kw)
+        return parse(source, **kw)
 
     return load
