@@ -6,17 +6,30 @@
                  textures={"s0": ps2asm.Texture(atlas)}, precision="fp24")
 """
 from .diagnostics import Diagnostic, ShaderError, UsageError
-from .shader import Shader, from_program, load, parse
 
+# the one place the version is written (pyproject's version is dynamic: read from here)
 __version__ = "0.1.0"
+
+# Public names loaded on first use, so that importing any part of the package (the CLI, the
+# parser) does not load the validator, or the engines' numpy.
+_FRONT_DOOR = ("Shader", "from_program", "load", "parse")
+_TEXTURES = ("Texture", "SamplerState")
 
 
 def __getattr__(name):
-    # Engine-side names load numpy only when asked for.
-    if name in ("Texture", "SamplerState"):
-        from .interp import textures
-        return getattr(textures, name)
-    raise AttributeError(f"module 'ps2asm' has no attribute {name!r}")
+    if name in _FRONT_DOOR:
+        from . import shader as module
+    elif name in _TEXTURES:
+        from .interp import textures as module
+    else:
+        raise AttributeError(f"module 'ps2asm' has no attribute {name!r}")
+    value = getattr(module, name)
+    globals()[name] = value  # later look-ups skip __getattr__
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_FRONT_DOOR) | set(_TEXTURES))
 
 
 __all__ = ["Diagnostic", "SamplerState", "Shader", "ShaderError", "Texture", "UsageError",
