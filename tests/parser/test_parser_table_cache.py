@@ -1,0 +1,85 @@
+"""The LALR tables cached on disk: written once, loaded after, keyed by the grammar's text,
+and never a reason to fail (an unwritable or corrupt cache only costs the build)."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from ps2asm.parser import grammar
+
+
+@pytest.fixture(scope="module")
+def hologram(root):
+    return (root / "shaders" / "hologram.psh").read_text()
+
+
+def test_tables_are_written_then_loaded_and_parse_the_same(tmp_path, hologram):
+    reference = grammar.build_parser(None).parse(hologram)
+    first = grammar.build_parser(tmp_path)
+    (cache,) = tmp_path.iterdir()
+    stamp = cache.stat().st_mtime_ns, cache.read_bytes()
+    second = grammar.build_parser(tmp_path)
+    assert (cache.stat().st_mtime_ns, cache.read_bytes()) == stamp  # loaded, not rebuilt
+    for parser in (first, second):
+        tree = parser.parse(hologram)
+        assert tree == reference
+        # positions survive the cache (diagnostics need them)
+        assert [(t.line, t.column) for t in tree.scan_values(lambda _: True)] == \
+            [(t.line, t.column) for t in reference.scan_values(lambda _: True)]
+
+
+def test_the_cache_file_is_named_by_the_grammar_text(tmp_path):
+    text = grammar.grammar_path().read_text(encoding="utf-8")
+    one = grammar._cache_file(tmp_path, text)
+    assert one == grammar._cache_file(tmp_path, text)
+    assert one != grammar._cache_file(tmp_path, text + "\n// edited\n")
+
+
+def test_a_corrupt_cache_file_is_rebuilt(tmp_path, hologram):
+    grammar.build_parser(tmp_path)
+    (cache,) = tmp_path.iterdir()
+    cache.write_bytes(b"not a cache\n\x00garbage")
+    parser = grammar.build_parser(tmp_path)
+    assert parser.parse(hologram) == grammar.build_parser(None).parse(hologram)
+
+
+@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
+                    reason="root writes into read-only folders")
+def test_a_read_only_cache_folder_is_skipped(tmp_path, hologram):
+    tmp_path.chmod(0o500)
+    try:
+        assert grammar.build_parser(tmp_path).parse(hologram) is not None
+        assert list(tmp_path.iterdir()) == []
+    finally:
+        tmp_path.chmod(0o700)
+
+
+def test_a_cache_folder_that_cannot_be_made_is_skipped(tmp_path, hologram):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file where the folder would go")
+    assert grammar._cache_file(blocker / "ps2asm", "grammar") is False
+    assert grammar.build_parser(blocker / "ps2asm").parse(hologram) is not None
+
+
+def test_the_cache_folder_follows_xdg(monkeypatch, tmp_path):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert grammar.cache_dir() == tmp_path / "ps2asm"
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/path")  # ignored, as the XDG spec says
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert grammar.cache_dir() == tmp_path / "home" / ".cache" / "ps2asm"
+
+
+def test_check_fills_the_user_cache_and_works_when_it_is_unusable(root, tmp_path):
+    shader = root / "shaders" / "hologram.psh"
+    blocked = tmp_path / "blocked"
+    blocked.write_text("")
+    for cache_home, files in ((tmp_path / "cache", 1), (blocked, 0)):
+        env = dict(os.environ, XDG_CACHE_HOME=str(cache_home))
+        run = subprocess.run([sys.executable, "-m", "ps2asm", "check", str(shader)], env=env,
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0 and run.stderr == ""
+        if files:
+            assert len(list((cache_home / "ps2asm").iterdir())) == files
