@@ -235,3 +235,29 @@ def test_bad_arguments_are_usage_errors():
         emit(sh, "glsl330", emulate="fp8")
     with pytest.raises(ps2asm.UsageError, match="shader"):
         emit("not a shader", "glsl330")
+
+
+def _asm_lines(module, fragment: str) -> list[int]:
+    return [int(ln.split("// asm line ")[1].split(":")[0]) for ln in body_line(module, fragment)]
+
+
+def test_identical_instructions_without_spans_keep_their_own_lines():
+    # a pass builds instructions without spans; two identical ones used to share the first's
+    # line.  Reference: the same program parsed from its canonical printout, whose spans
+    # give each statement its real line.
+    from dataclasses import replace
+
+    from ps2asm.ir import print_program
+    text = PS_HEAD + "dcl t0\nadd r0, t0, t0\nadd r0, r0, t0\nadd r0, r0, t0\nmov oC0, r0\n"
+    parsed = ps2asm.parse(text).program
+    spanless = replace(parsed, statements=tuple(replace(s, span=None, opcode_span=None)
+                                                if hasattr(s, "opcode_span") else
+                                                replace(s, span=None)
+                                                for s in parsed.statements))
+    assert all(s.span is None for s in spanless.statements)
+    printed = ps2asm.parse(print_program(spanless))
+    m = emit(ps2asm.from_program(spanless), "glsl330")
+    reference = emit(printed, "glsl330")
+    assert _asm_lines(m, "add r0, r0, t0") == [4, 5]
+    assert _asm_lines(m, "add r0, r0, t0") == _asm_lines(reference, "add r0, r0, t0")
+    assert m.line_map == reference.line_map
