@@ -19,10 +19,13 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+# the console script pip installs beside the interpreter (what a user runs); `python -m
+# ps2asm` where there is none.  Either imports ps2asm from this checkout (PYTHONPATH below).
+SCRIPT = Path(sys.executable).with_name("ps2asm")
+PS2ASM = [sys.executable, str(SCRIPT)] if SCRIPT.is_file() else [sys.executable, "-m", "ps2asm"]
 COMMANDS = {
     "python -c pass": [sys.executable, "-c", "pass"],
-    "ps2asm check shaders/hologram.psh": [sys.executable, "-m", "ps2asm", "check",
-                                          str(ROOT / "shaders" / "hologram.psh")],
+    "ps2asm check shaders/hologram.psh": PS2ASM + ["check", str(ROOT / "shaders" / "hologram.psh")],
 }
 
 
@@ -50,7 +53,7 @@ def main() -> int:
         print(f"{name:<36} median {median * 1e3:7.1f} ms  (min {min(times[name]) * 1e3:.1f}, "
               f"{runs} runs)")
     base, check = medians.values()
-    print(f"ratio {check / base:.2f}x")
+    print(f"ratio {check / base:.2f}x  (ps2asm run as: {' '.join(PS2ASM[1:])})")
     return 0
 
 

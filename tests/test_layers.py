@@ -198,18 +198,19 @@ def test_the_layout_map_names_every_sub_package(layers):
     assert subpackages <= named
 
 
-# Imports of another unit from inside a function, each for a cost a light path must not pay.
-# (Command modules are exempt: each is imported only when its command runs.)
+# Imports of package modules from inside a function, each for a cost a light path must not
+# pay.  (Command modules are exempt: each is imported only when its command runs.)
 LAZY_IMPORTS = {
     ("ps2asm", "ps2asm.shader"): "public names load on first use: the CLI needs none of them",
     ("ps2asm", "ps2asm.interp.textures"): "ps2asm.Texture: numpy only when asked for",
     ("ps2asm.shader", "ps2asm.interp"): "Shader.run: numpy only when a shader runs",
+    ("ps2asm.testing.plugin", "ps2asm.testing.grid"): "pytest loads the plugin: numpy on use",
 }
 
 
-def test_function_level_imports_of_other_packages_are_the_listed_ones(graph):
+def test_function_level_imports_are_the_listed_ones(graph):
     found = {(m, t) for m, edges in graph.items() if unit_of(m) != "cli"
-             for t, _, in_function in edges if in_function and unit_of(t) != unit_of(m)}
+             for t, _, in_function in edges if in_function}
     assert found == set(LAZY_IMPORTS)
 
 

@@ -15,8 +15,11 @@ from ..diagnostics import UsageError
 from ..ir import Program, RegisterFile
 from ..numerics.formats import get_format
 from ..numerics.profiles import get_profile
+from .engine import Plan
+from .inputs import check_arguments
+from .lanes import quantise_target
 from .result import RunResult
-from .trace import TraceRecord, format_trace
+from .trace import TraceRecord, Tracer, format_trace
 
 __all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
 
@@ -42,11 +45,6 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
     constants), broadcast with the inputs' lead shapes.  Returns a ``RunResult`` whose outputs
     have shape ``lead + (4,)`` (float32; float64 for precision 'ref').
     """
-    from .engine import Plan
-    from .inputs import check_arguments
-    from .lanes import quantise_target
-    from .trace import Tracer
-
     # a Shader (ps2asm.shader sits above the engines: it is what calls them), checked by
     # what the engine reads from it
     if not isinstance(getattr(shader, "program", None), Program) or not hasattr(shader, "info"):

@@ -24,6 +24,7 @@ from ..ir import INSTRUCTIONS, Opcode, RegisterFile, Role, TEXTURE_LOOKUPS, comp
 from ..ir import register_count
 from .flow import schedule
 from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
+from .lanes import load_input
 from .operands import (ConstantFile, TileState, make_reader, matrix_reader, plain_store,
                        rounding_store)
 from .step import Step
@@ -274,7 +275,6 @@ class Plan:
             yield s, min(size, n - s), None
 
     def load_inputs(self, start, count, quad):
-        from .lanes import load_input
         out = {}
         for reg, comps in self.input_reads.items():
             dcl = self.info.inputs.get(reg)

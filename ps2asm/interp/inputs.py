@@ -29,6 +29,7 @@ import numpy as np
 
 from ..diagnostics import UsageError
 from ..ir import Register, RegisterFile, register_count
+from .textures import Texture
 
 _NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
 _FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,
@@ -178,7 +179,6 @@ def check_constants(constants, profile: str):
 
 
 def check_textures(textures, info, profile: str) -> dict[int, object]:
-    from .textures import Texture
     given = {}
     if textures is not None:
         if not isinstance(textures, dict):

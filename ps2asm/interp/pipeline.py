@@ -17,6 +17,7 @@ import numpy as np
 
 from ..ir import Register, RegisterFile
 from .kernels import saturate
+from . import resolve_profile
 from .lanes import quantise_unorm8
 
 _DIFFUSE_DEFAULT = (1.0, 1.0, 1.0, 1.0)
@@ -37,7 +38,6 @@ def _with_defaults(vs_result, vs_shader, reg: Register, default) -> np.ndarray:
 
 def varyings(vs_result, vs_shader, profile=None) -> dict[str, np.ndarray]:
     """Pixel shader ``inputs`` for every colour and texture-coordinate varying."""
-    from . import resolve_profile
     prof, _ = resolve_profile(profile)
     out = {}
     for i in range(2):

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 from ..diagnostics import Span
-from .opcodes import Opcode
+from .opcodes import INSTRUCTIONS, Opcode
 
 COMPONENTS = "xyzw"
 COLOR_COMPONENTS = "rgba"
@@ -252,7 +252,6 @@ class Instruction:
 
     @property
     def info(self):
-        from .opcodes import INSTRUCTIONS
         return INSTRUCTIONS[self.opcode]
 
     @property
