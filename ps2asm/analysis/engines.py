@@ -85,10 +85,7 @@ def _constants_key(constants):
 
 def gl_status() -> str | None:
     """None when GL runs here, else the reason it does not."""
-    try:
-        ok, why = available()
-    except Exception as exc:  # noqa: BLE001 - any import/driver failure means "no GL"
-        return f"{type(exc).__name__}: {exc}"
+    ok, why = available()  # a missing moderngl or EGL is (False, why); anything else is a bug
     return None if ok else str(why)
 
 
