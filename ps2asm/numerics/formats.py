@@ -25,25 +25,33 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
-from functools import cached_property
-
-import numpy as np
+from functools import cache, cached_property
+from typing import TYPE_CHECKING
 
 from ..diagnostics import UsageError
+
+# numpy is imported inside the functions that compute: the formats are data the profiles and
+# the GLSL back end read, and `ps2asm glsl` must not pay numpy's import for them.
+if TYPE_CHECKING:
+    import numpy as np
 
 _ROUNDINGS = ("nearest_even", "toward_zero")
 _CHUNK = 1 << 16   # lanes rounded per pass: the scratch arrays stay in cache
 _VELTKAMP_DROPS = (7, 13)   # float32 -> fp24 and -> fp16, verified exhaustively
 _OVERFLOWS = ("inf", "saturate")
 
-# (uint dtype, stored fraction bits, sign mask) of the two IEEE storage widths we compute on
-_WIDE = {
-    np.dtype(np.float32): (np.dtype(np.uint32), 23, np.uint32(0x80000000)),
-    np.dtype(np.float64): (np.dtype(np.uint64), 52, np.uint64(0x8000000000000000)),
-}
+
+@cache
+def _wide() -> dict:
+    """(uint dtype, stored fraction bits, sign mask) of the two IEEE storage widths we compute
+    on, by float dtype."""
+    import numpy as np
+    return {
+        np.dtype(np.float32): (np.dtype(np.uint32), 23, np.uint32(0x80000000)),
+        np.dtype(np.float64): (np.dtype(np.uint64), 52, np.uint64(0x8000000000000000)),
+    }
 
 
-_MAX, _MIN = np.maximum.reduce, np.minimum.reduce   # without ndarray.max's wrapper
 _SCRATCH = threading.local()
 
 
@@ -51,6 +59,7 @@ def _scratch(dt: np.dtype, n: int) -> tuple:
     """Reused per-thread work arrays for rounding n values of dtype dt (fresh arrays cost
     page faults): the uint array s, and a float one (float32: Veltkamp's c) or a uint one
     (float64: the bits before the cast to float32), n elements each."""
+    import numpy as np
     pool = getattr(_SCRATCH, "pool", None)
     if pool is None:
         pool = _SCRATCH.pool = {}
@@ -59,7 +68,7 @@ def _scratch(dt: np.dtype, n: int) -> tuple:
     if work is None:
         if len(pool) >= 6:      # a few lane counts at a time (tile sizes): memory bounded
             pool.clear()
-        udt = _WIDE[dt][0]
+        udt = _wide()[dt][0]
         work = (np.empty(n, udt), np.empty(n, dt if dt == np.float32 else udt))
         pool[key] = work
     return work
@@ -141,6 +150,7 @@ class Format:
     @property
     def dtype(self) -> np.dtype:
         """Storage dtype: float32 holds every value of a format no wider than binary32."""
+        import numpy as np
         if self.mantissa_bits <= 23 and self.exponent_bits <= 8:
             return np.dtype(np.float32)
         return np.dtype(np.float64)
@@ -154,6 +164,7 @@ class Format:
         fp24 (p = 17) needs float64.  fp32 is computed natively.  Formats wider than
         binary32 but narrower than binary64 get float64, which is correct only up to p = 25.
         """
+        import numpy as np
         if self.dtype == np.float64:
             return np.dtype(np.float64)
         p = self.mantissa_bits + 1
@@ -183,8 +194,9 @@ class Format:
         say.  An array already in the storage dtype of a format numpy rounds natively
         (fp32 from float32, ref from float64) is returned itself, not copied.
         """
+        import numpy as np
         arr = np.asarray(x)
-        if arr.dtype not in _WIDE:
+        if arr.dtype not in _wide():
             if arr.dtype.kind not in "fiub":
                 raise UsageError("x", f"cannot round values of dtype {arr.dtype} "
                                       f"to {self.name}")
@@ -205,8 +217,9 @@ class Format:
 
     def round_into(self, x, out: np.ndarray) -> np.ndarray:
         """``round(x)`` written into ``out`` (any float dtype that can hold the values)."""
+        import numpy as np
         arr = np.asarray(x)
-        if self._native in (None, "fp16") and arr.dtype in _WIDE and \
+        if self._native in (None, "fp16") and arr.dtype in _wide() and \
                 isinstance(out, np.ndarray) and out.dtype == self.dtype and \
                 arr.dtype.itemsize >= out.dtype.itemsize and out.shape == arr.shape and \
                 out.ndim >= 1 and out.flags.c_contiguous and arr.flags.c_contiguous and \
@@ -232,6 +245,7 @@ class Format:
     def _round_bits(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The bit trick; ``out`` (contiguous, x's shape, x's dtype or ``self.dtype``, may be
         x itself) takes the result.  Long inputs go in chunks that stay in cache."""
+        import numpy as np
         shape = x.shape
         x = np.ascontiguousarray(x).reshape(-1)   # 1-d: ufuncs on 0-d give scalars
         if out is None:
@@ -251,6 +265,7 @@ class Format:
         max_finite (or are inf/NaN); s - 2 (zeros wrap to the top) is below ``tiny2`` only
         for nonzero inputs whose rounded magnitude is below min_normal.  Those lanes are
         fixed afterwards from their original values."""
+        import numpy as np
         n = x.shape[0]
         if not n:
             return
@@ -260,11 +275,11 @@ class Format:
         b = x.view(s.dtype)
         np.left_shift(b, k["one"], out=s)
         big = tiny = x_tiny = x_big = None
-        if _MAX(s) >= k["big2"]:
+        if np.maximum.reduce(s) >= k["big2"]:
             big = np.flatnonzero(s >= k["big2"])
             x_big = x[big]           # originals, before r (which may be x) is overwritten
         np.subtract(s, k["two"], out=s)
-        if _MIN(s) < k["tiny2"]:
+        if np.minimum.reduce(s) < k["tiny2"]:
             tiny = np.flatnonzero(s < k["tiny2"])
             x_tiny = x[tiny]
         if k["veltkamp"]:
@@ -328,15 +343,17 @@ class Format:
         return lo
 
     def _consts(self, dt: np.dtype) -> dict:
+        import numpy as np
         key = dt.str
         if key not in self._cache:
-            udt, frac, _ = _WIDE[dt]
+            udt, frac, _ = _wide()[dt]
             drop = frac - self.mantissa_bits
             mask = (1 << (8 * udt.itemsize)) - 1
             top = mask >> 1
             ftype = dt.type
 
             def bits(v: float) -> int:
+                import numpy as np
                 return int(np.array(ftype(v)).view(udt))
             max_bits = bits(self.max_finite) if self.max_finite <= float(
                 np.finfo(dt).max) else bits(np.inf)
@@ -361,6 +378,7 @@ class Format:
 
     def _subnormal(self, v: np.ndarray) -> np.ndarray:
         """Lanes whose rounded magnitude fell below min_normal (never zero lanes)."""
+        import numpy as np
         if self._native == "fp16":
             with np.errstate(over="ignore"):
                 return v.astype(np.float16).astype(np.float32)
@@ -372,6 +390,7 @@ class Format:
 
     def _special(self, v: np.ndarray) -> np.ndarray:
         """Lanes beyond max_finite after rounding: overflow, +-inf, NaN."""
+        import numpy as np
         if self._native == "fp16":
             # numpy's cast, as before the bit trick took over: NaN signs and payloads kept
             with np.errstate(over="ignore", invalid="ignore"):
@@ -413,6 +432,7 @@ def get_format(f: "str | Format") -> Format:
 
 # --- bit patterns ------------------------------------------------------------------------
 def _uint_for(fmt: Format) -> np.dtype:
+    import numpy as np
     return np.dtype(np.uint32) if fmt.total_bits <= 32 else np.dtype(np.uint64)
 
 
@@ -422,6 +442,7 @@ def bits_of(x, fmt: "str | Format") -> np.ndarray:
     uint32 for formats of up to 32 bits, uint64 otherwise.  NaN encodes as the quiet NaN
     with the sign bit clear.
     """
+    import numpy as np
     fmt = get_format(fmt)
     v = np.asarray(fmt.round(x))
     if fmt._native == "fp32":
@@ -454,6 +475,7 @@ def from_bits(bits, fmt: "str | Format") -> np.ndarray:
 
     The all-ones exponent decodes as inf/NaN even for formats that never produce them.
     """
+    import numpy as np
     fmt = get_format(fmt)
     b = np.asarray(bits)
     if b.dtype.kind not in "ui":

@@ -1,4 +1,4 @@
-"""What a command loads: only its own module, and no numpy for the light commands; one version
+"""What a command loads: only its own module, and no numpy for check, fmt and glsl; one version
 string; the public names of ``ps2asm`` loaded on first use.
 
 Each check runs in a fresh interpreter, since this test process has long imported everything.
@@ -32,13 +32,19 @@ LOADED = ("import sys\nprint(sorted(m for m in sys.modules if m.startswith('ps2a
 
 @pytest.mark.parametrize("argv", [["check", "shaders/hologram.psh"],
                                   ["check", "shaders/hologram.psh", "shaders/hologram.vsh"],
-                                  ["fmt", "shaders/hologram.psh"]])
-def test_check_and_fmt_load_their_module_and_no_numpy(root, argv):
+                                  ["fmt", "shaders/hologram.psh"],
+                                  ["glsl", "shaders/hologram.psh"],
+                                  ["glsl", "shaders/hologram.vsh", "--target", "glsl450",
+                                   "--emulate", "fp24", "--profile", "r300"],
+                                  ["glsl", "shaders/hologram.psh", "--interface"]],
+                         ids=lambda argv: " ".join(argv))
+def test_light_commands_load_their_module_and_no_numpy(root, argv):
     out = fresh_python(root, "import ps2asm.cli\n"
                              f"rc = ps2asm.cli.main({argv!r})\n"
                              "print('exit', rc)\n" + LOADED)
     assert "exit 0" in out
-    assert out[-3:-1] == ["['ps2asm.cli.check']", "False"]
+    module = "check" if argv[0] in ("check", "fmt") else argv[0]
+    assert out[-3:-1] == [f"['ps2asm.cli.{module}']", "False"]
 
 
 def test_a_broken_shader_is_reported_without_numpy_too(root, tmp_path):
