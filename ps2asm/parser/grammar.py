@@ -42,10 +42,10 @@ def cache_dir() -> Path | None:
     XDG_CACHE_HOME only, as the XDG spec says), else ``~/.cache/ps2asm``."""
     base = os.environ.get("XDG_CACHE_HOME", "")
     if not os.path.isabs(base):
-        try:
-            base = os.path.join(Path.home(), ".cache")
-        except RuntimeError:  # no home directory to be found
+        home = os.path.expanduser("~")  # stays "~" when there is no home to be found
+        if not os.path.isabs(home):
             return None
+        base = os.path.join(home, ".cache")
     return Path(base) / "ps2asm"
 
 

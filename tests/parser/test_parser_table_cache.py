@@ -70,6 +70,8 @@ def test_the_cache_folder_follows_xdg(monkeypatch, tmp_path):
     monkeypatch.setenv("XDG_CACHE_HOME", "relative/path")  # ignored, as the XDG spec says
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     assert grammar.cache_dir() == tmp_path / "home" / ".cache" / "ps2asm"
+    monkeypatch.setattr(grammar.os.path, "expanduser", lambda path: path)  # no home at all
+    assert grammar.cache_dir() is None
 
 
 def test_check_fills_the_user_cache_and_works_when_it_is_unusable(root, tmp_path):
