@@ -20,14 +20,9 @@ from typing import Callable
 
 import numpy as np
 
-<<<<<<< HEAD
-from ..ir import Opcode, RegisterFile, Result, Role, components_read
-from ..numerics.ulp import ulp_of
-=======
 from ..ir import (MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role,
                   components_read)
-from ..testing.ulp import ulp_of
->>>>>>> main
+from ..numerics.ulp import ulp_of
 
 INPUT_STEP = -1  # pseudo step of a register nobody wrote (input, constant)
 
