@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..interp.textures import Texture
+from ..numerics.formats import Format
 from ..numerics.ulp import ulp_of
 
 LOOKUP_OFFSETS = (0, -1, 1)          # hologram contract: texld of k, k-1, k+1 in that order
@@ -36,7 +37,7 @@ class CoordinateProbe(Texture):
         return out
 
 
-def exact_whole(dp, n: int) -> np.ndarray:
+def exact_whole(dp: np.ndarray, n: int) -> np.ndarray:
     """floor(clamp(dp, 0, 1) * N^2), exactly: dp carries at most 26 significant bits here
     and N^2 at most 16, so the float64 product is exact.  N^2 at DP = 1 (the contract clamps
     k and each neighbour afterwards, so k-1 at DP = 1 is the last frame too)."""
@@ -44,17 +45,17 @@ def exact_whole(dp, n: int) -> np.ndarray:
     return np.floor(d * (n * n)).astype(np.int64)
 
 
-def exact_frame(dp, n: int, offset: int = 0) -> np.ndarray:
+def exact_frame(dp: np.ndarray, n: int, offset: int = 0) -> np.ndarray:
     """The frame of lookup k + offset: clamp(floor(clamp(dp, 0, 1) * N^2) + offset)."""
     return np.clip(exact_whole(dp, n) + offset, 0, n * n - 1)
 
 
-def exact_fraction(dp, n: int) -> np.ndarray:
+def exact_fraction(dp: np.ndarray, n: int) -> np.ndarray:
     x = np.clip(np.asarray(dp, np.float64), 0.0, 1.0) * (n * n)
     return x - np.floor(x)
 
 
-def window(dp: np.ndarray, fmt) -> np.ndarray:
+def window(dp: np.ndarray, fmt: str | Format) -> np.ndarray:
     """Half-width of the DP interval whose frames count as boundary rounding, per lane (0 for
     the float64 reference: its products of float32 DP are exact)."""
     if isinstance(fmt, str) and fmt == "ref":
@@ -62,7 +63,7 @@ def window(dp: np.ndarray, fmt) -> np.ndarray:
     return WINDOW_ULPS * ulp_of(np.asarray(dp, np.float64), fmt)
 
 
-def selected(coords: np.ndarray, n: int):
+def selected(coords: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(frame, row, column) a lookup reads: clamp addressing keeps rows/columns in range; a
     NaN coordinate selects nothing (-1)."""
     u, v = coords[:, 0], coords[:, 1]

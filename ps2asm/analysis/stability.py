@@ -32,8 +32,15 @@ from ..diagnostics import UsageError
 from ..ir import TEXTURE_LOOKUPS
 from ..numerics import PROFILES, get_profile
 from .deviations import trace_kinds
-from .frames import (LOOKUP_OFFSETS, WINDOW_ULPS, CoordinateProbe, exact_fraction, exact_frame,
-                     selected, window)
+from .frames import (
+    LOOKUP_OFFSETS,
+    WINDOW_ULPS,
+    CoordinateProbe,
+    exact_fraction,
+    exact_frame,
+    selected,
+    window,
+)
 
 ATLAS_TEXELS = 1024
 FORMATS = ("ref", "fp32", "fp24", "fp16")

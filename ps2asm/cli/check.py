@@ -1,6 +1,7 @@
 """``ps2asm check`` and ``ps2asm fmt``."""
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..diagnostics import ShaderError
@@ -8,7 +9,7 @@ from ..shader import load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
-def configure_check(p) -> None:
+def configure_check(p: argparse.ArgumentParser) -> None:
     p.description = ("Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all are valid; 1 "
                      "with located diagnostics on stderr.")
     p.add_argument("files", nargs="+", metavar="FILE")
@@ -18,7 +19,7 @@ def configure_check(p) -> None:
     p.set_defaults(func=check_command)
 
 
-def configure_fmt(p) -> None:
+def configure_fmt(p: argparse.ArgumentParser) -> None:
     p.description = ("Print the canonical assembly text of a shader to stdout (syntax is "
                      "checked, validation is not).")
     p.add_argument("file", metavar="FILE")

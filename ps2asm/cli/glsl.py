@@ -6,6 +6,7 @@ everything (including ``--validate``) succeeded.
 """
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import tempfile
@@ -18,7 +19,7 @@ from ..glsl.targets import TARGETS
 from ..shader import load
 
 
-def configure_glsl(p) -> None:
+def configure_glsl(p: argparse.ArgumentParser) -> None:
     p.description = "Translate a vs_2_0/ps_2_0 shader to GLSL."
     p.add_argument("shader", metavar="SHADER", help="assembly file (.vsh/.psh)")
     p.add_argument("--target", "-t", choices=list(TARGETS), default="glsl330")
@@ -35,7 +36,7 @@ def configure_glsl(p) -> None:
     p.set_defaults(func=glsl_command)
 
 
-def glsl_command(args) -> int:
+def glsl_command(args: argparse.Namespace) -> int:
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,

@@ -1,11 +1,13 @@
 """``ps2asm render SCENE -o DIR``: the main job."""
 from __future__ import annotations
 
+import argparse
+
 from ..scene.config import load_scene
 from ..scene.render import format_summary, render_scene
 
 
-def configure_render(p) -> None:
+def configure_render(p: argparse.ArgumentParser) -> None:
     p.description = ("Render every view of a scene file through vs -> rasteriser "
                      "-> ps on the interpreter and on Mesa llvmpipe, and write "
                      "contact sheets, a difference image, an animated GIF and a "
@@ -19,7 +21,7 @@ def configure_render(p) -> None:
     p.set_defaults(func=render_command)
 
 
-def render_command(args) -> int:
+def render_command(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     summary = render_scene(scene, args.output, specialize=not args.no_specialize,
                            use_gl=not args.no_gl, progress=not args.quiet)

@@ -4,6 +4,7 @@ Bad arguments are UsageErrors (exit 1, no traceback, via ``ps2asm.cli.main``).
 """
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from .run import gather_inputs
 DEFAULT_SHADER = "shaders/hologram.psh"
 
 
-def configure_report(p) -> None:
+def configure_report(p: argparse.ArgumentParser) -> None:
     p.description = ("Numerical reports: how wrong each engine and precision is, what it costs, "
                      "and where the hologram mapping breaks.")
     rsub = p.add_subparsers(dest="report", metavar="REPORT")
@@ -72,6 +73,7 @@ def configure_report(p) -> None:
 def _console():
     """Rich console; wide when piped, so the tables stay readable in files and CI logs."""
     import sys
+
     from rich.console import Console
     return Console(width=None if sys.stdout.isatty() else 220)
 
@@ -86,7 +88,7 @@ def _write_json(path, data) -> None:
     write_text_atomic(path, json.dumps(data, indent=1, default=str) + "\n")
 
 
-def accuracy_command(args) -> int:
+def accuracy_command(args: argparse.Namespace) -> int:
     _png(args.plot, "--plot")
     if args.repeat < 1:
         raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
@@ -116,7 +118,7 @@ def accuracy_command(args) -> int:
     return 0
 
 
-def parse_ns(text: str | None):
+def parse_ns(text: str | None) -> tuple[int, ...] | None:
     if text is None:
         return None
     out = []
@@ -131,7 +133,7 @@ def parse_ns(text: str | None):
     return tuple(sorted(set(out)))
 
 
-def stability_command(args) -> int:
+def stability_command(args: argparse.Namespace) -> int:
     _png(args.heatmap, "--heatmap")
     config = SweepConfig.quick() if args.quick else SweepConfig()
     ns = parse_ns(args.n)

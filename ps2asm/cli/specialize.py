@@ -1,6 +1,7 @@
 """``ps2asm specialize SHADER [-c cN=x,y,z,w]... [--consume oC0.rgb] [--scene FILE]``."""
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..diagnostics import UsageError
@@ -9,7 +10,7 @@ from ..scene import load_scene
 from ..shader import load
 
 
-def configure_specialize(p) -> None:
+def configure_specialize(p: argparse.ArgumentParser) -> None:
     p.description = ("Fold the given constants into the shader, drop what the "
                      "consumed outputs do not need, print the specialised "
                      "assembly and a before/after table. The result computes "
@@ -67,7 +68,7 @@ def _from_scene(path, shader):
     return constants, (",".join(consume) if consume else None), textures
 
 
-def specialize_command(args) -> int:
+def specialize_command(args: argparse.Namespace) -> int:
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     constants, consume, textures = {}, None, {}

@@ -19,7 +19,7 @@ from .engine import Plan
 from .inputs import check_arguments
 from .lanes import quantise_target
 from .result import RunResult
-from .trace import TraceRecord, Tracer, format_trace
+from .trace import Tracer, TraceRecord, format_trace
 
 __all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
 

@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import Register, RegisterFile
-from .kernels import saturate
 from . import resolve_profile
+from .kernels import saturate
 from .lanes import quantise_unorm8
 
 _DIFFUSE_DEFAULT = (1.0, 1.0, 1.0, 1.0)

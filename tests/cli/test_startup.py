@@ -50,8 +50,8 @@ def test_light_commands_load_their_module_and_no_numpy(root, argv):
 def test_a_broken_shader_is_reported_without_numpy_too(root, tmp_path):
     bad = tmp_path / "bad.psh"
     bad.write_text("ps_2_0\nmov oC0, r1\n")
-    out = fresh_python(root, f"import ps2asm.cli\nprint('exit', ps2asm.cli.main(['check', {str(bad)!r}]))\n"
-                             + LOADED)
+    out = fresh_python(root, "import ps2asm.cli\n"
+                             f"print('exit', ps2asm.cli.main(['check', {str(bad)!r}]))\n" + LOADED)
     assert "exit 1" in out and out[-2] == "False"
 
 

@@ -3,11 +3,10 @@ failure of the GL pipeline is a bug and surfaces as one (not as "GL unavailable"
 from __future__ import annotations
 
 import pytest
+from test_pipeline import FLAT_PS, tiny_scene
 
 from ps2asm.gl import GlUnavailable
 from ps2asm.scene import render as render_module
-
-from test_pipeline import FLAT_PS, tiny_scene
 
 
 def _pipeline_raising(exc):
