@@ -81,6 +81,26 @@ def import_graph(package_dir: Path) -> dict[str, list[tuple[str, int, bool]]]:
             for name, path in modules.items()}
 
 
+def outside_imports(source: str) -> list[tuple[str, int, bool]]:
+    """(top-level name, line, inside a function) of each absolute import: stdlib and
+    third-party packages (the package's own modules included; callers filter)."""
+    found = []
+
+    def visit(node, in_function):
+        for child in ast.iter_child_nodes(node):
+            inner = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef,
+                                                      ast.Lambda))
+            if isinstance(child, ast.Import):
+                found.extend((a.name.split(".")[0], child.lineno, in_function)
+                             for a in child.names)
+            elif isinstance(child, ast.ImportFrom) and child.level == 0 and child.module:
+                found.append((child.module.split(".")[0], child.lineno, in_function))
+            visit(child, inner)
+
+    visit(ast.parse(source), False)
+    return found
+
+
 # --- the rules ------------------------------------------------------------------------------
 
 def unit_of(module: str) -> str:
@@ -170,6 +190,40 @@ def module_cycles(graph) -> list[list[str]]:
     return found
 
 
+# Where the heavy dependencies may be imported: (units allowed, or None for any; only inside
+# functions).  The ARCHITECTURE's rules: only the parser imports lark, only gl moderngl, the
+# test libraries stay in testing, plotting and images load when a figure is made.
+DEPENDENCIES = {
+    "lark": ({"parser"}, False),
+    "moderngl": ({"gl"}, True),
+    "matplotlib": (None, True),
+    "PIL": (None, True),
+    "hypothesis": ({"testing"}, False),
+    "pytest": ({"testing"}, False),
+    "numba": (set(), False),
+    "dask": (set(), False),
+}
+NUMPY_FREE = {"diagnostics", "ir", "parser", "validate", "shader", "ps2asm"}
+
+
+def dependency_violations(package_dir: Path) -> list[str]:
+    problems = []
+    for name, path in package_modules(package_dir).items():
+        unit = unit_of(name)
+        for dep, line, in_function in outside_imports(path.read_text(encoding="utf-8")):
+            where = f"{name}:{line}: {dep}"
+            if dep == "numpy" and unit in NUMPY_FREE:
+                problems.append(f"{where} in a unit that must work without numpy")
+            if dep not in DEPENDENCIES:
+                continue
+            units, lazy = DEPENDENCIES[dep]
+            if units is not None and unit not in units:
+                problems.append(f"{where} outside {sorted(units)}")
+            elif lazy and not in_function:
+                problems.append(f"{where} at module level")
+    return problems
+
+
 # --- the package ----------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -219,6 +273,10 @@ def test_library_code_never_imports_the_cli(graph):
                  and m not in ("ps2asm.__main__",)
                  for t, _, _ in edges if unit_of(t) == "cli"]
     assert offenders == []
+
+
+def test_heavy_dependencies_stay_where_the_architecture_puts_them():
+    assert dependency_violations(PACKAGE) == []
 
 
 # --- the checker on graphs made by hand -----------------------------------------------------
@@ -284,3 +342,18 @@ def test_checker_sees_the_package_init_an_import_runs(tmp_path):
         "p/__init__.py": "from ..s import t\n", "p/q.py": "", "s.py": "from .p.q import v\n",
     })
     assert module_cycles(import_graph(pkg)) == [["fake.p", "fake.s"]]
+
+
+def test_dependency_checker_flags_planted_imports(tmp_path):
+    pkg = _fake_package(tmp_path, {
+        "ir/__init__.py": "import numpy as np\n",  # planted: numpy in ir
+        "gl/__init__.py": "import moderngl\n",  # planted: moderngl at module level
+        "gl/ok.py": "def f():\n    import moderngl\n",
+        "scene.py": "def f():\n    from lark import Lark\n",  # planted: lark outside parser
+        "parser.py": "from lark import Lark\nimport os.path\n",
+    })
+    assert dependency_violations(pkg) == [
+        "fake.gl:1: moderngl at module level",
+        "fake.ir:1: numpy in a unit that must work without numpy",
+        "fake.scene:2: lark outside ['parser']",
+    ]
