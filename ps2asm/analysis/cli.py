@@ -70,13 +70,16 @@ def _console():
 
 
 def _png(path, what):
+    from ..files import check_output_path
     if path is not None and Path(path).suffix.lower() != ".png":
         raise UsageError(what, f"the figure is a PNG: give FILE.png, not {path!r}")
+    if path is not None:
+        check_output_path(path)
 
 
 def _write_json(path, data) -> None:
-    from ..cli.files import write_text_atomic
-    write_text_atomic(path, json.dumps(data, indent=1, default=str) + "\n")
+    from ..files import write_text
+    write_text(path, json.dumps(data, indent=1, default=str) + "\n")
 
 
 def accuracy_command(args) -> int:

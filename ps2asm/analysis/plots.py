@@ -1,8 +1,6 @@
 """PNG figures of the reports (matplotlib, Agg backend, written atomically)."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -16,17 +14,11 @@ def _pyplot():
 
 
 def _save(fig, path) -> Path:
-    """Write beside the target and rename, so a failed plot leaves no half-written file."""
+    """Through ``ps2asm.files``: atomic, the umask's mode, no half-written file on failure."""
+    from ..files import output_path
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with output_path(path) as target:
+        fig.savefig(target, format="png", dpi=110, bbox_inches="tight")
     return path
 
 

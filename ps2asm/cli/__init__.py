@@ -45,6 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..files import unwind_on_sigterm
+    unwind_on_sigterm()  # SIGTERM cleans up like Ctrl-C (temp files removed), exit 143
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

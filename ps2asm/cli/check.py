@@ -50,6 +50,7 @@ def check_command(args) -> int:
 
 
 def fmt_command(args) -> int:
+    from ..files import write_stdout
     shader = load(args.file, validate=False)
-    sys.stdout.write(shader.text())
+    write_stdout(shader.text())
     return 0

@@ -11,7 +11,6 @@ from pathlib import Path
 
 from ..diagnostics import UsageError
 from ..shader import load
-from .files import atomic_path
 
 PANEL = 192  # pixels per side of one panel of the default sweep
 DEFAULT_GRID = 256  # lanes per side of the default run of other shaders
@@ -66,23 +65,9 @@ def parse_constant(text: str):
 
 
 def load_array(path: str, what: str):
-    import numpy as np
-    p = Path(path)
-    if not p.is_file():
-        raise UsageError(what, f"no such file: {path}")
-    try:
-        if p.suffix.lower() == ".npz":
-            with np.load(p, allow_pickle=False) as z:
-                return {k: z[k] for k in z.files}
-        if p.suffix.lower() == ".npy":
-            return np.load(p, allow_pickle=False)
-        if p.suffix.lower() in (".png", ".jpg", ".jpeg", ".bmp", ".tga"):
-            from PIL import Image
-            with Image.open(p) as im:
-                return np.asarray(im.convert("RGBA"))
-    except (OSError, ValueError) as exc:
-        raise UsageError(what, f"cannot read {path}: {exc}") from None
-    raise UsageError(what, f"unsupported file type {p.suffix!r} (use .npy, .npz or .png)")
+    """A .npy array, a .npz's arrays by name, or an image (see ``ps2asm.files.reading``)."""
+    from ..files.reading import load_array as read_input
+    return read_input(path, what)
 
 
 def parse_texture(text: str):
@@ -179,19 +164,54 @@ def parse_trace(text: str | None):
     raise UsageError("--trace", f"expected X,Y or a lane index, got {text!r}")
 
 
+OUTPUT_SUFFIXES = (".npz", ".npy", ".png")
+PNG_BAND_ROWS = 256  # rows converted at a time: float64 temporaries stay ~64 MB at 8192 wide
+
+
+def output_key(result) -> str:
+    return "oC0" if "oC0" in result else ("oPos" if "oPos" in result else next(iter(result.keys())))
+
+
+def check_output_argument(path: Path) -> None:
+    """Everything about ``-o`` that can be checked before the run."""
+    from ..files import check_output_path
+    if path.suffix.lower() not in OUTPUT_SUFFIXES:
+        raise UsageError("-o", f"unsupported output type {path.suffix!r} (use .npz, .npy or .png)")
+    check_output_path(path)
+
+
+def png_pixels(arr, killed):
+    """RGBA8 of float colours (clamped, NaN -> 0, killed lanes 0), converted in row bands so
+    the float64 temporaries stay small whatever the image size."""
+    import numpy as np
+    img = np.empty(arr.shape[:2] + (4,), np.uint8)
+    channels = min(arr.shape[2], 4)
+    for top in range(0, arr.shape[0], PNG_BAND_ROWS):
+        rows = slice(top, top + PNG_BAND_ROWS)
+        band = np.array(arr[rows, :, :channels], np.float64)
+        np.nan_to_num(band, copy=False, nan=0.0)
+        np.clip(band, 0.0, 1.0, out=band)
+        band *= 255.0
+        band += 0.5
+        img[rows, :, :channels] = band.astype(np.uint8)
+        if channels < 4:
+            img[rows, :, channels:] = 255 if channels == 3 else 0
+    img[killed] = 0
+    return img
+
+
 def write_outputs(result, path: Path) -> None:
     import numpy as np
+    from ..files import open_output, output_path
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, killed=result.killed, **result.outputs)
+        with open_output(path) as fh:
+            np.savez(fh, killed=result.killed, **result.outputs)
         return
-    key = "oC0" if "oC0" in result else ("oPos" if "oPos" in result else next(iter(result.keys())))
+    key = output_key(result)
     if suffix == ".npy":
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.save(fh, result[key])
+        with open_output(path) as fh:
+            np.save(fh, result[key])
         return
     if suffix == ".png":
         arr = result[key]
@@ -199,17 +219,22 @@ def write_outputs(result, path: Path) -> None:
             raise UsageError("-o", f"{key} has shape {arr.shape}: a PNG needs image-shaped "
                                    "(H, W) inputs; write .npz or .npy instead")
         from PIL import Image
-        rgba = np.nan_to_num(np.asarray(arr, np.float64), nan=0.0)
-        img = (np.clip(rgba, 0, 1) * 255 + 0.5).astype(np.uint8)
-        img[result.killed] = 0
-        with atomic_path(path) as tmp:
-            Image.fromarray(img, "RGBA").save(tmp, format="PNG")
+        img = png_pixels(arr, result.killed)
+        with output_path(path) as target:
+            Image.fromarray(img, "RGBA").save(target, format="PNG")
         return
     raise UsageError("-o", f"unsupported output type {path.suffix!r} (use .npz, .npy or .png)")
 
 
 def run_command(args) -> int:
     import time
+    # every argument is checked before the run, so a bad one never follows a written -o
+    if args.output:
+        check_output_argument(Path(args.output))
+    trace = parse_trace(args.trace)
+    if args.compare:
+        from ..analysis.engines import engine_by_name
+        engine_by_name(str(args.compare))
     shader = load(args.shader)
     inputs, constants, textures = gather_inputs(args, shader)
     t0 = time.perf_counter()
@@ -217,11 +242,11 @@ def run_command(args) -> int:
     shape = None if args.input or inputs else (DEFAULT_GRID, DEFAULT_GRID)
     result = shader.run(inputs=inputs, constants=constants, textures=textures,
                         precision=args.precision, profile=args.profile,
-                        trace=parse_trace(args.trace), target_format=args.target_format,
+                        trace=trace, target_format=args.target_format,
                         shape=shape)
     elapsed = time.perf_counter() - t0
     out = Path(args.output) if args.output else Path("out") / f"{Path(args.shader).stem}.png"
-    if args.output is None and result["oC0" if "oC0" in result else next(iter(result.keys()))].ndim != 3:
+    if args.output is None and result[output_key(result)].ndim != 3:
         out = out.with_suffix(".npz")
     write_outputs(result, out)
     lanes = int(result.killed.size)

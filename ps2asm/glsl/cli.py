@@ -6,9 +6,7 @@ everything (including ``--validate``) succeeded.
 """
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
@@ -36,7 +34,10 @@ def add_glsl_parser(subparsers):
 
 
 def glsl_command(args) -> int:
+    from ..files import check_output_path
     from ..shader import load
+    if args.output:
+        check_output_path(Path(args.output))
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
@@ -50,21 +51,10 @@ def glsl_command(args) -> int:
         if errors:
             return 1
     text = module.interface.to_json() + "\n" if args.interface else module.source
+    from ..files import write_stdout, write_text
     if args.output:
-        _write_atomic(Path(args.output), text)
+        write_text(Path(args.output), text)
     else:
-        sys.stdout.write(text)
+        write_stdout(text)
     return 0
 
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -7,16 +7,21 @@ process costs 10-110 ms, so ``validate_many`` writes the files to a temp directo
 one process per stage for all of them (without ``-l`` glslang compiles each file on its own
 and prints each file's name before its messages).  The Vulkan route (glsl450: ``-V -R --aml
 --amb``, then ``spirv-val``) writes one module per run, so it costs a process per file.
+
+Every run goes through ``ps2asm.files.run_tool``: a time limit, and a crash (killed by a
+signal) is an error.  glslang prints nothing for a file it accepts and exits 0 when all were
+accepted, so a non-zero status with no message for any file, or a Vulkan compile that wrote no
+SPIR-V, is a failure of the tool, never "valid".
 """
 from __future__ import annotations
 
 import os
 import re
 import shutil
-import subprocess
 import tempfile
 
 from ..diagnostics import Diagnostic, Severity
+from ..files import ToolError, run_tool
 
 GLSLANG = "glslangValidator"
 SPIRV_VAL = "spirv-val"
@@ -84,19 +89,28 @@ def validate_many(items, *, spirv: bool | None = None) -> list[list[Diagnostic]]
         return results
     if shutil.which(GLSLANG) is None:
         return [_missing(GLSLANG) for _ in norm]
-    with tempfile.TemporaryDirectory(prefix="ps2asm-glsl-") as tmp:
-        groups: dict[tuple, list[int]] = {}
-        for i, (module, source, stage, target) in enumerate(norm):
-            path = os.path.join(tmp, f"s{i}.{_STAGE_FLAG[stage]}")
-            with open(path, "w") as fh:
-                fh.write(source)
-            vulkan = (target == "glsl450") and spirv is not False
-            groups.setdefault((stage, False), []).append(i)
-            if vulkan:
-                groups.setdefault((stage, True), []).append(i)
-        for (stage, vulkan), idxs in groups.items():
-            _run_group(tmp, stage, vulkan, idxs, norm, results)
+    try:
+        with tempfile.TemporaryDirectory(prefix="ps2asm-glsl-") as tmp:
+            _validate_in(tmp, norm, results, spirv)
+    except ToolError as exc:
+        # the tool failed, not the shaders: every item gets the tool's diagnostic
+        return [list(exc.diagnostics) for _ in norm]
     return results
+
+
+def _validate_in(tmp, norm, results, spirv) -> None:
+    """Write each shader into ``tmp`` and run one process per (stage, mode) group."""
+    groups: dict[tuple, list[int]] = {}
+    for i, (module, source, stage, target) in enumerate(norm):
+        path = os.path.join(tmp, f"s{i}.{_STAGE_FLAG[stage]}")
+        with open(path, "w") as fh:
+            fh.write(source)
+        vulkan = (target == "glsl450") and spirv is not False
+        groups.setdefault((stage, False), []).append(i)
+        if vulkan:
+            groups.setdefault((stage, True), []).append(i)
+    for (stage, vulkan), idxs in groups.items():
+        _run_group(tmp, stage, vulkan, idxs, norm, results)
 
 
 def _run_group(tmp, stage, vulkan, idxs, norm, results) -> None:
@@ -126,34 +140,55 @@ def _per_file_outputs(cmd, files) -> dict[str, str]:
         for path in files:
             spv = path + ".spv"
             c = [a if a != cmd[cmd.index("-o") + 1] else spv for a in cmd] + [path]
-            proc = subprocess.run(c, capture_output=True, text=True)
-            out[path] = proc.stdout + proc.stderr
+            proc = run_tool(c)
+            text = proc.output
+            _check_status(proc, text)
+            if proc.returncode == 0 and not os.path.exists(spv):
+                raise ToolError(GLSLANG, f"{GLSLANG} reported success but wrote no SPIR-V "
+                                         f"module{_tail(text)}")
+            out[path] = text
         return out
-    proc = subprocess.run(cmd + files, capture_output=True, text=True)
+    proc = run_tool(cmd + files)
+    text = proc.output
     # glslang prints each file's name on a line of its own before that file's messages
+    # (only for files that have messages)
     current = None
     names = set(files)
-    for line in (proc.stdout + proc.stderr).splitlines():
+    for line in text.splitlines():
         if line.strip() in names:
             current = line.strip()
             continue
         if current is not None:
             out[current] = out.get(current, "") + line + "\n"
+    if len(files) == 1 and current is None and _MESSAGE.search(text):
+        out[files[0]] = text  # some versions name no file when given one
+    _check_status(proc, "".join(out.values()))
     return out
+
+
+def _tail(text: str) -> str:
+    text = text.strip()
+    return f"; its output: {text[-400:]}" if text else " (no output)"
+
+
+def _check_status(proc, messages: str) -> None:
+    """A failing exit status must come with an ERROR message for some file."""
+    if proc.returncode != 0 and not re.search(r"^ERROR: ", messages, re.M):
+        raise ToolError(GLSLANG, f"{GLSLANG} failed with exit status {proc.returncode} "
+                                 f"without reporting an error{_tail(proc.output)}")
 
 
 def _spirv_val(path: str, tmp: str, module) -> list[Diagnostic]:
     spv = path + ".spv"
-    if not os.path.exists(spv):
-        return []
     if shutil.which(SPIRV_VAL) is None:
         return _missing(SPIRV_VAL)
-    proc = subprocess.run([SPIRV_VAL, spv], capture_output=True, text=True)
+    proc = run_tool([SPIRV_VAL, spv])
     if proc.returncode == 0:
         return []
     name = module.filename if module is not None else "<glsl>"
-    return [Diagnostic(f"spirv-val: {(proc.stdout + proc.stderr).strip()}", None,
-                       "spirv-val", filename=name)]
+    report = proc.output.strip() or f"rejected the module (exit status {proc.returncode}) " \
+                                    "without a message"
+    return [Diagnostic(f"spirv-val: {report}", None, "spirv-val", filename=name)]
 
 
 def _vulkan_note(d: Diagnostic) -> Diagnostic:

@@ -1,7 +1,6 @@
 """``ps2asm specialize SHADER [-c cN=x,y,z,w]... [--consume oC0.rgb] [--scene FILE]``."""
 from __future__ import annotations
 
-import sys
 
 from ..diagnostics import UsageError
 
@@ -80,6 +79,6 @@ def specialize_command(args) -> int:
     textures.update(dict(_texture(t) for t in args.texture))
     result = specialize(shader, constants=constants or None,
                         consume=args.consume or consume, textures=textures or None)
-    sys.stdout.write(result.text())
-    sys.stdout.write("\n" + result.table())
+    from ..files import write_stdout
+    write_stdout(result.text() + "\n" + result.table())
     return 0

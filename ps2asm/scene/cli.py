@@ -20,7 +20,9 @@ def add_render_parser(sub) -> None:
 
 
 def render_command(args) -> int:
-    from .render import format_summary, render_scene
+    from pathlib import Path
+    from .render import check_output_folder, format_summary, render_scene
+    check_output_folder(Path(args.output))
     scene = load_scene(args.scene)
     summary = render_scene(scene, args.output, specialize=not args.no_specialize,
                            use_gl=not args.no_gl, progress=not args.quiet)

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..diagnostics import UsageError
+from ..files import file_error, write_text
 from ..shader import load
 from .agreement import Agreement, compare_views
 from .config import Scene
@@ -39,9 +41,8 @@ def build_textures(scene: Scene) -> dict:
         if spec.image.startswith("builtin:"):
             data = builtin_texture(spec.image[len("builtin:"):])
         else:
-            from PIL import Image
-            with Image.open(spec.image) as im:
-                data = np.asarray(im.convert("RGBA"))
+            from ..files.reading import read_image
+            data = read_image(spec.image)
         out[name] = Texture(data, filter=spec.filter, address=spec.address,
                             mip_filter=spec.mip_filter, mipmaps=spec.mipmaps)
     return out
@@ -98,8 +99,12 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
     console = console or Console(stderr=True)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    check_output_folder(out_dir)
     prepared = prepare(scene, specialize=specialize)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise file_error(out_dir, "cannot create the output folder", exc) from None
     gl_render = None
     gl_error = None
     if use_gl:
@@ -149,12 +154,45 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
         "agreement": Agreement.combine(agreements).as_dict() if agreements else None,
         "files": {k: str(v) for k, v in files.items()},
     }
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-    text = format_summary(summary)
-    (out_dir / "summary.txt").write_text(text)
-    files["summary"] = out_dir / "summary.txt"
-    summary["files"]["summary"] = str(files["summary"])
+    # the set of files a render writes: what this run did not write is left from an earlier
+    # one (gl_sheet.png after a run without GL) and would pass for this run's result
+    summary["removed_stale"] = remove_stale(out_dir, set(summary["files"]) | {"summary", "summary_json"})
+    summary["files"]["summary"] = str(out_dir / "summary.txt")
+    summary["files"]["summary_json"] = str(out_dir / "summary.json")
+    write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text(out_dir / "summary.txt", format_summary(summary))
     return summary
+
+
+# every file a render may write, by its key in summary["files"]
+OUTPUT_FILES = {"interp_sheet": "interp_sheet.png", "sweep_gif": "sweep.gif",
+                "gl_sheet": "gl_sheet.png", "diff_sheet": "diff_sheet.png",
+                "summary": "summary.txt", "summary_json": "summary.json"}
+FILE_SUFFIXES = (".png", ".gif", ".jpg", ".jpeg", ".json", ".txt", ".npz", ".npy", ".toml")
+
+
+def check_output_folder(out_dir: Path) -> None:
+    """``-o`` names a folder: an existing file, or a name like ``r.png``, is a usage error."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError("-o", f"{out_dir} is a file; -o names the output folder")
+    if not out_dir.exists() and out_dir.suffix.lower() in FILE_SUFFIXES:
+        raise UsageError("-o", f"{out_dir} looks like a file name; -o names the output folder "
+                               f"(its files are {', '.join(OUTPUT_FILES.values())})")
+
+
+def remove_stale(out_dir: Path, written: set[str]) -> list[str]:
+    """Delete this render's files that this run did not write; returns their paths."""
+    removed = []
+    for key, name in OUTPUT_FILES.items():
+        path = out_dir / name
+        if key in written or not path.is_file():
+            continue
+        try:
+            path.unlink()
+        except OSError as exc:
+            raise file_error(path, "cannot remove a stale output of an earlier render", exc) from None
+        removed.append(str(path))
+    return removed
 
 
 def format_summary(summary: dict) -> str:
@@ -175,4 +213,7 @@ def format_summary(summary: dict) -> str:
             f"in coverage")
     elif summary["gl_unavailable"]:
         lines.append(f"GL engine unavailable: {summary['gl_unavailable']}")
+    if summary.get("removed_stale"):
+        lines.append("removed stale files of an earlier render: "
+                     + ", ".join(summary["removed_stale"]))
     return "\n".join(lines) + "\n"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli.files import atomic_path
+from ..files import output_path
 
 
 def to_rgb8(color: np.ndarray) -> np.ndarray:
@@ -46,8 +46,8 @@ def difference_image(a: np.ndarray, b: np.ndarray, gain: float = 16.0) -> np.nda
 def save_png(rgb: np.ndarray, path) -> Path:
     from PIL import Image
     path = Path(path)
-    with atomic_path(path) as tmp:
-        Image.fromarray(rgb).save(tmp, format="PNG")
+    with output_path(path) as target:
+        Image.fromarray(rgb).save(target, format="PNG")
     return path
 
 
@@ -57,7 +57,7 @@ def save_gif(frames: list[np.ndarray], path, *, ms_per_frame: int = 250) -> Path
     images = [Image.fromarray(to_rgb8(f), "RGB") for f in frames]
     # ping-pong so the card swings back and forth like the seed's demo
     seq = images + images[-2:0:-1]
-    with atomic_path(path) as tmp:
-        seq[0].save(tmp, format="GIF", save_all=True, append_images=seq[1:], duration=ms_per_frame,
+    with output_path(path) as target:
+        seq[0].save(target, format="GIF", save_all=True, append_images=seq[1:], duration=ms_per_frame,
                     loop=0)
     return path

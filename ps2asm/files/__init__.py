@@ -1,0 +1,18 @@
+"""Files and processes at the edge of the program: writing outputs, reading inputs, running
+external tools, and turning what the operating system or a decoder reports into located
+diagnostics.
+
+The bottom layer beside ``ps2asm.diagnostics``: it imports nothing else of the package, and
+numpy/Pillow only inside the functions that need them.
+"""
+from __future__ import annotations
+
+from .errors import FileError, file_error, reporting
+from .output import (check_output_path, open_output, output_path, write_bytes, write_stdout,
+                     write_text)
+from .processes import ToolError, run_tool
+from .termination import unwind_on_sigterm
+
+__all__ = ["FileError", "ToolError", "check_output_path", "file_error", "open_output",
+           "output_path", "reporting", "run_tool", "unwind_on_sigterm", "write_bytes",
+           "write_stdout", "write_text"]

@@ -1,0 +1,142 @@
+"""Writing output files: atomic for regular files, direct for special ones, modes kept.
+
+* A regular file (or a path that does not exist yet) is written to a hidden temporary file
+  beside it and renamed into place only when the writer finished, so a failed, interrupted or
+  terminated command leaves the old file (or nothing) behind.  A new file gets
+  ``0666 & ~umask`` as ``open()`` would give it; a replaced file keeps its mode.
+* A symlink is followed: its target is replaced atomically and the link stays a link.
+* A device node, FIFO or socket (``/dev/null``, ``/dev/stdout``, a named pipe) is opened and
+  written directly — renaming over it would replace the device with a regular file.
+* Every OS error becomes ``FILE: error: cannot write: REASON`` (exit 1).
+"""
+from __future__ import annotations
+
+import os
+import stat
+import sys
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+from .errors import FileError, file_error
+
+
+def new_file_mode() -> int:
+    """The mode ``open(path, "w")`` gives a new file under the current umask."""
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+def _existing(path: Path) -> os.stat_result | None:
+    try:
+        return path.stat()  # follows symlinks: the thing that would be written
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise file_error(path, "cannot write", exc) from None
+
+
+def check_output_path(path) -> None:
+    """Fail early (before any work) when ``path`` can never be written as a file."""
+    path = Path(path)
+    st = _existing(path)
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise FileError(path, "cannot write: is a directory")
+    parent = Path(os.path.realpath(path)).parent
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise FileError(path, f"cannot write: {probe} is not a directory")
+
+
+def _is_special(path: Path, st: os.stat_result | None) -> bool:
+    """Write directly: not a regular file, or a name for a descriptor (/dev/stdout, /proc/…),
+    whose real target may be the shell's redirection file, never to be renamed over."""
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        return True
+    absolute = os.path.abspath(path)
+    return st is not None and absolute.startswith(("/dev/", "/proc/"))
+
+
+@contextmanager
+def output_path(path):
+    """Yield the path a writer should write ``path``'s content to (see the module docstring).
+
+    Writers that want a file name (Pillow, matplotlib, numpy) write to the yielded path; the
+    rename (or nothing, for a special file) happens when the block ends without an error.
+    """
+    path = Path(path)
+    check_output_path(path)
+    st = _existing(path)
+    if _is_special(path, st):
+        try:
+            yield path
+        except OSError as exc:
+            if isinstance(exc, BrokenPipeError):
+                raise
+            raise file_error(path, "cannot write", exc) from None
+        return
+    real = Path(os.path.realpath(path))
+    mode = stat.S_IMODE(st.st_mode) if st is not None else new_file_mode()
+    try:
+        real.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{real.name}.", suffix=real.suffix, dir=real.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise file_error(path, "cannot write", exc) from None
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, mode)
+        os.replace(tmp, real)
+    except BaseException as exc:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        if isinstance(exc, OSError) and not isinstance(exc, BrokenPipeError):
+            raise file_error(path, "cannot write", exc) from None
+        raise
+
+
+@contextmanager
+def open_output(path, mode: str = "wb", **kw):
+    """``open()`` for an output: yields a file object; see ``output_path``."""
+    with output_path(path) as target:
+        with open(target, mode, **kw) as fh:
+            yield fh
+        # the close above flushed; a failed flush raised OSError inside output_path
+
+
+def write_bytes(path, data: bytes) -> Path:
+    with open_output(path, "wb") as fh:
+        fh.write(data)
+    return Path(path)
+
+
+def write_text(path, text: str) -> Path:
+    with open_output(path, "w", encoding="utf-8", newline="") as fh:
+        fh.write(text)
+    return Path(path)
+
+
+def write_stdout(text: str) -> None:
+    """Write and flush stdout; a failed flush (a full disk) is an error, not a cut file.
+
+    On failure stdout is pointed at the null device so the interpreter's own flush at exit
+    cannot fail again and turn exit 1 into 120.
+    """
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):
+            pass
+        raise file_error("<stdout>", "cannot write", exc) from None
