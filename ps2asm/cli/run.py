@@ -234,7 +234,10 @@ def run_command(args) -> int:
     trace = parse_trace(args.trace)
     if args.compare:
         from ..analysis.engines import engine_by_name
-        engine_by_name(str(args.compare))
+        try:
+            engine_by_name(str(args.compare), gl=False)  # the name only: no GL start-up
+        except UsageError as exc:
+            raise UsageError("--compare", str(exc).partition(": ")[2]) from None
     shader = load(args.shader)
     inputs, constants, textures = gather_inputs(args, shader)
     t0 = time.perf_counter()

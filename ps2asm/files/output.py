@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import stat
 import sys
 import tempfile
@@ -51,6 +52,21 @@ def check_output_path(path) -> None:
         raise FileError(path, f"cannot write: {probe} is not a directory")
 
 
+@contextmanager
+def _termination_held():
+    """Hold SIGTERM and SIGINT for the block (delivered when it ends)."""
+    held = {signal.SIGTERM, signal.SIGINT}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, OSError, ValueError):  # no POSIX signal masks here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _is_special(path: Path, st: os.stat_result | None) -> bool:
     """Write directly: not a regular file, or a name for a descriptor (/dev/stdout, /proc/…),
     whose real target may be the shell's redirection file, never to be renamed over."""
@@ -82,19 +98,24 @@ def output_path(path):
     mode = stat.S_IMODE(st.st_mode) if st is not None else new_file_mode()
     try:
         real.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{real.name}.", suffix=real.suffix, dir=real.parent)
-        os.close(fd)
     except OSError as exc:
         raise file_error(path, "cannot write", exc) from None
+    tmp = None
     try:
+        # SIGTERM/SIGINT wait until the name is known, so the cleanup below can remove it
+        with _termination_held():
+            fd, tmp = tempfile.mkstemp(prefix=f".{real.name}.", suffix=real.suffix,
+                                       dir=real.parent)
+            os.close(fd)
         yield Path(tmp)
         os.chmod(tmp, mode)
         os.replace(tmp, real)
     except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
         if isinstance(exc, OSError) and not isinstance(exc, BrokenPipeError):
             raise file_error(path, "cannot write", exc) from None
         raise

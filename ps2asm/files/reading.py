@@ -49,7 +49,7 @@ def _checked_npy(fh, available: int, path: Path, name: str = ""):
     claimed = count * dtype.itemsize
     if claimed > available:
         raise FileError(path, f"cannot read{where}: the header claims {claimed} bytes of "
-                              f"{dtype} {tuple(shape)} but the file holds {available}")
+                              f"{dtype} {tuple(shape)} but the file holds {available} bytes")
     data = fh.read(claimed)
     if len(data) != claimed:
         raise FileError(path, f"cannot read{where}: the file ends early (truncated?)")
