@@ -8,8 +8,14 @@ numpy/Pillow only inside the functions that need them.
 from __future__ import annotations
 
 from .errors import FileError, file_error, reporting
-from .output import (check_output_path, open_output, output_path, write_bytes, write_stdout,
-                     write_text)
+from .output import (
+                     check_output_path,
+                     open_output,
+                     output_path,
+                     write_bytes,
+                     write_stdout,
+                     write_text,
+)
 from .processes import ToolError, run_tool
 from .termination import unwind_on_sigterm
 

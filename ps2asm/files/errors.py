@@ -82,7 +82,7 @@ def reporting(path, action: str):
         yield
     except (ShaderError, UsageError, BrokenPipeError):
         raise  # already a diagnostic, or a closed pipe the CLI treats as success
-    except Exception as exc:  # noqa: BLE001 - filtered just below
+    except Exception as exc:
         if not is_file_problem(exc):
             raise
         raise file_error(path, action, exc) from None

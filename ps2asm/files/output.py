@@ -124,9 +124,8 @@ def output_path(path):
 @contextmanager
 def open_output(path, mode: str = "wb", **kw):
     """``open()`` for an output: yields a file object; see ``output_path``."""
-    with output_path(path) as target:
-        with open(target, mode, **kw) as fh:
-            yield fh
+    with output_path(path) as target, open(target, mode, **kw) as fh:
+        yield fh
         # the close above flushed; a failed flush raised OSError inside output_path
 
 

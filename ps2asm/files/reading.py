@@ -47,9 +47,11 @@ def _checked_npy(fh, available: int, path: Path, name: str = ""):
     for n in shape:
         count *= int(n)
     claimed = count * dtype.itemsize
+    available -= fh.tell()  # the bytes after the header
     if claimed > available:
         raise FileError(path, f"cannot read{where}: the header claims {claimed} bytes of "
-                              f"{dtype} {tuple(shape)} but the file holds {available} bytes")
+                              f"{dtype} {tuple(shape)} but the file holds {available} "
+                              "after the header")
     data = fh.read(claimed)
     if len(data) != claimed:
         raise FileError(path, f"cannot read{where}: the file ends early (truncated?)")

@@ -156,7 +156,8 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
     }
     # the set of files a render writes: what this run did not write is left from an earlier
     # one (gl_sheet.png after a run without GL) and would pass for this run's result
-    summary["removed_stale"] = remove_stale(out_dir, set(summary["files"]) | {"summary", "summary_json"})
+    written = set(summary["files"]) | {"summary", "summary_json"}
+    summary["removed_stale"] = remove_stale(out_dir, written)
     summary["files"]["summary"] = str(out_dir / "summary.txt")
     summary["files"]["summary_json"] = str(out_dir / "summary.json")
     write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
@@ -190,7 +191,8 @@ def remove_stale(out_dir: Path, written: set[str]) -> list[str]:
         try:
             path.unlink()
         except OSError as exc:
-            raise file_error(path, "cannot remove a stale output of an earlier render", exc) from None
+            raise file_error(path, "cannot remove a stale output of an earlier render",
+                             exc) from None
         removed.append(str(path))
     return removed
 

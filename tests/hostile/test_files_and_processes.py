@@ -36,9 +36,9 @@ def cli_to_stdout(args, stdout_path: str, timeout: float = 30.0) -> subprocess.C
     env.pop("PS2ASM_DEBUG", None)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     with open(stdout_path, "w") as out:
-        return subprocess.run([sys.executable, "-m", "ps2asm", *map(str, args)], stdout=out,
-                              stderr=subprocess.PIPE, text=True, timeout=timeout, env=env,
-                              stdin=subprocess.DEVNULL)
+        return subprocess.run([sys.executable, "-m", "ps2asm", *map(str, args)], check=False,
+                              stdout=out, stderr=subprocess.PIPE, text=True, timeout=timeout,
+                              env=env, stdin=subprocess.DEVNULL)
 
 
 def hidden_temps(folder: Path) -> list[str]:
