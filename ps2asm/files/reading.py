@@ -17,6 +17,8 @@ from ..diagnostics import UsageError
 from .errors import FileError, reporting
 
 MAX_IMAGE_PIXELS = 8192 * 8192  # the largest D3D9 texture (and render) side, squared
+SCENE_TEXT_LIMIT = 16 * 2**20  # a scene file is a page of TOML
+MESH_TEXT_LIMIT = 512 * 2**20  # a JSON mesh of a few million vertices
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".gif", ".tif", ".tiff")
 
 

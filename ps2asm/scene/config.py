@@ -386,10 +386,7 @@ def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) 
 
 
 def load_scene(path) -> Scene:
+    from ..files.reading import SCENE_TEXT_LIMIT, read_text
     path = Path(path)
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ShaderError(Diagnostic(f"cannot read scene file: {exc}", filename=str(path),
-                                     rule="io")) from None
+    text = read_text(path, limit=SCENE_TEXT_LIMIT)  # FILE: error: cannot read: … (exit 1)
     return parse_scene(text, str(path), path.resolve().parent)

@@ -52,9 +52,11 @@ def load_mesh_file(path) -> Mesh:
     def fail(msg):
         raise ShaderError(Diagnostic(msg, filename=str(path), rule="mesh"))
 
+    from ..files.reading import MESH_TEXT_LIMIT, read_text
+    text = read_text(path, limit=MESH_TEXT_LIMIT)  # FILE: error: cannot read: … (exit 1)
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
+        doc = json.loads(text)
+    except ValueError as exc:
         fail(f"cannot read mesh file: {exc}")
     if not isinstance(doc, dict) or not isinstance(doc.get("vertices"), dict):
         fail("a mesh file is a JSON object with 'vertices' {v#: [[...], ...]} and 'triangles'")

@@ -14,7 +14,7 @@ BROKEN = "ps_2_0\ndcl t0.xy\nadd r0, t0.xy, c0\nmov oC0, r1\n"
 
 def run_cli(*args):
     return subprocess.run([sys.executable, "-m", "ps2asm", *map(str, args)],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, timeout=120)
 
 
 def test_check_valid_and_broken(root, tmp_path):

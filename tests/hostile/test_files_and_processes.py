@@ -401,3 +401,15 @@ def test_render_removes_stale_files_and_lists_every_file_written(tmp_path):
     listed = {Path(p).name for p in wrote[len("wrote "):].split(", ")}
     on_disk = {p.name for p in out_dir.iterdir()}
     assert listed == on_disk == {"interp_sheet.png", "sweep.gif", "summary.txt", "summary.json"}
+
+
+# --- input decoding ------------------------------------------------------------------------------
+
+def test_scene_file_that_is_not_utf8_or_not_a_file(tmp_path):
+    (tmp_path / "latin1.toml").write_bytes(b"# caf\xe9\n[scene]\n")
+    for target, words in ((tmp_path / "latin1.toml", "not UTF-8 text (byte 5)"),
+                          (tmp_path, "is a directory")):
+        out = run_cli(["render", target, "-o", tmp_path / "r", "--no-gl", "--quiet"])
+        assert_handled(out)
+        assert out.returncode == 1
+        assert f"{target}: error: cannot read: {words} [io]" in out.stderr

@@ -26,7 +26,7 @@ def test_wheel_ships_the_grammar_and_parses_from_it(root, tmp_path):
     elsewhere.mkdir()
     build = subprocess.run([sys.executable, "-m", "pip", "wheel", str(root), "--no-deps",
                             "--no-build-isolation", "-q", "-w", str(wheels)],
-                           capture_output=True, text=True)
+                           capture_output=True, text=True, timeout=300)
     if build.returncode != 0 and "hatchling" in build.stderr:
         pytest.fail("building the wheel needs hatchling: pip install -e '.[test]'")
     assert build.returncode == 0, build.stderr
@@ -36,7 +36,8 @@ def test_wheel_ships_the_grammar_and_parses_from_it(root, tmp_path):
         assert "ps2asm/grammars/sm2.lark" in names
         assert zf.read("ps2asm/grammars/sm2.lark") == (root / "grammars" / "sm2.lark").read_bytes()
     install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
-                              "--target", str(target), str(wheel)], capture_output=True, text=True)
+                              "--target", str(target), str(wheel)], capture_output=True, text=True,
+                             timeout=300)
     assert install.returncode == 0, install.stderr
     script = ("import ps2asm, ps2asm.parser as p\n"
               "print(ps2asm.__file__)\nprint(p.grammar_path())\n"
@@ -44,7 +45,7 @@ def test_wheel_ships_the_grammar_and_parses_from_it(root, tmp_path):
               " validate=False)\nprint(len(sh.program.statements))\n")
     env = dict(os.environ, PYTHONPATH=str(target))
     run = subprocess.run([sys.executable, "-c", script], cwd=elsewhere, env=env,
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     module, grammar, count = run.stdout.split()
     assert module.startswith(str(target)) and grammar == str(target / "ps2asm" / "grammars" /
