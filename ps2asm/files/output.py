@@ -114,8 +114,8 @@ def output_path(path):
         if tmp is not None:
             try:
                 os.unlink(tmp)
-            except FileNotFoundError:
-                pass
+            except OSError:
+                pass  # already renamed, or the folder went away: nothing left to remove
         if isinstance(exc, OSError) and not isinstance(exc, BrokenPipeError):
             raise file_error(path, "cannot write", exc) from None
         raise
@@ -124,9 +124,9 @@ def output_path(path):
 @contextmanager
 def open_output(path, mode: str = "wb", **kw):
     """``open()`` for an output: yields a file object; see ``output_path``."""
+    # closing flushes: a failed flush (a full disk) raises inside output_path's error handling
     with output_path(path) as target, open(target, mode, **kw) as fh:
         yield fh
-        # the close above flushed; a failed flush raised OSError inside output_path
 
 
 def write_bytes(path, data: bytes) -> Path:
