@@ -77,6 +77,13 @@ def _png(path, what):
         check_output_path(path)
 
 
+def _json(path) -> None:
+    """A --json path that can never be written fails before the report runs."""
+    from ..files import check_output_path
+    if path is not None:
+        check_output_path(path)
+
+
 def _write_json(path, data) -> None:
     from ..files import write_text
     write_text(path, json.dumps(data, indent=1, default=str) + "\n")
@@ -87,6 +94,7 @@ def accuracy_command(args) -> int:
     from .engines import all_engines
     from .tables import accuracy_rich
     _png(args.plot, "--plot")
+    _json(args.json)
     if args.repeat < 1:
         raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
     target = Path(args.target)
@@ -139,6 +147,7 @@ def stability_command(args) -> int:
     from .stability import SweepConfig, sweep
     from .tables import extremes_rich, kinds_rich, stability_rich
     _png(args.heatmap, "--heatmap")
+    _json(args.json)
     config = SweepConfig.quick() if args.quick else SweepConfig()
     ns = parse_ns(args.n)
     if ns:

@@ -252,8 +252,13 @@ def test_render_summary_on_a_full_disk_is_an_error(tmp_path):
 
 def test_output_path_that_is_a_directory(tmp_path):
     (tmp_path / "r.npz").mkdir()
-    for args in (["glsl", PSH, "-o", tmp_path], ["run", PSH, "-o", tmp_path / "r.npz"]):
-        out = run_cli(args)
+    (tmp_path / "fig.png").mkdir()
+    # the report cases fail before the (slow) report runs: the time limit would catch them
+    for args in (["glsl", PSH, "-o", tmp_path], ["run", PSH, "-o", tmp_path / "r.npz"],
+                 ["report", "accuracy", PSH, "--no-gl", "--json", tmp_path],
+                 ["report", "accuracy", PSH, "--no-gl", "--plot", tmp_path / "fig.png"],
+                 ["report", "stability", "--heatmap", tmp_path / "fig.png"]):
+        out = run_cli(args, timeout=20)
         assert_handled(out)
         assert out.returncode == 1
         assert "error: cannot write: is a directory" in out.stderr
