@@ -45,7 +45,8 @@ def check_command(args) -> int:
             status = 1
             continue
         if not args.quiet:
-            print(summary_line(shader))
+            from ..files import write_stdout
+            write_stdout(summary_line(shader) + "\n")
     return status
 
 

@@ -26,6 +26,6 @@ def render_command(args) -> int:
     scene = load_scene(args.scene)
     summary = render_scene(scene, args.output, specialize=not args.no_specialize,
                            use_gl=not args.no_gl, progress=not args.quiet)
-    print(format_summary(summary), end="")
-    print("wrote " + ", ".join(summary["files"].values()))
+    from ..files import write_stdout
+    write_stdout(format_summary(summary) + "wrote " + ", ".join(summary["files"].values()) + "\n")
     return 0

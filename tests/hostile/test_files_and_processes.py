@@ -219,9 +219,12 @@ def test_sigterm_during_a_write_leaves_no_temp_file_and_the_target_untouched(tmp
 # --- 4. full disks: checked flushes, atomic summaries ------------------------------------------
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
-@pytest.mark.parametrize("args", [["fmt", PSH], ["glsl", PSH], ["specialize", PSH]])
-def test_stdout_on_a_full_disk_is_an_error(args):
-    proc = cli_to_stdout(args, "/dev/full")
+@pytest.mark.parametrize("args", [["fmt", PSH], ["glsl", PSH], ["specialize", PSH],
+                                  ["check", PSH],
+                                  ["render", SCENE, "-o", "{tmp}", "--no-gl", "--quiet"]])
+def test_stdout_on_a_full_disk_is_an_error(args, tmp_path):
+    proc = cli_to_stdout([str(a).replace("{tmp}", str(tmp_path)) for a in args], "/dev/full",
+                         timeout=120)
     assert proc.returncode == 1, proc.stderr
     assert "<stdout>: error: cannot write: no space left on device" in proc.stderr
     assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
