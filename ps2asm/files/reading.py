@@ -54,12 +54,16 @@ def _checked_npy(fh, available: int, path: Path, name: str = ""):
         raise FileError(path, f"cannot read{where}: the header claims {claimed} bytes of "
                               f"{dtype} {tuple(shape)} but the file holds {available} "
                               "after the header")
-    data = fh.read(claimed)
-    if len(data) != claimed:
-        raise FileError(path, f"cannot read{where}: the file ends early (truncated?)")
-    arr = np.frombuffer(data, dtype=dtype)
-    order = "F" if fortran else "C"
-    return arr.reshape(shape, order=order).copy(order="K")
+    # read straight into the array: one copy of the data in memory, not two
+    arr = np.empty(shape, dtype=dtype, order="F" if fortran else "C")
+    target = (arr.T if fortran else arr).reshape(-1).view(np.uint8)  # a view, C-contiguous
+    got = 0
+    while got < claimed:
+        n = fh.readinto(target[got:])
+        if not n:
+            raise FileError(path, f"cannot read{where}: the file ends early (truncated?)")
+        got += n
+    return arr
 
 
 def read_npy(path):

@@ -87,3 +87,13 @@ def test_scene_textures_read_sixteen_bit_too(tmp_path):
     assert tex.format == "rgba32f"
     level0 = np.asarray(tex._levels[0], np.float64)  # the stored texels
     np.testing.assert_allclose(level0[..., :3], 32768 / 65535, rtol=0, atol=3e-8)
+
+
+def test_scalars_structured_and_big_endian_arrays(tmp_path):
+    cases = [np.array(3.5, np.float64), np.arange(6, dtype=">i4").reshape(2, 3),
+             np.zeros(3, dtype=[("x", "<f4"), ("n", "<u2")])]
+    for arr in cases:
+        np.save(tmp_path / "a.npy", arr)
+        got = read_npy(tmp_path / "a.npy")
+        assert got.dtype == arr.dtype and got.shape == arr.shape
+        np.testing.assert_array_equal(got, arr)
