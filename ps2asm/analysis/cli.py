@@ -66,7 +66,9 @@ def _console():
     """Rich console; wide when piped, so the tables stay readable in files and CI logs."""
     import sys
     from rich.console import Console
-    return Console(width=None if sys.stdout.isatty() else 220)
+    from ..files import CheckedStdout
+    # a failed write (a full disk) is `<stdout>: error: …` and exit 1
+    return Console(file=CheckedStdout(), width=None if sys.stdout.isatty() else 220)
 
 
 def _png(path, what):

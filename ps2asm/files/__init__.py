@@ -9,16 +9,17 @@ from __future__ import annotations
 
 from .errors import FileError, file_error, reporting
 from .output import (
-                     check_output_path,
-                     open_output,
-                     output_path,
-                     write_bytes,
-                     write_stdout,
-                     write_text,
+    CheckedStdout,
+    check_output_path,
+    open_output,
+    output_path,
+    write_bytes,
+    write_stdout,
+    write_text,
 )
 from .processes import ToolError, run_tool
 from .termination import unwind_on_sigterm
 
-__all__ = ["FileError", "ToolError", "check_output_path", "file_error", "open_output",
-           "output_path", "reporting", "run_tool", "unwind_on_sigterm", "write_bytes",
-           "write_stdout", "write_text"]
+__all__ = ["CheckedStdout", "FileError", "ToolError", "check_output_path", "file_error",
+           "open_output", "output_path", "reporting", "run_tool", "unwind_on_sigterm",
+           "write_bytes", "write_stdout", "write_text"]

@@ -141,22 +141,51 @@ def write_text(path, text: str) -> Path:
     return Path(path)
 
 
-def write_stdout(text: str) -> None:
-    """Write and flush stdout; a failed flush (a full disk) is an error, not a cut file.
-
-    On failure stdout is pointed at the null device so the interpreter's own flush at exit
-    cannot fail again and turn exit 1 into 120.
-    """
+def _stdout_failed(exc: OSError) -> FileError:
+    """Point stdout at the null device (so the interpreter's own flush at exit cannot fail
+    again and turn exit 1 into 120) and name the failure."""
     try:
-        sys.stdout.write(text)
-        sys.stdout.flush()
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+    return file_error("<stdout>", "cannot write", exc)
+
+
+class CheckedStdout:
+    """A file object for writers that want one (rich's Console): sys.stdout, with a failed
+    write or flush raised as ``<stdout>: error: cannot write: …``."""
+
+    def write(self, text: str) -> int:
         try:
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            os.close(devnull)
-        except (OSError, ValueError):
-            pass
-        raise file_error("<stdout>", "cannot write", exc) from None
+            return sys.stdout.write(text)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _stdout_failed(exc) from None
+
+    def flush(self) -> None:
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _stdout_failed(exc) from None
+
+    def isatty(self) -> bool:
+        return sys.stdout.isatty()
+
+    def fileno(self) -> int:
+        return sys.stdout.fileno()
+
+    @property
+    def encoding(self) -> str:
+        return getattr(sys.stdout, "encoding", None) or "utf-8"
+
+
+def write_stdout(text: str) -> None:
+    """Write and flush stdout; a failed flush (a full disk) is an error, not a cut file."""
+    out = CheckedStdout()
+    out.write(text)
+    out.flush()

@@ -220,7 +220,8 @@ def test_sigterm_during_a_write_leaves_no_temp_file_and_the_target_untouched(tmp
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
 @pytest.mark.parametrize("args", [["fmt", PSH], ["glsl", PSH], ["specialize", PSH],
-                                  ["check", PSH],
+                                  ["check", PSH], ["report", "accuracy", PSH, "--no-gl",
+                                                   "--repeat", "1"],
                                   ["render", SCENE, "-o", "{tmp}", "--no-gl", "--quiet"]])
 def test_stdout_on_a_full_disk_is_an_error(args, tmp_path):
     proc = cli_to_stdout([str(a).replace("{tmp}", str(tmp_path)) for a in args], "/dev/full",
