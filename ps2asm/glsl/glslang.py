@@ -186,8 +186,8 @@ def _spirv_val(path: str, tmp: str, module) -> list[Diagnostic]:
     if proc.returncode == 0:
         return []
     name = module.filename if module is not None else "<glsl>"
-    report = proc.output.strip() or f"rejected the module (exit status {proc.returncode}) " \
-                                    "without a message"
+    report = (proc.output.strip()
+              or f"rejected the module (exit status {proc.returncode}) without a message")
     return [Diagnostic(f"spirv-val: {report}", None, "spirv-val", filename=name)]
 
 
