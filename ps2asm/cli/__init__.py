@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 from .. import __version__
 from ..diagnostics import ShaderError, UsageError
+from ..files import unwind_on_sigterm
 
 
 class Command(NamedTuple):
@@ -36,6 +37,8 @@ COMMANDS = (
     Command("render", "render a scene on the interpreter and on GL", "ps2asm.cli.render"),
     Command("report", "numerical reports: error against run time, stability",
             "ps2asm.cli.report"),
+    Command("ops", "print the instruction reference (from the instruction table)",
+            "ps2asm.cli.ops"),
 )
 
 
@@ -73,6 +76,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    unwind_on_sigterm()  # SIGTERM cleans up like Ctrl-C (temp files removed), exit 143
     if argv is None:
         argv = sys.argv[1:]
     args = build_parser(argv).parse_args(argv)

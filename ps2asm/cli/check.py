@@ -5,6 +5,7 @@ import argparse
 import sys
 
 from ..diagnostics import ShaderError
+from ..files import write_stdout
 from ..shader import load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
@@ -47,11 +48,11 @@ def check_command(args) -> int:
             status = 1
             continue
         if not args.quiet:
-            print(summary_line(shader))
+            write_stdout(summary_line(shader) + "\n")
     return status
 
 
 def fmt_command(args) -> int:
     shader = load(args.file, validate=False)
-    sys.stdout.write(shader.text())
+    write_stdout(shader.text())
     return 0

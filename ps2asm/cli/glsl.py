@@ -7,12 +7,11 @@ everything (including ``--validate``) succeeded.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
+from ..files import check_output_path, write_stdout, write_text
 from ..glsl.emitter import EMULATIONS, emit
 from ..glsl.glslang import validate_glsl
 from ..glsl.targets import TARGETS
@@ -37,6 +36,8 @@ def configure_glsl(p: argparse.ArgumentParser) -> None:
 
 
 def glsl_command(args: argparse.Namespace) -> int:
+    if args.output:
+        check_output_path(Path(args.output))
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     module = emit(shader, args.target, emulate=args.emulate, profile=args.profile,
@@ -50,20 +51,8 @@ def glsl_command(args: argparse.Namespace) -> int:
             return 1
     text = module.interface.to_json() + "\n" if args.interface else module.source
     if args.output:
-        _write_atomic(Path(args.output), text)
+        write_text(Path(args.output), text)
     else:
-        sys.stdout.write(text)
+        write_stdout(text)
     return 0
 
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -10,7 +10,7 @@ import sys
 from ..ir import INSTRUCTIONS, PROFILES, InstructionInfo, Lookup
 
 COLUMNS = ("mnemonic", "kind", *PROFILES, "operands", "reads", "result", "doc")
-REGENERATE = "python -m ps2asm.cli.ops --markdown > docs/instructions.md"
+REGENERATE = "python -m ps2asm ops --markdown > docs/instructions.md"
 
 _INTRO = """\
 # SM2 instruction reference
@@ -27,11 +27,9 @@ other columns.
 """
 
 
-def add_ops_parser(sub) -> None:
-    p = sub.add_parser("ops", help="print the instruction reference",
-                       description="Print every SM2 instruction from the instruction table: "
-                                   "kind, slots per profile, operands, what each source "
-                                   "reads, result kind and semantics.")
+def configure_ops(p: argparse.ArgumentParser) -> None:
+    p.description = ("Print every instruction from the instruction table: kind, slots per "
+                     "profile, operands, what each source reads, result kind and semantics.")
     _arguments(p)
     p.set_defaults(func=ops_command)
 
@@ -104,14 +102,3 @@ def _markdown(rows) -> str:
              "|" + "---|" * len(COLUMNS)]
     lines += [cells(r) for r in rows]
     return "\n".join(lines) + "\n"
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m ps2asm.cli.ops",
-                                description="Print the instruction reference.")
-    _arguments(p)
-    return ops_command(p.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

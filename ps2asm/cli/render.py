@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
+from ..files import write_stdout
 from ..scene.config import load_scene
-from ..scene.render import format_summary, render_scene
+from ..scene.render import check_output_folder, format_summary, render_scene
 
 
 def configure_render(p: argparse.ArgumentParser) -> None:
@@ -22,9 +24,9 @@ def configure_render(p: argparse.ArgumentParser) -> None:
 
 
 def render_command(args: argparse.Namespace) -> int:
+    check_output_folder(Path(args.output))
     scene = load_scene(args.scene)
     summary = render_scene(scene, args.output, specialize=not args.no_specialize,
                            use_gl=not args.no_gl, progress=not args.quiet)
-    print(format_summary(summary), end="")
-    print("wrote " + ", ".join(summary["files"].values()))
+    write_stdout(format_summary(summary) + "wrote " + ", ".join(summary["files"].values()) + "\n")
     return 0

@@ -15,6 +15,7 @@ from ..analysis.plots import error_vs_time, stability_heatmap
 from ..analysis.stability import SweepConfig, sweep
 from ..analysis.tables import accuracy_rich, extremes_rich, kinds_rich, stability_rich
 from ..diagnostics import UsageError
+from ..files import CheckedStdout, check_output_path, write_text
 from ..shader import load
 from .run import gather_inputs
 
@@ -75,21 +76,30 @@ def _console():
     import sys
 
     from rich.console import Console
-    return Console(width=None if sys.stdout.isatty() else 220)
+    # a failed write (a full disk) is `<stdout>: error: …` and exit 1
+    return Console(file=CheckedStdout(), width=None if sys.stdout.isatty() else 220)
 
 
 def _png(path, what):
     if path is not None and Path(path).suffix.lower() != ".png":
         raise UsageError(what, f"the figure is a PNG: give FILE.png, not {path!r}")
+    if path is not None:
+        check_output_path(path)
+
+
+def _json(path) -> None:
+    """A --json path that can never be written fails before the report runs."""
+    if path is not None:
+        check_output_path(path)
 
 
 def _write_json(path, data) -> None:
-    from ..cli.files import write_text_atomic
-    write_text_atomic(path, json.dumps(data, indent=1, default=str) + "\n")
+    write_text(path, json.dumps(data, indent=1, default=str) + "\n")
 
 
 def accuracy_command(args: argparse.Namespace) -> int:
     _png(args.plot, "--plot")
+    _json(args.json)
     if args.repeat < 1:
         raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
     target = Path(args.target)
@@ -135,6 +145,7 @@ def parse_ns(text: str | None) -> tuple[int, ...] | None:
 
 def stability_command(args: argparse.Namespace) -> int:
     _png(args.heatmap, "--heatmap")
+    _json(args.json)
     config = SweepConfig.quick() if args.quick else SweepConfig()
     ns = parse_ns(args.n)
     if ns:

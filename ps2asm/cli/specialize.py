@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..diagnostics import UsageError
+from ..files import write_stdout
 from ..passes.specialize import specialize
 from ..scene import load_scene
 from ..shader import load
@@ -80,6 +80,5 @@ def specialize_command(args: argparse.Namespace) -> int:
     textures.update(dict(_texture(t) for t in args.texture))
     result = specialize(shader, constants=constants or None,
                         consume=args.consume or consume, textures=textures or None)
-    sys.stdout.write(result.text())
-    sys.stdout.write("\n" + result.table())
+    write_stdout(result.text() + "\n" + result.table())
     return 0
