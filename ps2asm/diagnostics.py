@@ -74,30 +74,64 @@ class Diagnostic:
     rule: str = ""
     severity: Severity = Severity.ERROR
     filename: str | None = None  # used when there is no span (e.g. an unreadable file)
+    echo: bool = True  # False: do not quote the source line (a file that is not a shader)
 
     def render(self) -> str:
         return render(self)
 
 
+def escape_char(ch: str) -> str:
+    """A character as it may reach a terminal: control characters, lone surrogates (bytes
+    that were not UTF-8) and other invisible code points escaped (``\\x1b``, ``\\xb2``)."""
+    code = ord(ch)
+    if 0xDC80 <= code <= 0xDCFF:  # an undecodable byte (surrogateescape)
+        return f"\\x{code - 0xDC00:02x}"
+    if ch.isprintable() or ch == " ":
+        return ch
+    if code < 0x100:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+
+
+def escape_text(text: str, *, keep_tabs: bool = False) -> str:
+    """``text`` with every character passed through ``escape_char`` (tabs kept if asked)."""
+    if text.isprintable():
+        return text
+    return "".join("\t" if keep_tabs and ch == "\t" else escape_char(ch) for ch in text)
+
+
+def plural(count: int, noun: str, plural_form: str | None = None) -> str:
+    """``1 instruction``, ``2 instructions``, ``0 instructions`` (``plural_form`` for irregular
+    nouns)."""
+    return f"{count} {noun if count == 1 else plural_form or noun + 's'}"
+
+
 def render(diag: Diagnostic) -> str:
-    """``FILE:LINE:COL: error: MESSAGE [rule]`` + source line + caret range."""
+    """``FILE:LINE:COL: error: MESSAGE [rule]`` + source line + caret range.  What comes from
+    the input (file name, message, source line) is escaped, so no byte reaches the terminal
+    raw; a diagnostic with ``echo=False`` quotes no source line."""
     rule = f" [{diag.rule}]" if diag.rule else ""
+    message = escape_text(diag.message)
     if diag.span is None:
-        name = diag.filename or "<input>"
-        return f"{name}: {diag.severity}: {diag.message}{rule}"
+        name = escape_text(diag.filename or "<input>")
+        return f"{name}: {diag.severity}: {message}{rule}"
     src = diag.span.source
     line, col = src.location(diag.span.start)
-    head = f"{src.name}:{line}:{col}: {diag.severity}: {diag.message}{rule}"
+    head = f"{escape_text(src.name)}:{line}:{col}: {diag.severity}: {message}{rule}"
+    if not diag.echo:
+        return head
     text = src.line_text(line)
     end_line, end_col = src.location(max(diag.span.start, diag.span.end - 1))
     if end_line != line:
-        width = max(1, len(text) - col + 1)
-    else:
-        width = max(1, end_col - col + 1)
+        end_col = len(text)
+    # Each character is echoed escaped; the caret spans the escaped width of the range.
+    shown = [("\t" if ch == "\t" else escape_char(ch)) for ch in text]
+    before = shown[: col - 1]
+    width = max(1, sum(len(s) for s in shown[col - 1:end_col]))
     # Tabs in the source line keep the caret aligned when echoed in the gutter.
-    pad = "".join("\t" if ch == "\t" else " " for ch in text[: col - 1])
+    pad = "".join("\t" if s == "\t" else " " * len(s) for s in before)
     caret = "^" + "~" * (width - 1) if width > 1 else "^"
-    return f"{head}\n    {text}\n    {pad}{caret}"
+    return f"{head}\n    {''.join(shown)}\n    {pad}{caret}"
 
 
 def render_all(diags: "list[Diagnostic] | tuple[Diagnostic, ...]") -> str:

@@ -15,10 +15,14 @@ Choices where the sources leave room (sm2-reference.md §1):
   replicate); ``v[a0.x]``, ``c0[r0]``, ``c[aL + 3.4]`` are parse errors;
 * other profiles (``ps_1_4``, ``vs_3_0``, ``ps_2_x``...) stop at the version line with one
   ``unsupported-profile`` diagnostic, whatever follows;
-* after a syntax error the line is dropped and parsing goes on, so one run reports the
-  errors of up to ``MAX_SYNTAX_ERRORS`` lines plus every bad statement elsewhere.
+* comments are cut before the grammar by a scan that cannot backtrack (``comments``); an
+  unclosed ``/*`` is an error at the ``/*``; bytes that are not UTF-8 are read as Latin-1
+  inside comments and are errors elsewhere; a leading byte-order mark is skipped;
+* every line is parsed on its own, so after a syntax error parsing goes on with the next
+  line: one run reports the errors of up to ``MAX_SYNTAX_ERRORS`` lines plus every bad
+  statement among them, and reading stops once the profile's limits are certainly exceeded.
 """
 from .grammar import grammar_path, sm2_parser
-from .parse import parse_program, parse_tree
+from .parse import parse_program
 
-__all__ = ["grammar_path", "parse_program", "parse_tree", "sm2_parser"]
+__all__ = ["grammar_path", "parse_program", "sm2_parser"]

@@ -68,21 +68,23 @@ class ProgramBuilder(Transformer):
         super().__init__()
         self.source = source
         self.diagnostics: list[Diagnostic] = []
+        self.base = 0  # offset of the parsed line in the source (parse.py parses line by line)
 
     # -- helpers -----------------------------------------------------------------------
     def _span(self, meta) -> Span:
-        return Span(self.source, meta.start_pos, meta.end_pos)
+        return Span(self.source, self.base + meta.start_pos, self.base + meta.end_pos)
 
     def _tok(self, token: Token) -> Span:
-        return Span(self.source, token.start_pos, token.end_pos)
+        return Span(self.source, self.base + token.start_pos, self.base + token.end_pos)
 
     def _error(self, message: str, span: Span, rule: str) -> _Located:
         return _Located(Diagnostic(message, span, rule))
 
     def _word_error(self, token: Token, problem: WordProblem) -> _Located:
-        end = token.end_pos if problem.end is None else token.start_pos + problem.end
-        return self._error(problem.message, Span(self.source, token.start_pos + problem.start,
-                                                 end), problem.rule)
+        start = self.base + token.start_pos
+        end = self.base + (token.end_pos if problem.end is None else token.start_pos + problem.end)
+        return self._error(problem.message, Span(self.source, start + problem.start, end),
+                           problem.rule)
 
     def _statement(self, build):
         """Run a statement builder; a problem becomes a diagnostic and the statement None."""
@@ -99,6 +101,10 @@ class ProgramBuilder(Transformer):
                            if isinstance(c, (Instruction, Declaration, Definition)))
         return Program(profile, statements, self._span(meta))
 
+    def statement_line(self, meta, children):
+        """One statement (or None: a problem, already recorded, or a preprocessor line)."""
+        return children[0] if children else None
+
     def version(self, meta, children):
         # parse.py has already refused every other profile with a located diagnostic.
         return Profile(str(children[0]).lower().replace(".", "_"))
@@ -114,7 +120,7 @@ class ProgramBuilder(Transformer):
             "time", self._tok(children[0]), "coissue"))
 
     def predicated(self, meta, children):
-        start = meta.start_pos
+        start = self.base + meta.start_pos
         end = children[0].span.end + 1 if isinstance(children[0], RawOperand) else start + 1
         self.diagnostics.append(Diagnostic(
             "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",

@@ -30,6 +30,8 @@ def grammar_path() -> Path:
 
 @lru_cache(maxsize=1)
 def sm2_parser() -> Lark:
-    """The cached Lark LALR parser (contextual lexer, positions on every tree node)."""
+    """The cached Lark LALR parser (contextual lexer, positions on every tree node); its
+    start rules are ``start`` (up to the version line) and ``statement_line``."""
     return Lark(grammar_path().read_text(encoding="utf-8"), parser="lalr", lexer="contextual",
-                propagate_positions=True, maybe_placeholders=False)
+                propagate_positions=True, maybe_placeholders=False,
+                start=["start", "statement_line"])

@@ -1,25 +1,47 @@
 """``parse_program``: text → ``ir.Program``, or ``ShaderError`` with every problem found.
 
-Error recovery is line based, since a statement is a line: after a syntax error the
-offending line is blanked out (same length, so every later offset is unchanged) and the
-text is parsed again, up to ``MAX_SYNTAX_ERRORS`` times.  The tree of the last, successful
-parse still goes through the builder, which reports bad statements on the other lines.
+The cost is bounded by construction:
+
+* ``comments.scan`` removes comments in one linear pass (nothing can backtrack);
+* a statement is a line of the remaining code text, so the version line is parsed with the
+  grammar's ``start`` rule and every later line alone with ``statement_line``: a syntax error
+  costs that line only, and parsing goes on with the next line (the errors of up to
+  ``MAX_SYNTAX_ERRORS`` lines are reported, with every bad statement before the last);
+* reading stops once the program certainly breaks the profile's limits: more than
+  ``MAX_SLOT_INSTRUCTIONS`` instructions that each cost a slot (several times the largest
+  slot limit of any profile), or more than ``MAX_STATEMENTS`` statements in all.
+
 The version line is checked before anything after it, because text for another profile
-(``ps_1_4``, ``vs_3_0``) is not expected to follow this grammar at all.
+(``ps_1_4``, ``vs_3_0``) is not expected to follow this grammar at all.  Text that is not a
+shader at all (binary data, a scene file) gets one diagnostic that does not echo it.
 """
 from __future__ import annotations
+
+import re
+from collections.abc import Iterator
 
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
-from ..ir import Profile, Program
+from ..ir import INSTRUCTIONS, Instruction, Profile, Program
 from .builder import ProgramBuilder
+from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
+from .names import SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
 from .syntax_errors import syntax_problem
 
 MAX_SYNTAX_ERRORS = 20
+# The largest slot limit of any profile (vs_2_0's 256, ps2asm.validate.limits.VS_SLOTS; the
+# parser sits below the validator, so the figure is repeated here and a test pins the two).
+LARGEST_SLOT_LIMIT = 256
+MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
+MAX_STATEMENTS = 64 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are bounded
 SUPPORTED = tuple(p.value for p in Profile)
+
+_WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
+_VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
+_UTF16_MARKS = ("\udcff\udcfe", "\udcfe\udcff")  # FF FE / FE FF, undecodable as UTF-8
 
 
 def profile_name(version_text: str) -> str:
@@ -27,65 +49,181 @@ def profile_name(version_text: str) -> str:
     return version_text.lower().replace(".", "_")
 
 
-def _check_profile(source: SourceFile, token: Token) -> None:
+def _check_profile(source: SourceFile, token: Token, base: int) -> None:
     name = profile_name(str(token))
     if name not in SUPPORTED:
         raise ShaderError(Diagnostic(
             f"profile '{name}' is not supported yet (ps2asm reads vs_2_0 and ps_2_0)",
-            Span(source, token.start_pos, token.end_pos), "unsupported-profile"))
+            Span(source, base + token.start_pos, base + token.end_pos), "unsupported-profile"))
 
 
-def _parse_once(source: SourceFile, text: str, version_at: list[int]) -> Tree:
-    """One LALR parse; the first token after the prelude is the version, checked at once."""
-    interactive = sm2_parser().parse_interactive(text)
-    for token in interactive.iter_parse():
-        if token.type == "VERSION":
-            _check_profile(source, token)
-            version_at.append(token.start_pos)
-            interactive.feed_token(token)
-            return interactive.resume_parse()
-    return interactive.feed_eof(interactive.lexer_thread.state.last_token)
+def code_lines(code: str) -> Iterator[tuple[int, int]]:
+    """``(start, end)`` of each non-blank statement line of the code text; a preprocessor
+    line continued with a backslash takes the lines it continues into."""
+    pos, size = 0, len(code)
+    while pos < size:
+        end = code.find("\n", pos)
+        end = size if end < 0 else end
+        line = code[pos:end]
+        stripped = line.strip()
+        if stripped.startswith("#"):
+            while line.rstrip("\r").endswith("\\") and end < size:
+                end = code.find("\n", end + 1)
+                end = size if end < 0 else end
+                line = code[pos:end]
+        if stripped:
+            yield pos, end
+        pos = end + 1
 
 
-def _blank_line(text: str, offset: int) -> tuple[str, int, int]:
-    start = text.rfind("\n", 0, offset) + 1
-    end = text.find("\n", offset)
-    end = len(text) if end < 0 else end
-    return text[:start] + " " * (end - start) + text[end:], start, end
+def _costs_a_slot(stmt, profile: Profile) -> bool:
+    return isinstance(stmt, Instruction) and (INSTRUCTIONS[stmt.opcode].slots(profile) or 0) > 0
 
 
-def parse_tree(source: SourceFile) -> tuple[Tree | None, list[Diagnostic]]:
-    """The Lark tree (of the text with bad lines blanked) and the syntax diagnostics."""
-    text, problems, last_offset = source.text, [], -1
-    for _ in range(MAX_SYNTAX_ERRORS):
-        version_at: list[int] = []
+def _looks_like_a_statement(line: str) -> bool:
+    """Whether a line starts with an instruction or setup word (a shader that lost its
+    version line), as opposed to text of some other kind."""
+    match = _WORD.match(line)
+    if match is None:
+        return False
+    base, _ = split_mnemonic(match.group(1))
+    if base.text in SETUP_KEYWORDS:
+        return True
+    try:
+        opcode_of(base)
+    except WordProblem:
+        return False
+    return True
+
+
+class _Reader:
+    def __init__(self, source: SourceFile, scanned: ScannedText):
+        self.source, self.scanned = source, scanned
+        self.code = scanned.code
+        self.builder = ProgramBuilder(source)
+        self.problems: list[Diagnostic] = []  # syntax and encoding
+        self.syntax_errors = 0
+
+    def _parse(self, start: int, end: int, rule: str) -> Tree | None:
         try:
-            return _parse_once(source, text, version_at), problems
+            return sm2_parser().parse(self.code[start:end], start=rule)
         except UnexpectedInput as exc:
-            problem = syntax_problem(source, exc)
-        problems.append(problem.diagnostic)
-        if not problem.recoverable or problem.offset <= last_offset:
-            return None, problems
-        last_offset = problem.offset
-        text, start, end = _blank_line(text, problem.offset)
-        if end <= start or not version_at or start <= version_at[0]:
-            return None, problems  # nothing to drop, or dropping would lose the version
-    return None, problems
+            self._syntax(exc, start, end)
+            return None
+
+    def _syntax(self, exc: UnexpectedInput, start: int, end: int):
+        problem = syntax_problem(self.source, exc, start, end - start)
+        self.problems.append(problem.diagnostic)
+        self.syntax_errors += 1
+        return problem
+
+    def _build(self, tree: Tree, base: int):
+        self.builder.base = base
+        try:
+            return self.builder.transform(tree)
+        except VisitError as exc:  # a builder bug surfaces as itself, not as Lark's wrapper
+            raise exc.orig_exc from None
+
+    def _version(self, start: int, end: int) -> tuple[str | None, int]:
+        """Parse the version line: (profile name or None, end of the version word).  An
+        unsupported profile is refused at once, whatever follows."""
+        interactive = sm2_parser().parse_interactive(self.code[start:end], start="start")
+        version = None
+        try:
+            for token in interactive.iter_parse():
+                if token.type == "VERSION":
+                    _check_profile(self.source, token, start)
+                    version = token
+                    interactive.feed_token(token)
+                    interactive.resume_parse()
+                    break
+            else:
+                interactive.feed_eof(interactive.lexer_thread.state.last_token)
+        except UnexpectedInput as exc:
+            problem = self._syntax(exc, start, end)
+            if version is None or not problem.recoverable:
+                self._not_a_shader(start, end)
+                return None, end
+        if version is None:
+            return None, end
+        return profile_name(str(version)), start + version.end_pos
+
+    def _not_a_shader(self, start: int, end: int) -> None:
+        """Replace a missing-version diagnostic by one that does not echo a file that is
+        not a shader at all (binary data, or text of another kind)."""
+        text = self.source.text
+        binary = "\x00" in text or bool(self.scanned.bad_bytes)
+        if not binary and (_VERSION_ANYWHERE.search(self.code)
+                           or _looks_like_a_statement(self.code[start:end])):
+            return
+        if text.startswith(_UTF16_MARKS):
+            what = "UTF-16 text: save it as UTF-8"
+        elif binary:
+            what = "binary data"
+        else:
+            what = "text without a version line (vs_2_0 or ps_2_0)"
+        self.problems = [Diagnostic(f"this is not a shader: the file holds {what}",
+                                    Span(self.source, 0, 0), "not-a-shader", echo=False)]
+
+    def program(self) -> Program:
+        scanned, source = self.scanned, self.source
+        if scanned.unclosed_comment is not None:
+            at = scanned.unclosed_comment
+            self.problems.append(Diagnostic("this /* comment is never closed with */",
+                                            Span(source, at, at + 2), "syntax"))
+        for at in scanned.bad_bytes[:MAX_SYNTAX_ERRORS]:
+            self.problems.append(Diagnostic(
+                f"byte 0x{undecodable_byte(source.text[at]):02X} is not UTF-8 text (other "
+                f"encodings are read only inside comments)", Span(source, at, at + 1),
+                "encoding"))
+        profile, statements, first, last = None, [], None, None
+        slot_instructions = 0
+        for start, end in code_lines(self.code):
+            line = self.code[start:end]
+            if first is None:
+                first = start + len(line) - len(line.lstrip())
+            if profile is None and not line.lstrip().startswith("#"):
+                profile, last = self._version(start, end)
+                if profile is None:
+                    break
+                continue
+            if self.syntax_errors >= MAX_SYNTAX_ERRORS:
+                break
+            if len(statements) >= MAX_STATEMENTS:
+                self.problems.append(Diagnostic(
+                    f"more than {MAX_STATEMENTS} statements: far more than any vs_2_0 or "
+                    "ps_2_0 program holds; the rest of the file is not read",
+                    Span(source, start, end), "size-limit"))
+                break
+            tree = self._parse(start, end, "statement_line")
+            if tree is None:
+                continue
+            stmt = self._build(tree, start)
+            last = start + tree.meta.end_pos if not tree.meta.empty else end
+            if stmt is None:
+                continue
+            statements.append(stmt)
+            if profile is not None and _costs_a_slot(stmt, profile):
+                slot_instructions += 1
+                if slot_instructions > MAX_SLOT_INSTRUCTIONS:
+                    self.problems.append(Diagnostic(
+                        f"more than {MAX_SLOT_INSTRUCTIONS} instructions: far beyond the slot "
+                        f"limits of {profile}; the rest of the file is not read",
+                        stmt.span, "slot-limit"))
+                    break
+        if first is None:  # nothing but blanks and comments
+            at = len(source.text.rstrip())
+            self.problems.append(Diagnostic(
+                "expected the version line (vs_2_0 or ps_2_0), found the end of the file",
+                Span(source, at, at), "syntax"))
+        diagnostics = self.problems + self.builder.diagnostics
+        if diagnostics or profile is None:
+            raise ShaderError(sorted(diagnostics, key=lambda d: d.span.start if d.span else 0))
+        return Program(Profile(profile), tuple(statements), Span(source, first, last))
 
 
 def parse_program(source: SourceFile) -> Program:
     """Parse SM2 assembly (no validation).  Raises ``ShaderError`` with located diagnostics."""
     if not isinstance(source.text, str):
         raise UsageError("text", f"shader text must be a str, not {type(source.text).__name__}")
-    tree, diagnostics = parse_tree(source)
-    program = None
-    if tree is not None:
-        builder = ProgramBuilder(source)
-        try:
-            program = builder.transform(tree)
-        except VisitError as exc:  # a builder bug surfaces as itself, not as Lark's wrapper
-            raise exc.orig_exc from None
-        diagnostics = diagnostics + builder.diagnostics
-    if diagnostics or program is None:
-        raise ShaderError(sorted(diagnostics, key=lambda d: d.span.start if d.span else 0))
-    return program
+    return _Reader(source, scan(source.text)).program()

@@ -69,38 +69,44 @@ def _describe_char(ch: str) -> str:
     return f"the character U+{ord(ch):04X}"
 
 
-def syntax_problem(source: SourceFile, exc: UnexpectedInput) -> SyntaxProblem:
+def syntax_problem(source: SourceFile, exc: UnexpectedInput, base: int = 0,
+                   length: int | None = None) -> SyntaxProblem:
+    """The diagnostic for Lark's ``exc`` raised on ``source.text[base:base + length]`` (one
+    line: its end reads as the end of the line, or of the file on the last line)."""
     text = source.text
+    length = len(text) - base if length is None else length
+    line_end = base + length
+    at_file_end = not text.startswith("\n", line_end)
     if isinstance(exc, UnexpectedToken):
         token = exc.token
-        expected = set(exc.expected)
-        if token.type == "$END":
+        # the line was parsed alone: its end is where the full text has a newline
+        expected = {"_NL" if name == "$END" else name for name in exc.expected}
+        if token.type == "$END" and at_file_end:
             at = len(text.rstrip())
             found, span = "the end of the file", Span(source, at, at)
-        elif token.type == "_NL":
-            found, span = "the end of the line", Span(source, token.start_pos, token.start_pos)
+        elif token.type in ("$END", "_NL"):
+            at = line_end if token.type == "$END" else base + token.start_pos
+            found, span = "the end of the line", Span(source, at, at)
         else:
             found = _describe_found(str(token))
-            span = Span(source, token.start_pos, token.end_pos)
+            span = Span(source, base + token.start_pos, base + token.end_pos)
         message = f"expected {describe_expected(expected)}, found {found}"
         if expected == {"_NL"}:
             message = f"expected the end of the line (one statement per line), found {found}"
-        recoverable = token.type != "$END" and "VERSION" not in expected
+        recoverable = "VERSION" not in expected
         return SyntaxProblem(Diagnostic(message, span, "syntax"), span.start, recoverable)
     if isinstance(exc, UnexpectedCharacters):
-        pos = exc.pos_in_stream
-        if text.startswith("/*", pos):
-            return SyntaxProblem(Diagnostic("this /* comment is never closed with */",
-                                            Span(source, pos, pos + 2), "syntax"), pos, False)
+        pos = base + exc.pos_in_stream
         expected = set(exc.allowed or ())
         message = (f"expected {describe_expected(expected)}, found {_describe_char(text[pos])}"
                    if expected else f"unexpected {_describe_char(text[pos])}")
         return SyntaxProblem(Diagnostic(message, Span(source, pos, pos + 1), "syntax"), pos,
                              "VERSION" not in expected)
     if isinstance(exc, UnexpectedEOF):
-        at = len(text.rstrip())
-        return SyntaxProblem(Diagnostic("unexpected end of the file", Span(source, at, at),
+        at = len(text.rstrip()) if at_file_end else line_end
+        found = "file" if at_file_end else "line"
+        return SyntaxProblem(Diagnostic(f"unexpected end of the {found}", Span(source, at, at),
                                         "syntax"), at, False)
-    pos = getattr(exc, "pos_in_stream", None) or 0
+    pos = base + (getattr(exc, "pos_in_stream", None) or 0)
     return SyntaxProblem(Diagnostic(f"syntax error: {exc}", Span(source, pos, pos + 1), "syntax"),
                          pos, False)
