@@ -61,6 +61,9 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
     prev: Instruction | None = None
     flow_count = 0
     strays: dict[Opcode, int] = {}  # closers of blocks a straddling closer already ended
+    # how many blocks of each opener are open, so no instruction searches the whole stack
+    # (the walk stays linear however deep the nesting)
+    open_blocks: dict[Opcode, int] = dict.fromkeys(FLOW_OPENERS, 0)
     for pos, ins in steps:
         op = ins.opcode
         if op in STATIC_FLOW:
@@ -72,6 +75,7 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
         if op is Opcode.LABEL:
             _close_all(stack, rep, "before the label")
             stack = []
+            open_blocks = dict.fromkeys(FLOW_OPENERS, 0)
             if prev is None or prev.opcode is not Opcode.RET:
                 rep.report("label-placement", "a label must directly follow a ret",
                            op_span(ins), ins, pos)
@@ -98,12 +102,13 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
             prev = ins
             continue
         if op in FLOW_OPENERS:
-            if op in _LOOPS and any(b.ins.opcode in _LOOPS for b, _ in stack):
+            if op in _LOOPS and any(open_blocks[loop] for loop in _LOOPS):
                 rep.report("loop-nesting", "rep/loop blocks do not nest in vs_2_0",
                            op_span(ins), ins, pos)
             block = Block(pos, ins)
             target.append(block)
             stack.append((block, target))
+            open_blocks[op] += 1
             target = block.then
         elif op is Opcode.ELSE:
             if stack and stack[-1][0].ins.opcode is Opcode.IF and stack[-1][0].orelse is None:
@@ -113,8 +118,8 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
                 rep.report("flow-balance", "else without a matching if", op_span(ins), ins, pos)
         elif op in _CLOSERS:
             opener = _CLOSERS[op]
-            depth = next((k for k in range(len(stack) - 1, -1, -1)
-                          if stack[k][0].ins.opcode is opener), None)
+            depth = None if not open_blocks[opener] else next(
+                k for k in range(len(stack) - 1, -1, -1) if stack[k][0].ins.opcode is opener)
             if depth is None and strays.get(op):
                 strays[op] -= 1  # already reported as flow-straddle
             elif depth is None:
@@ -129,6 +134,8 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
                         closer = FLOW_OPENERS[block.ins.opcode]
                         strays[closer] = strays.get(closer, 0) + 1
                 target = stack[depth][1]
+                for block, _ in stack[depth:]:
+                    open_blocks[block.ins.opcode] -= 1
                 del stack[depth:]
         else:
             if op in (Opcode.CALL, Opcode.CALLNZ):
