@@ -65,14 +65,14 @@ def from_program(program: Program, *, validate: bool = True, lenient: bool = Fal
 
 
 def load(path, *, validate: bool = True, lenient: bool = False) -> Shader:
-    """Read a shader file; unreadable or non-UTF-8 files are diagnostics, not tracebacks."""
+    """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
+    UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
+    parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        data = path.read_bytes()
     except OSError as exc:
         raise ShaderError(Diagnostic(f"cannot read file: {exc.strerror or exc}",
                                      filename=str(path), rule="io")) from None
-    except UnicodeDecodeError as exc:
-        raise ShaderError(Diagnostic(f"file is not UTF-8 text (byte {exc.start})",
-                                     filename=str(path), rule="io")) from None
+    text = data.removeprefix(b"\xef\xbb\xbf").decode("utf-8", errors="surrogateescape")
     return parse(text, str(path), validate=validate, lenient=lenient)

@@ -1,6 +1,6 @@
 """The IR: what every phase after parsing reads.  Imports neither lark nor numpy."""
-from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Declaration, Definition, DefinitionKind,
-                    Dst, Instruction, Profile, Program, Register, RegisterFile, RelativeAddress,
+from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Comment, Declaration, Definition,
+                    DefinitionKind, Dst, Instruction, Profile, Program, Register, RegisterFile, RelativeAddress,
                     SamplerType, Src, Statement, Swizzle, Usage, WriteMask, float32_bits,
                     float32_from_bits, format_float32, to_float32)
 from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, InstructionInfo, Kind,

@@ -341,10 +341,24 @@ Statement = Declaration | Definition | Instruction
 
 
 @dataclass(frozen=True)
+class Comment:
+    """A comment of the source text, kept for ``fmt``: ``anchor`` is the index of the
+    statement it precedes (or trails, if ``trailing``); -1 is the version line and
+    ``len(statements)`` the end of the program."""
+
+    text: str  # as written: "// ...", "; ..." or "/* ... */"
+    anchor: int
+    trailing: bool = False
+    blank_line_before: bool = False  # a blank line separated it from what came before
+
+
+@dataclass(frozen=True)
 class Program:
     profile: Profile
     statements: tuple[Statement, ...] = ()
     span: Span | None = field(default=None, compare=False, repr=False)
+    # Like spans, comments are not part of what a program is (parse(print(p)) == p).
+    comments: tuple[Comment, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def declarations(self) -> tuple[Declaration, ...]:

@@ -1,8 +1,11 @@
 """Canonical assembly text: lower-case mnemonics, documented register spellings, shortest
-swizzles, one statement per line.  ``parse(print_program(p)).program == p`` for every p."""
+swizzles, one statement per line.  ``parse(print_program(p)).program == p`` for every p.
+
+The program's comments are written as they were, each before the statement it preceded (a
+blank line kept in front of it where there was one) or after the statement it trailed."""
 from __future__ import annotations
 
-from .nodes import (Declaration, Definition, DefinitionKind, Dst, Instruction, Program,
+from .nodes import (Comment, Declaration, Definition, DefinitionKind, Dst, Instruction, Program,
                     RegisterFile, Src, format_float32)
 
 
@@ -62,6 +65,27 @@ def format_statement(stmt) -> str:
 
 
 def print_program(program: Program) -> str:
-    lines = [program.profile.value]
-    lines += [format_statement(s) for s in program.statements]
+    leading: dict[int, list[Comment]] = {}
+    trailing: dict[int, list[Comment]] = {}
+    end = len(program.statements)
+    for comment in program.comments:
+        # a comment whose statement a pass removed goes to the end
+        anchor = comment.anchor if -1 <= comment.anchor < end else end
+        (trailing if comment.trailing and anchor < end else leading) \
+            .setdefault(anchor, []).append(comment)
+    lines: list[str] = []
+
+    def emit(anchor: int, text: str | None) -> None:
+        for comment in leading.get(anchor, ()):
+            if comment.blank_line_before and lines:
+                lines.append("")
+            lines.append(comment.text)
+        if text is not None:
+            after = trailing.get(anchor, ())
+            lines.append("  ".join([text, " ".join(c.text for c in after)]) if after else text)
+
+    emit(-1, program.profile.value)
+    for index, stmt in enumerate(program.statements):
+        emit(index, format_statement(stmt))
+    emit(end, None)
     return "\n".join(lines) + "\n"

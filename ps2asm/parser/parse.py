@@ -17,6 +17,7 @@ shader at all (binary data, a scene file) gets one diagnostic that does not echo
 """
 from __future__ import annotations
 
+import bisect
 import re
 from collections.abc import Iterator
 
@@ -24,7 +25,7 @@ from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
-from ..ir import INSTRUCTIONS, Instruction, Profile, Program
+from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -184,6 +185,7 @@ class _Reader:
                 first = start + len(line) - len(line.lstrip())
             if profile is None and not line.lstrip().startswith("#"):
                 profile, last = self._version(start, end)
+                version_end = last
                 if profile is None:
                     break
                 continue
@@ -211,7 +213,7 @@ class _Reader:
                         f"limits of {profile}; the rest of the file is not read",
                         stmt.span, "slot-limit"))
                     break
-        if first is None:  # nothing but blanks and comments
+        if first is None and scanned.unclosed_comment is None:  # only blanks and comments
             at = len(source.text.rstrip())
             self.problems.append(Diagnostic(
                 "expected the version line (vs_2_0 or ps_2_0), found the end of the file",
@@ -219,7 +221,31 @@ class _Reader:
         diagnostics = self.problems + self.builder.diagnostics
         if diagnostics or profile is None:
             raise ShaderError(sorted(diagnostics, key=lambda d: d.span.start if d.span else 0))
-        return Program(Profile(profile), tuple(statements), Span(source, first, last))
+        comments = attach_comments(source.text, scanned.comments,
+                                   [(first, version_end)] + [(st.span.start, st.span.end)
+                                                             for st in statements])
+        return Program(Profile(profile), tuple(statements), Span(source, first, last),
+                       comments)
+
+
+def attach_comments(text: str, comments, anchors: list[tuple[int, int]]) -> tuple[Comment, ...]:
+    """Each comment tied to the statement it trails (on that statement's last line) or else
+    to the one it precedes; ``anchors`` are the spans of the version line and statements."""
+    starts = [start for start, _ in anchors]
+    attached, previous_end = [], 0
+    for comment in comments:
+        k = bisect.bisect_right(starts, comment.start) - 1  # the anchor begun before it
+        if k >= 0:
+            anchor_end = anchors[k][1]
+            if "\n" not in text[anchor_end:comment.start] or comment.start < anchor_end:
+                attached.append(Comment(comment.text, k - 1, trailing=True))
+                previous_end = comment.end
+                continue
+            previous_end = max(previous_end, anchor_end)
+        blank = text.count("\n", previous_end, comment.start) >= 2
+        attached.append(Comment(comment.text, k, blank_line_before=blank))
+        previous_end = comment.end
+    return tuple(attached)
 
 
 def parse_program(source: SourceFile) -> Program:
