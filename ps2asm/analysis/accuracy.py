@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..diagnostics import UsageError
+from ..diagnostics import UsageError, plural
 from .engines import Engine, all_engines, engine_by_name, lanes_of, timed
 from .errors import headline, result_error
 
@@ -67,7 +67,7 @@ def scene_workload(path, view: str | None = None) -> Workload:
         raise UsageError("scene", "no view covers a pixel")
     if not mipmapped and len(batches) > 1:
         batches = [{k: np.concatenate([b[k] for b in batches]) for k in batches[0]}]
-    notes = [f"{len(views)} view(s): {', '.join(lbl for lbl, _ in views)}"]
+    notes = [f"{plural(len(views), 'view')}: {', '.join(lbl for lbl, _ in views)}"]
     if mipmapped:
         notes.append("mip-mapped textures: bounding-box image lanes per view; GL skipped "
                      "(its point-per-lane runs have no derivatives)")

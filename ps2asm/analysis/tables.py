@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..diagnostics import plural
+
 
 def _g(v, digits=3) -> str:
     if v == 0:
@@ -148,7 +150,7 @@ def _ns(ns) -> str:
 
 def side_by_side_markdown(sweeps: list[dict], shaders: list) -> str:
     """Both shaders' summaries in one table per blend, with their instruction costs."""
-    cost = [f"`{Path(sh.filename).name}`: {len(sh.program.instructions)} instructions, "
+    cost = [f"`{Path(sh.filename).name}`: {plural(len(sh.program.instructions), 'instruction')}, "
             f"{sh.info.arithmetic_slots} arithmetic + {sh.info.texture_slots} texture slots"
             for sh in shaders]
     names = [Path(sw["shader"]).name for sw in sweeps]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..diagnostics import ShaderError
+from ..diagnostics import ShaderError, escape_text, plural
 from ..shader import load
 
 
@@ -28,11 +28,12 @@ def add_fmt_parser(sub) -> None:
 
 def summary_line(shader) -> str:
     info = shader.info
-    n = len(shader.program.instructions)
+    count = plural(len(shader.program.instructions), "instruction")
+    name = escape_text(shader.filename)
     if shader.profile.is_pixel:
-        return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
+        return (f"{name}: ok ({shader.profile}, {count}, "
                 f"{info.arithmetic_slots}/64 arithmetic + {info.texture_slots}/32 texture slots)")
-    return f"{shader.filename}: ok ({shader.profile}, {n} instructions, {info.arithmetic_slots}/256 slots)"
+    return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/256 slots)"
 
 
 def check_command(args) -> int:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from lark import Token, Transformer, v_args
 
-from ..diagnostics import Diagnostic, SourceFile, Span
+from ..diagnostics import Diagnostic, SourceFile, Span, plural
 from ..ir import (IDENTITY, INSTRUCTIONS, Declaration, Definition, DefinitionKind, Dst,
                   Instruction, Profile, Program, Register, RegisterFile, RelativeAddress, Src,
                   Swizzle, WriteMask)
@@ -151,7 +151,7 @@ class ProgramBuilder(Transformer):
             raise self._word_error(word, problem) from None
         info = INSTRUCTIONS[opcode]
         sources = len(info.roles)
-        roles = (f"(a destination and {sources} source{'s' * (sources != 1)})"
+        roles = (f"(a destination and {plural(sources, 'source')})"
                  if info.has_dst and sources else "")
         self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, roles)
         dst = self._dst(operands[0]) if info.has_dst else None
@@ -166,9 +166,8 @@ class ProgramBuilder(Transformer):
         span = self._span(meta)
         if len(operands) > expected:
             span = operands[expected].span.cover(operands[-1].span)
-        plural = "s" * (expected != 1)
         roles = f" {roles}" if roles else ""
-        raise self._error(f"'{name}' takes {expected} operand{plural}{roles}, found "
+        raise self._error(f"'{name}' takes {plural(expected, 'operand')}{roles}, found "
                           f"{len(operands)}", span, "operand-count")
 
     def definition(self, meta, children):
@@ -182,9 +181,9 @@ class ProgramBuilder(Transformer):
             span = self._span(meta)
             if len(values) > expected:
                 span = values[expected].span.cover(values[-1].span)
-            noun = "value" if expected == 1 else "values"
-            raise self._error(f"'{kind.value}' takes a register and {expected} {noun}, found "
-                              f"{len(values)}", span, "operand-count")
+            raise self._error(f"'{kind.value}' takes a register and "
+                              f"{plural(expected, 'value')}, found {len(values)}", span,
+                              "operand-count")
         dst = self._dst(target)
         if not dst.mask.is_full:
             raise self._error(f"'{kind.value}' defines a whole register: no write mask",

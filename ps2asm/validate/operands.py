@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..diagnostics import plural
 from ..ir import (TEXTURE_LOOKUPS, Declaration, Instruction, Opcode, Profile,
                   Register, RegisterFile, Result, Role, SamplerType, components_read)
 from . import registers as regs
@@ -81,7 +82,7 @@ def check_instruction(ins: Instruction, position: int, ctx: Context) -> bool:
         return False
     if (ins.dst is not None) != info.has_dst or len(ins.srcs) != len(info.roles):
         want = len(info.roles) + info.has_dst
-        rep.report("operand-count", f"'{ins.opcode}' takes {want} operand(s), not "
+        rep.report("operand-count", f"'{ins.opcode}' takes {plural(want, 'operand')}, not "
                    f"{len(ins.srcs) + (ins.dst is not None)}", op_span(ins), ins, position)
         return False
     _check_modifiers(ins, position, ctx)
