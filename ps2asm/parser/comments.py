@@ -88,7 +88,9 @@ def scan(text: str) -> ScannedText:
             pieces.append(" ")
             pos = start + 1
             continue
-        comments.append(CommentText(as_latin1(text[start:end]), start, end))
+        # (CRLF inside a block comment is written back as the rest of the output: "\n")
+        comments.append(CommentText(as_latin1(text[start:end]).replace("\r\n", "\n"),
+                                    start, end))
         pieces.append(_blank(text[start:end]))
         pos = end
         if unclosed is not None:

@@ -165,6 +165,7 @@ class _Reader:
             what = "text without a version line (vs_2_0 or ps_2_0)"
         self.problems = [Diagnostic(f"this is not a shader: the file holds {what}",
                                     Span(self.source, 0, 0), "not-a-shader", echo=False)]
+        self.builder.diagnostics.clear()  # e.g. '#' comment lines of a TOML file
 
     def program(self) -> Program:
         scanned, source = self.scanned, self.source
