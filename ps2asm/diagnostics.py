@@ -7,8 +7,10 @@ renderer, so what a test pins is exactly what a user sees.
 """
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import cached_property
 
 
 class Severity(StrEnum):
@@ -19,30 +21,34 @@ class Severity(StrEnum):
 
 @dataclass(frozen=True)
 class SourceFile:
-    """The text a span points into (kept once, shared by every span of a file)."""
+    """The text a span points into (kept once, shared by every span of a file).  The line
+    starts are found once, so locating any number of diagnostics stays linear."""
 
     name: str
     text: str
 
-    def line_starts(self) -> list[int]:
-        starts = [0]
-        for i, ch in enumerate(self.text):
-            if ch == "\n":
-                starts.append(i + 1)
+    @cached_property
+    def _starts(self) -> list[int]:
+        starts, find, at = [0], self.text.find, -1
+        while (at := find("\n", at + 1)) >= 0:
+            starts.append(at + 1)
         return starts
+
+    def line_starts(self) -> list[int]:
+        return list(self._starts)
 
     def location(self, offset: int) -> tuple[int, int]:
         """1-based (line, column) of a character offset."""
         offset = max(0, min(offset, len(self.text)))
-        line = self.text.count("\n", 0, offset) + 1
-        start = self.text.rfind("\n", 0, offset) + 1
-        return line, offset - start + 1
+        line = bisect_right(self._starts, offset)
+        return line, offset - self._starts[line - 1] + 1
 
     def line_text(self, line: int) -> str:
-        lines = self.text.split("\n")
-        if 1 <= line <= len(lines):
-            return lines[line - 1].rstrip("\r")
-        return ""
+        starts = self._starts
+        if not 1 <= line <= len(starts):
+            return ""
+        end = starts[line] - 1 if line < len(starts) else len(self.text)
+        return self.text[starts[line - 1]:end].rstrip("\r")
 
 
 @dataclass(frozen=True)

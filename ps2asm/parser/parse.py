@@ -37,7 +37,7 @@ MAX_SYNTAX_ERRORS = 20
 # parser sits below the validator, so the figure is repeated here and a test pins the two).
 LARGEST_SLOT_LIMIT = 256
 MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
-MAX_STATEMENTS = 64 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are bounded
+MAX_STATEMENTS = 16 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are few
 SUPPORTED = tuple(p.value for p in Profile)
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
@@ -179,7 +179,7 @@ class _Reader:
                 f"encodings are read only inside comments)", Span(source, at, at + 1),
                 "encoding"))
         profile, statements, first, last = None, [], None, None
-        slot_instructions = 0
+        slot_instructions = lines_read = 0
         for start, end in code_lines(self.code):
             line = self.code[start:end]
             if first is None:
@@ -192,7 +192,8 @@ class _Reader:
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
-            if len(statements) >= MAX_STATEMENTS:
+            lines_read += 1
+            if lines_read > MAX_STATEMENTS:
                 self.problems.append(Diagnostic(
                     f"more than {MAX_STATEMENTS} statements: far more than any vs_2_0 or "
                     "ps_2_0 program holds; the rest of the file is not read",
