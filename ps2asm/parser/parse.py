@@ -65,16 +65,21 @@ def code_lines(code: str) -> Iterator[tuple[int, int]]:
     while pos < size:
         end = code.find("\n", pos)
         end = size if end < 0 else end
-        line = code[pos:end]
-        stripped = line.strip()
+        stripped = code[pos:end].strip()
         if stripped.startswith("#"):
-            while line.rstrip("\r").endswith("\\") and end < size:
+            while end < size and _continued(code, end):  # O(1) a line: no re-slicing
                 end = code.find("\n", end + 1)
                 end = size if end < 0 else end
-                line = code[pos:end]
         if stripped:
             yield pos, end
         pos = end + 1
+
+
+def _continued(code: str, end: int) -> bool:
+    """Whether the line ending at ``end`` ends with a backslash (before any '\\r')."""
+    if code[end - 1] == "\r":
+        end -= 1
+    return code[end - 1] == "\\"
 
 
 def _costs_a_slot(stmt, profile: Profile) -> bool:

@@ -124,6 +124,25 @@ def test_syntax_errors_do_not_reparse_a_long_file(tmp_path):
         [2 + 1000 * k for k in range(MAX_SYNTAX_ERRORS)]
 
 
+def test_thousands_of_bad_statements_are_reported_in_linear_time(tmp_path):
+    from ps2asm.parser.parse import MAX_STATEMENTS
+    text = "ps_2_0\n" + "mov r0, q0\n" * 20_000  # a bad register on every line
+    out = run_cli(["check", _write(tmp_path, "q.psh", text)], timeout=FAST)
+    assert_handled(out, expect=(1,))
+    errors = _errors(out.stderr)
+    assert len(errors) == MAX_STATEMENTS + 1
+    assert "[size-limit]" in errors[-1] and f"q.psh:{MAX_STATEMENTS + 2}:1:" in errors[-1]
+
+
+def test_a_long_continued_preprocessor_line_is_one_statement(tmp_path):
+    text = "ps_2_0\n" + "#define X \\\n" * 100_000 + "\nmov oC0, c0\n"
+    out = run_cli(["check", _write(tmp_path, "pp.psh", text)], timeout=FAST)
+    assert_handled(out, expect=(1,))
+    assert [e.split(": error: ")[1] for e in _errors(out.stderr)] == [
+        "preprocessor directives are not supported (run a C preprocessor first) "
+        "[preprocessor]"]
+
+
 def test_the_largest_slot_limit_matches_the_validator():
     from ps2asm.parser.parse import LARGEST_SLOT_LIMIT
     from ps2asm.validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
