@@ -20,8 +20,9 @@ def add_check_parser(sub) -> None:
 
 def add_fmt_parser(sub) -> None:
     p = sub.add_parser("fmt", help="print a shader as canonical assembly",
-                       description="Print the canonical assembly text of a shader to stdout "
-                                   "(syntax is checked, validation is not).")
+                       description="Print the canonical assembly text of a shader to stdout, "
+                                   "its comments kept before or after the statements they "
+                                   "were with (syntax is checked, validation is not).")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=fmt_command)
 

@@ -7,8 +7,10 @@ machine and still far below those figures.
 """
 from __future__ import annotations
 
+import importlib.util
 import re
 import time
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -19,7 +21,19 @@ from ps2asm.diagnostics import ShaderError
 from ps2asm.ir import Program
 from ps2asm.validate import validate
 
-from .conftest import ROOT, assert_handled, run_cli
+
+def _suite_helpers():
+    """The suite's conftest helpers, loaded by path: this works whether or not
+    tests/hostile is a package (conftest modules are not importable by a stable name)."""
+    spec = importlib.util.spec_from_file_location("hostile_conftest_helpers",
+                                                  Path(__file__).with_name("conftest.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_helpers = _suite_helpers()
+ROOT, assert_handled, run_cli = _helpers.ROOT, _helpers.assert_handled, _helpers.run_cli
 
 FAST = 20.0  # seconds: each case below takes well under 2 s when nothing is wrong
 
