@@ -43,7 +43,8 @@ class Summary:
         return Summary(self.gen & other.gen, self.kill | other.kill)
 
     def loop(self) -> "Summary":
-        """This code as a rep/loop body, run zero or more times (see ``DataFlow._loop``)."""
+        """A rep/loop with this body, run zero or more times (see ``DataFlow``): it writes
+        nothing for sure and un-writes what the body may un-write."""
         return Summary(frozenset(), self.kill)
 
     def apply(self, state: State) -> State:
