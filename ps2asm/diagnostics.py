@@ -99,11 +99,12 @@ def escape_char(ch: str) -> str:
     return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
 
 
-def escape_text(text: str, *, keep_tabs: bool = False) -> str:
-    """``text`` with every character passed through ``escape_char`` (tabs kept if asked)."""
+def escape_text(text: str, *, keep: str = "") -> str:
+    """``text`` with every character passed through ``escape_char``, except those in
+    ``keep`` (e.g. the newlines of a tool's multi-line message)."""
     if text.isprintable():
         return text
-    return "".join("\t" if keep_tabs and ch == "\t" else escape_char(ch) for ch in text)
+    return "".join(ch if ch in keep else escape_char(ch) for ch in text)
 
 
 def plural(count: int, noun: str, plural_form: str | None = None) -> str:
@@ -117,7 +118,7 @@ def render(diag: Diagnostic) -> str:
     the input (file name, message, source line) is escaped, so no byte reaches the terminal
     raw; a diagnostic with ``echo=False`` quotes no source line."""
     rule = f" [{diag.rule}]" if diag.rule else ""
-    message = escape_text(diag.message)
+    message = escape_text(diag.message, keep="\n")  # messages may run over lines
     if diag.span is None:
         name = escape_text(diag.filename or "<input>")
         return f"{name}: {diag.severity}: {message}{rule}"

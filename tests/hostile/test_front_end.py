@@ -205,6 +205,17 @@ def test_control_bytes_are_echoed_escaped(tmp_path):
     assert "\n              ^~~~\n" in out.stderr
 
 
+def test_rendering_escapes_bytes_and_keeps_the_caret_under_them():
+    from ps2asm.diagnostics import Diagnostic, SourceFile, Span, render
+    source = SourceFile("x\x1b.psh", "ps_2_0\nmov r0,\t\udcb2c0\x07x\n")
+    text = render(Diagnostic("bad \x1b here", Span(source, 15, 17), "syntax"))
+    assert text == ("x\\x1b.psh:2:9: error: bad \\x1b here [syntax]\n"
+                    "    mov r0,\t\\xb2c0\\x07x\n"
+                    "           \t^~~~~")
+    assert render(Diagnostic("hidden", Span(source, 0, 1), "not-a-shader", echo=False)) == \
+        "x\\x1b.psh:1:1: error: hidden [not-a-shader]"
+
+
 # -- 7. files that are not shaders are not echoed --
 PNG_HEAD = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x01\x00"
 
