@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..diagnostics import ShaderError
+from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
 from ..shader import load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
@@ -21,21 +21,22 @@ def configure_check(p: argparse.ArgumentParser) -> None:
 
 
 def configure_fmt(p: argparse.ArgumentParser) -> None:
-    p.description = ("Print the canonical assembly text of a shader to stdout (syntax is "
-                     "checked, validation is not).")
+    p.description = ("Print the canonical assembly text of a shader to stdout, its comments "
+                     "kept before or after the statements they were with (syntax is checked, "
+                     "validation is not).")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=fmt_command)
 
 
 def summary_line(shader) -> str:
     info = shader.info
-    n = len(shader.program.instructions)
+    count = plural(len(shader.program.instructions), "instruction")
+    name = escape_text(shader.filename)
     if shader.profile.is_pixel:
-        return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
+        return (f"{name}: ok ({shader.profile}, {count}, "
                 f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
                 f"{info.texture_slots}/{PS_TEXTURE_SLOTS} texture slots)")
-    return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
-            f"{info.arithmetic_slots}/{VS_SLOTS} slots)")
+    return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
 
 
 def check_command(args) -> int:

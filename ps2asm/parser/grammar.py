@@ -28,6 +28,11 @@ def grammar_candidates() -> tuple[Path, ...]:
     return (_PACKAGE / "grammars" / GRAMMAR_NAME, _PACKAGE.parent / "grammars" / GRAMMAR_NAME)
 
 
+# ``start`` parses up to the version line, ``statement_line`` one line after it (each line is
+# parsed alone, so error recovery never re-parses from the start)
+START_RULES = ("start", "statement_line")
+
+
 def grammar_path() -> Path:
     for path in grammar_candidates():
         if path.is_file():
@@ -71,7 +76,8 @@ def build_parser(directory: Path | None) -> Lark:
     # Lark logs (to its own silent-by-default logger) and carries on when the cache file is
     # unreadable, truncated or cannot be written
     return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True,
-                maybe_placeholders=False, cache=_cache_file(directory, grammar))
+                maybe_placeholders=False, start=list(START_RULES),
+                cache=_cache_file(directory, grammar + repr(START_RULES)))
 
 
 @lru_cache(maxsize=1)
