@@ -1,17 +1,18 @@
 """``ps2asm check`` and ``ps2asm fmt``."""
 from __future__ import annotations
 
+import argparse
 import sys
 
-from ..diagnostics import ShaderError
+from ..diagnostics import ShaderError, escape_text, plural
+from ..files import write_stdout
 from ..shader import load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
-def add_check_parser(sub) -> None:
-    p = sub.add_parser("check", help="parse and validate shaders",
-                       description="Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all "
-                                   "are valid; 1 with located diagnostics on stderr.")
+def configure_check(p: argparse.ArgumentParser) -> None:
+    p.description = ("Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all are valid; 1 "
+                     "with located diagnostics on stderr.")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--lenient", action="store_true",
                    help="accept what Wine's assembler accepts beyond the D3D9 docs")
@@ -19,23 +20,23 @@ def add_check_parser(sub) -> None:
     p.set_defaults(func=check_command)
 
 
-def add_fmt_parser(sub) -> None:
-    p = sub.add_parser("fmt", help="print a shader as canonical assembly",
-                       description="Print the canonical assembly text of a shader to stdout "
-                                   "(syntax is checked, validation is not).")
+def configure_fmt(p: argparse.ArgumentParser) -> None:
+    p.description = ("Print the canonical assembly text of a shader to stdout, its comments "
+                     "kept before or after the statements they were with (syntax is checked, "
+                     "validation is not).")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=fmt_command)
 
 
 def summary_line(shader) -> str:
     info = shader.info
-    n = len(shader.program.instructions)
+    count = plural(len(shader.program.instructions), "instruction")
+    name = escape_text(shader.filename)
     if shader.profile.is_pixel:
-        return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
+        return (f"{name}: ok ({shader.profile}, {count}, "
                 f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
                 f"{info.texture_slots}/{PS_TEXTURE_SLOTS} texture slots)")
-    return (f"{shader.filename}: ok ({shader.profile}, {n} instructions, "
-            f"{info.arithmetic_slots}/{VS_SLOTS} slots)")
+    return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
 
 
 def check_command(args) -> int:
@@ -48,11 +49,11 @@ def check_command(args) -> int:
             status = 1
             continue
         if not args.quiet:
-            print(summary_line(shader))
+            write_stdout(summary_line(shader) + "\n")
     return status
 
 
 def fmt_command(args) -> int:
     shader = load(args.file, validate=False)
-    sys.stdout.write(shader.text())
+    write_stdout(shader.text())
     return 0

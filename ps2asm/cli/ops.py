@@ -13,7 +13,7 @@ from ..ir.opcodes import PS_PROFILES, VS_PROFILES
 # The slot costs are grouped by stage: one cell per stage, the profiles' costs joined by '/'.
 STAGE_COLUMNS = {"vs": VS_PROFILES, "ps": PS_PROFILES}
 COLUMNS = ("mnemonic", "kind", "token", *STAGE_COLUMNS, "operands", "reads", "result", "doc")
-REGENERATE = "python -m ps2asm.cli.ops --markdown > docs/instructions.md"
+REGENERATE = "python -m ps2asm ops --markdown > docs/instructions.md"
 
 _INTRO = """\
 # Direct3D 9 shader instruction reference
@@ -32,12 +32,10 @@ from the table's other columns.
 """
 
 
-def add_ops_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("ops", help="print the instruction reference",
-                       description="Print every Direct3D 9 shader instruction from the "
-                                   "instruction table: kind, token number, slots per profile, "
-                                   "operands, what each source reads, result kind and "
-                                   "semantics.")
+def configure_ops(p: argparse.ArgumentParser) -> None:
+    p.description = ("Print every Direct3D 9 shader instruction from the instruction table: "
+                     "kind, token number, slots per profile, operands, what each source reads, "
+                     "result kind and semantics.")
     _arguments(p)
     p.set_defaults(func=ops_command)
 
@@ -120,14 +118,3 @@ def _markdown(rows) -> str:
              "|" + "---|" * len(COLUMNS)]
     lines += [cells(r) for r in rows]
     return "\n".join(lines) + "\n"
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m ps2asm.cli.ops",
-                                description="Print the instruction reference.")
-    _arguments(p)
-    return ops_command(p.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import Register, RegisterFile
+from . import resolve_profile
 from .kernels import saturate
 from .lanes import quantise_unorm8
 
@@ -37,7 +38,6 @@ def _with_defaults(vs_result, vs_shader, reg: Register, default) -> np.ndarray:
 
 def varyings(vs_result, vs_shader, profile=None) -> dict[str, np.ndarray]:
     """Pixel shader ``inputs`` for every colour and texture-coordinate varying."""
-    from . import resolve_profile
     prof, _ = resolve_profile(profile)
     out = {}
     for i in range(2):

@@ -1,5 +1,5 @@
 """The IR: what every phase after parsing reads.  Imports neither lark nor numpy."""
-from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, MODIFIER_ALIASES, SHIFT_SUFFIXES,
+from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, MODIFIER_ALIASES, SHIFT_SUFFIXES, Comment,
                     Comparison, Declaration, Definition, DefinitionKind, Dst, Instruction,
                     Predicate, Profile, Program, Register, RegisterFile, RelativeAddress,
                     SamplerType, SourceModifier, Src, Statement, Swizzle, Usage, WriteMask,

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 from ..diagnostics import Span
-from .opcodes import InstructionInfo, Opcode
+from .opcodes import INSTRUCTIONS, InstructionInfo, Opcode
 
 COMPONENTS = "xyzw"
 COLOR_COMPONENTS = "rgba"
@@ -391,7 +391,6 @@ class Instruction:
 
     @property
     def info(self) -> InstructionInfo:
-        from .opcodes import INSTRUCTIONS
         return INSTRUCTIONS[self.opcode]
 
     @property
@@ -480,10 +479,24 @@ Statement = Declaration | Definition | Instruction
 
 
 @dataclass(frozen=True)
+class Comment:
+    """A comment of the source text, kept for ``fmt``: ``anchor`` is the index of the
+    statement it precedes (or trails, if ``trailing``); -1 is the version line and
+    ``len(statements)`` the end of the program."""
+
+    text: str  # as written: "// ...", "; ..." or "/* ... */"
+    anchor: int
+    trailing: bool = False
+    blank_line_before: bool = False  # a blank line separated it from what came before
+
+
+@dataclass(frozen=True)
 class Program:
     profile: Profile
     statements: tuple[Statement, ...] = ()
     span: Span | None = field(default=None, compare=False, repr=False)
+    # Like spans, comments are not part of what a program is (parse(print(p)) == p).
+    comments: tuple[Comment, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def declarations(self) -> tuple[Declaration, ...]:

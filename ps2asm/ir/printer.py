@@ -4,24 +4,14 @@ swizzles, one statement per line.  ``parse(print_program(p)).program == p`` for 
 Fields of the other shader models print as the reference writes them: ``+`` before a
 co-issued instruction, ``(!p0.x)`` before a predicated one, ``if_gt``, ``add_x2_sat``,
 ``r0_bx2``, ``1 - r0``, ``-r0_abs``.
-"""
+
+The program's comments are written as they were, each before the statement it preceded (a
+blank line kept in front of it where there was one) or after the statement it trailed."""
 from __future__ import annotations
 
-from .nodes import (
-    SHIFT_SUFFIXES,
-    Declaration,
-    Definition,
-    DefinitionKind,
-    Dst,
-    Instruction,
-    Predicate,
-    Program,
-    RegisterFile,
-    SourceModifier,
-    Src,
-    Statement,
-    format_float32,
-)
+from .nodes import (SHIFT_SUFFIXES, Comment, Declaration, Definition, DefinitionKind, Dst,
+                    Instruction, Predicate, Program, RegisterFile, SourceModifier, Src,
+                    Statement, format_float32)
 from .opcodes import COMPARISON_STEMS
 
 _NOT_SIGN = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)  # negated with '!'
@@ -101,6 +91,27 @@ def format_statement(stmt: Statement) -> str:
 
 
 def print_program(program: Program) -> str:
-    lines = [program.profile.value]
-    lines += [format_statement(s) for s in program.statements]
+    leading: dict[int, list[Comment]] = {}
+    trailing: dict[int, list[Comment]] = {}
+    end = len(program.statements)
+    for comment in program.comments:
+        # a comment whose statement a pass removed goes to the end
+        anchor = comment.anchor if -1 <= comment.anchor < end else end
+        (trailing if comment.trailing and anchor < end else leading) \
+            .setdefault(anchor, []).append(comment)
+    lines: list[str] = []
+
+    def emit(anchor: int, text: str | None) -> None:
+        for comment in leading.get(anchor, ()):
+            if comment.blank_line_before and lines:
+                lines.append("")
+            lines.append(comment.text)
+        if text is not None:
+            after = trailing.get(anchor, ())
+            lines.append("  ".join([text, " ".join(c.text for c in after)]) if after else text)
+
+    emit(-1, program.profile.value)
+    for index, stmt in enumerate(program.statements):
+        emit(index, format_statement(stmt))
+    emit(end, None)
     return "\n".join(lines) + "\n"

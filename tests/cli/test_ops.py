@@ -1,13 +1,13 @@
 """``ps2asm ops``: the instruction reference printed from the table, and the committed page."""
 from __future__ import annotations
 
-import argparse
 import re
 from pathlib import Path
 
 import pytest
 
-from ps2asm.cli.ops import COLUMNS, REGENERATE, STAGE_COLUMNS, add_ops_parser, reference
+from ps2asm.cli import main
+from ps2asm.cli.ops import COLUMNS, REGENERATE, STAGE_COLUMNS, reference
 from ps2asm.ir import INSTRUCTIONS
 
 MNEMONICS = sorted(info.mnemonic for info in INSTRUCTIONS.values())  # if_comp for ifc
@@ -16,10 +16,7 @@ PAGE = Path(__file__).resolve().parents[2] / "docs" / "instructions.md"
 
 
 def _run(argv, capsys) -> str:
-    parser = argparse.ArgumentParser(prog="ps2asm")
-    add_ops_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(argv)
-    assert args.func(args) == 0
+    assert main(argv) == 0  # through the real command table
     return capsys.readouterr().out
 
 

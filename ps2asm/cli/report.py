@@ -4,18 +4,27 @@ Bad arguments are UsageErrors (exit 1, no traceback, via ``ps2asm.cli.main``).
 """
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
+from ..analysis.accuracy import accuracy_report, scene_workload, shader_workload
+from ..analysis.engines import all_engines
+from ..analysis.extremes import extreme_cases
+from ..analysis.plots import error_vs_time, stability_heatmap
+from ..analysis.stability import SweepConfig, sweep
+from ..analysis.tables import accuracy_rich, extremes_rich, kinds_rich, stability_rich
 from ..diagnostics import UsageError
+from ..files import CheckedStdout, check_output_path, write_text
+from ..shader import load
+from .run import gather_inputs
 
 DEFAULT_SHADER = "shaders/hologram.psh"
 
 
-def add_report_parser(sub) -> None:
-    p = sub.add_parser("report", help="numerical reports: error against run time, stability",
-                       description="Numerical reports: how wrong each engine and precision "
-                                   "is, what it costs, and where the hologram mapping breaks.")
+def configure_report(p: argparse.ArgumentParser) -> None:
+    p.description = ("Numerical reports: how wrong each engine and precision is, what it costs, "
+                     "and where the hologram mapping breaks.")
     rsub = p.add_subparsers(dest="report", metavar="REPORT")
     rsub.required = True
 
@@ -65,25 +74,32 @@ def add_report_parser(sub) -> None:
 def _console():
     """Rich console; wide when piped, so the tables stay readable in files and CI logs."""
     import sys
+
     from rich.console import Console
-    return Console(width=None if sys.stdout.isatty() else 220)
+    # a failed write (a full disk) is `<stdout>: error: …` and exit 1
+    return Console(file=CheckedStdout(), width=None if sys.stdout.isatty() else 220)
 
 
 def _png(path, what):
     if path is not None and Path(path).suffix.lower() != ".png":
         raise UsageError(what, f"the figure is a PNG: give FILE.png, not {path!r}")
+    if path is not None:
+        check_output_path(path)
+
+
+def _json(path) -> None:
+    """A --json path that can never be written fails before the report runs."""
+    if path is not None:
+        check_output_path(path)
 
 
 def _write_json(path, data) -> None:
-    from ..cli.files import write_text_atomic
-    write_text_atomic(path, json.dumps(data, indent=1, default=str) + "\n")
+    write_text(path, json.dumps(data, indent=1, default=str) + "\n")
 
 
-def accuracy_command(args) -> int:
-    from .accuracy import accuracy_report, scene_workload, shader_workload
-    from .engines import all_engines
-    from .tables import accuracy_rich
+def accuracy_command(args: argparse.Namespace) -> int:
     _png(args.plot, "--plot")
+    _json(args.json)
     if args.repeat < 1:
         raise UsageError("--repeat", f"must be at least 1, got {args.repeat}")
     target = Path(args.target)
@@ -96,8 +112,6 @@ def accuracy_command(args) -> int:
     else:
         if args.view is not None:
             raise UsageError("--view", "only a scene has views")
-        from ..cli.run import gather_inputs
-        from ..shader import load
         shader = load(target)
         inputs, constants, textures = gather_inputs(args, shader)
         work = shader_workload(shader, inputs, constants, textures)
@@ -110,12 +124,11 @@ def accuracy_command(args) -> int:
         _write_json(args.json, report)
         console.print(f"wrote {args.json}")
     if args.plot:
-        from .plots import error_vs_time
         console.print(f"wrote {error_vs_time(report, args.plot)}")
     return 0
 
 
-def parse_ns(text: str | None):
+def parse_ns(text: str | None) -> tuple[int, ...] | None:
     if text is None:
         return None
     out = []
@@ -130,12 +143,9 @@ def parse_ns(text: str | None):
     return tuple(sorted(set(out)))
 
 
-def stability_command(args) -> int:
-    from ..shader import load
-    from .extremes import extreme_cases
-    from .stability import SweepConfig, sweep
-    from .tables import extremes_rich, kinds_rich, stability_rich
+def stability_command(args: argparse.Namespace) -> int:
     _png(args.heatmap, "--heatmap")
+    _json(args.json)
     config = SweepConfig.quick() if args.quick else SweepConfig()
     ns = parse_ns(args.n)
     if ns:
@@ -160,6 +170,5 @@ def stability_command(args) -> int:
         _write_json(args.json, {"stability": result, "extremes": extremes})
         console.print(f"wrote {args.json}")
     if args.heatmap:
-        from .plots import stability_heatmap
         console.print(f"wrote {stability_heatmap([result], args.heatmap)}")
     return 0

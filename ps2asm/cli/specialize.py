@@ -1,18 +1,21 @@
 """``ps2asm specialize SHADER [-c cN=x,y,z,w]... [--consume oC0.rgb] [--scene FILE]``."""
 from __future__ import annotations
 
-import sys
+import argparse
 
 from ..diagnostics import UsageError
+from ..files import write_stdout
+from ..passes.specialize import specialize
+from ..scene import load_scene
+from ..shader import load
 
 
-def add_specialize_parser(sub) -> None:
-    p = sub.add_parser("specialize", help="specialise a shader for known constants",
-                       description="Fold the given constants into the shader, drop what the "
-                                   "consumed outputs do not need, print the specialised "
-                                   "assembly and a before/after table. The result computes "
-                                   "bit-identical consumed outputs in every precision and "
-                                   "profile.")
+def configure_specialize(p: argparse.ArgumentParser) -> None:
+    p.description = ("Fold the given constants into the shader, drop what the "
+                     "consumed outputs do not need, print the specialised "
+                     "assembly and a before/after table. The result computes "
+                     "bit-identical consumed outputs in every precision and "
+                     "profile.")
     p.add_argument("shader", metavar="SHADER")
     p.add_argument("-c", "--constant", action="append", default=[], metavar="cN=x,y,z,w",
                    help="a known constant (c#, i# or b#), repeatable")
@@ -56,7 +59,6 @@ def _texture(text: str):
 
 
 def _from_scene(path, shader):
-    from ..scene import load_scene
     scene = load_scene(path)
     stage = getattr(scene, "pixel" if shader.profile.is_pixel else "vertex", None)
     constants = dict(getattr(stage, "constants", None) or {})
@@ -66,9 +68,7 @@ def _from_scene(path, shader):
     return constants, (",".join(consume) if consume else None), textures
 
 
-def specialize_command(args) -> int:
-    from ..shader import load
-    from .specialize import specialize
+def specialize_command(args: argparse.Namespace) -> int:
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
     constants, consume, textures = {}, None, {}
@@ -80,6 +80,5 @@ def specialize_command(args) -> int:
     textures.update(dict(_texture(t) for t in args.texture))
     result = specialize(shader, constants=constants or None,
                         consume=args.consume or consume, textures=textures or None)
-    sys.stdout.write(result.text())
-    sys.stdout.write("\n" + result.table())
+    write_stdout(result.text() + "\n" + result.table())
     return 0
