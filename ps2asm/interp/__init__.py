@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..ir import Program, RegisterFile
+from ..ir import Program, RegisterFile, require
 from ..numerics.formats import get_format
 from ..numerics.profiles import get_profile
 from .engine import Plan
@@ -51,7 +51,6 @@ def run(shader, inputs=None, constants=None, textures=None, *, precision=None, p
         raise UsageError("shader", f"expected a ps2asm.Shader, got {type(shader).__name__}")
     if shader.info is None:
         raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
-    from ..ir.profiles import require
     require("interpreter", shader.program)
     prof, formats = resolve_profile(profile, precision)
     args = check_arguments(shader, inputs, constants, textures, trace, target_format, shape)

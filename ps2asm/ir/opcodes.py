@@ -19,10 +19,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # nodes.py imports this module
-    from .nodes import Instruction
 
 
 class Opcode(StrEnum):
@@ -537,7 +533,7 @@ def components_read(info: InstructionInfo, src_index: int, dst_mask_components: 
     return tuple("xyzw".index(ch) for ch in spec)
 
 
-def undefined_after(ins: Instruction) -> tuple:
+def undefined_after(ins) -> tuple:
     """(register, component) pairs ``ins`` leaves undefined, beyond what it writes: the
     ``clobbers_srcs`` registers whole, and ``undefined_dst`` components outside its mask."""
     info = INSTRUCTIONS[ins.opcode]

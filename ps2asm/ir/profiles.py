@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..diagnostics import Diagnostic, ShaderError
 from .nodes import Profile, Program, SourceModifier
 
 P = Profile
@@ -164,6 +165,5 @@ def require(engine: str, program: Program) -> None:
     """Raise ShaderError (rule ``unsupported-profile``, at the program) unless ``engine``
     handles ``program``'s profile."""
     if not supports(engine, program.profile):
-        from ..diagnostics import Diagnostic, ShaderError
         raise ShaderError(Diagnostic(unsupported_message(engine, program.profile),
                                      getattr(program, "span", None), "unsupported-profile"))

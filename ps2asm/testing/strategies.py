@@ -41,6 +41,7 @@ from ..ir import (FULL_MASK, INSTRUCTIONS, IDENTITY, TEXTURE_LOOKUPS, Declaratio
                   DefinitionKind, Dst, Instruction, Kind, Opcode, Profile, Program, Register,
                   RegisterFile, RelativeAddress, Result, Role, SamplerType, Src, Swizzle, Usage,
                   WriteMask, components_read, to_float32, undefined_after)
+from ..ir.profiles import supports, unsupported_message
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 R = RegisterFile
@@ -94,7 +95,6 @@ def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool
         prof = Profile(str(profile))
     except ValueError:
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
-    from ..ir.profiles import supports, unsupported_message
     if not supports("validator", prof):  # drawn programs must validate
         raise UsageError("profile", unsupported_message("validator", prof))
     if not isinstance(max_instructions, int) or max_instructions < 0:
