@@ -9,13 +9,19 @@ Rules (sm2-reference §6.4): ``rep`` runs its body i#.x times (0 runs it never);
 sets aL = i#.y, runs i#.x times and adds i#.z after each pass (a separate counter, so a
 step other than 1 works); ``call`` runs from ``label l#`` to that routine's ``ret``; the
 first top-level ``ret`` (or the end of the program) ends ``main``.
+
+The executed-instruction cap (``MAX_EXECUTED``) counts every instruction the walk visits,
+flow instructions included, and every pass of a loop (its ``endrep``/``endloop``), so a
+loop with an empty body, a false ``if`` or a call to an empty routine still reaches it.
+Exceeding it raises a ShaderError located at the outermost loop that was running.
 """
 from __future__ import annotations
 
-from ..diagnostics import UsageError
+from ..diagnostics import Diagnostic, ShaderError
 from ..ir import Instruction, Opcode
 
-# D3D9 caps the executed instruction count (MaxVShaderInstructionsExecuted >= 65535)
+# D3D9 caps the executed instruction count (MaxVShaderInstructionsExecuted >= 65535);
+# here every visited instruction and every loop pass counts one
 MAX_EXECUTED = 65535
 
 FLOW_OPCODES = frozenset({
@@ -59,11 +65,20 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
     """
     closers, elses, labels = _match_blocks(instructions)
     out: list[tuple[int, int | None]] = []
+    executed = 0
+    loops: list[int] = []   # the loops (and calls) being run, outermost first
+
+    def count(pc: int):
+        nonlocal executed
+        executed += 1
+        if executed > MAX_EXECUTED:
+            _over_cap(instructions[loops[0] if loops else pc])
 
     def run(pc: int, stop: int, aL):
         while pc < stop:
             ins = instructions[pc]
             op = ins.opcode
+            count(pc)
             if op is Opcode.IF:
                 end = closers[pc]
                 alt = elses.get(pc)
@@ -74,17 +89,23 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
                 pc = end + 1
             elif op is Opcode.REP:
                 end = closers[pc]
-                count = ints.get(ins.srcs[0].register.index, (0, 0, 0, 0))[0]
-                for _ in range(max(0, int(count))):
+                passes = ints.get(ins.srcs[0].register.index, (0, 0, 0, 0))[0]
+                loops.append(pc)
+                for _ in range(max(0, int(passes))):
                     run(pc + 1, end, aL)
+                    count(end)
+                loops.pop()
                 pc = end + 1
             elif op is Opcode.LOOP:
                 end = closers[pc]
-                count, start, step = ints.get(ins.srcs[1].register.index, (0, 0, 0, 0))[:3]
+                passes, start, step = ints.get(ins.srcs[1].register.index, (0, 0, 0, 0))[:3]
                 counter = int(start)
-                for _ in range(max(0, int(count))):
+                loops.append(pc)
+                for _ in range(max(0, int(passes))):
                     run(pc + 1, end, counter)
+                    count(end)
                     counter += int(step)
+                loops.pop()
                 pc = end + 1
             elif op in (Opcode.CALL, Opcode.CALLNZ):
                 if op is Opcode.CALL or _bool(ins.srcs[1], bools):
@@ -100,9 +121,6 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
             else:
                 if op not in FLOW_OPCODES:
                     out.append((pc, aL))
-                    if len(out) > MAX_EXECUTED:
-                        raise UsageError("constants", "with these i#/b# values the program executes "
-                                         f"more than {MAX_EXECUTED} instructions")
                 pc += 1
 
     try:
@@ -110,3 +128,11 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
     except _Return:
         pass
     return out
+
+
+def _over_cap(ins: Instruction):
+    raise ShaderError(Diagnostic(
+        f"with these i#/b# values the program executes more than {MAX_EXECUTED} instructions "
+        "(every instruction and every loop pass counts; the limit is "
+        f"MaxVShaderInstructionsExecuted), here in this {ins.opcode.value}", ins.span,
+        "executed-limit"))

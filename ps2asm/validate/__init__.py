@@ -8,7 +8,7 @@ Rule names (``RULES`` holds a one-line description of each):
 
 * statements: ``statement-order``, ``declaration``, ``duplicate-declaration``,
   ``sampler-dimension``, ``definition-register``, ``definition-values``,
-  ``definition-profile``, ``ps-defb``
+  ``definition-profile``, ``definition-range``, ``ps-defb``
 * operands: ``instruction-profile``, ``operand-count``, ``register-type``, ``register-index``,
   ``label-range``, ``undeclared-register``, ``input-component``, ``texture-coordinate-count``,
   ``destination-temp``, ``destination-aliases-source``, ``write-mask``, ``scalar-mask``,

@@ -19,6 +19,7 @@ RULES: dict[str, str] = {
     "definition-register": "def writes c#, defi writes i#, defb writes b#",
     "definition-values": "def takes 4 floats, defi 4 integers, defb one boolean",
     "definition-profile": "defi is a vs_2_0 statement",
+    "definition-range": "defi: count (x) and start (y) 0..255, step (z) -128..127",
     "ps-defb": "defb is a vs_2_0 statement (the native assembler accepts it in ps_2_0)",
     # instructions and operands
     "instruction-profile": "the instruction exists in this profile",

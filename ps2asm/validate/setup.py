@@ -134,4 +134,19 @@ def check_definition(d: Definition, pos: int, profile: Profile, rep: Reporter) -
         want_text = "one boolean (true or false)"
     if not ok:
         rep.report("definition-values", f"{d.kind.value} takes {want_text}", span, d, pos)
+    elif d.kind is DefinitionKind.INT:
+        ok = _check_loop_ranges(d, pos, rep)
     return ok
+
+
+# i# ranges of loop/rep (sm2-reference §6.4, from the D3D9 docs of loop-vs and rep-vs)
+_LOOP_RANGES = (("count (x)", 0, 255), ("start (y)", 0, 255), ("step (z)", -128, 127))
+
+
+def _check_loop_ranges(d: Definition, pos: int, rep: Reporter) -> bool:
+    for value, (name, low, high) in zip(d.values, _LOOP_RANGES):
+        if not low <= value <= high:
+            rep.report("definition-range", f"the {name} of defi {d.register} must be "
+                       f"{low}..{high}, got {value}", d.span, d, pos)
+            return False
+    return True

@@ -66,3 +66,50 @@ def test_mova_rounds_half_away_from_zero():
     consts = {f"c{k}": (k - 10,) * 4 for k in range(0, 20)}
     out = ps2asm.parse(text).run(inputs={"v0": x}, constants=consts)["oD0"]
     assert out[0].tolist() == [1, -1, 2, -3]
+
+
+# -- the executed-instruction cap counts every pass, whatever the body holds ---------------
+from ps2asm.diagnostics import ShaderError  # noqa: E402
+from ps2asm.interp.flow import MAX_EXECUTED, schedule  # noqa: E402
+
+CAP_BODIES = {
+    "empty rep": "rep i0\nendrep\n",
+    "false if": "rep i0\nif b0\nmov r0, v0\nendif\nendrep\n",
+    "empty routine": "rep i0\ncall l1\nendrep\nmov oPos, v0\nret\nlabel l1\nret",
+    "empty loop": "loop aL, i0\nendloop\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(CAP_BODIES))
+def test_cap_counts_every_pass_of_an_empty_body(name):
+    import time
+    body = CAP_BODIES[name]
+    text = "vs_2_0\ndcl_position v0\n" + (body if "ret" in body else body + "mov oPos, v0\n")
+    instructions = ps2asm.parse(text).program.instructions
+    start = time.perf_counter()
+    with pytest.raises(ShaderError) as err:
+        schedule(instructions, {0: (2_147_483_647, 0, 0, 0)}, {0: False})
+    assert time.perf_counter() - start < 5
+    diag = err.value.diagnostics[0]
+    assert diag.rule == "executed-limit" and diag.span.line == 3   # the rep/loop line
+    assert str(MAX_EXECUTED) in diag.message
+
+
+def test_cap_counts_flow_instructions_and_passes():
+    # rep with an empty body: rep + N endrep passes + mov  -> N + 2 counted
+    text = "vs_2_0\ndcl_position v0\nrep i0\nendrep\nmov oPos, v0\n"
+    instructions = ps2asm.parse(text).program.instructions
+    assert len(schedule(instructions, {0: (MAX_EXECUTED - 2, 0, 0, 0)}, {})) == 1
+    with pytest.raises(ShaderError):
+        schedule(instructions, {0: (MAX_EXECUTED - 1, 0, 0, 0)}, {})
+
+
+def test_calls_in_a_rep_over_the_cap_are_a_located_error():
+    # 255 passes x 12 calls x 24 instructions = 73440 > 65535: a valid vs_2_0 program
+    routine = "add r0, r0, c1\n" * 23
+    text = ("vs_2_0\ndef c1, 1, 0, 0, 0\ndefi i0, 255, 0, 0, 0\ndcl_position v0\nmov r0, c0\n"
+            "rep i0\n" + "call l1\n" * 12 + "endrep\nmov oPos, r0\nret\nlabel l1\n" + routine
+            + "ret\n")
+    with pytest.raises(ShaderError) as err:
+        ps2asm.parse(text, "calls.vsh").run(inputs={"v0": np.zeros((2, 4))})
+    assert err.value.diagnostics[0].span.line == 6

@@ -50,6 +50,7 @@ CASES: list[tuple[str, str, str]] = [
     ("sampler-dimension", ps("dcl_2d s0"), ps("@dcl s0")),
     ("definition-register", vs("defi i0, 1, 0, 0, 0"), vs("@defi c0, 1, 0, 0, 0")),
     ("definition-profile", vs("defi i0, 1, 0, 0, 0"), ps("@defi i0, 1, 0, 0, 0")),
+    ("definition-range", vs("defi i0, 255, 255, -128, 0"), vs("@defi i0, 256, 0, 1, 0")),
     ("ps-defb", vs("defb b0, true"), ps("@defb b0, true")),
     ("instruction-profile", vs("dcl_position v0", "slt r0, v0, c0"), ps("@slt r0, c0, c0")),
     ("register-type", ps("mov r0, c0"), vs("dcl_position v0", "mov r0, @b0")),
