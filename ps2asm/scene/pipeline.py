@@ -22,6 +22,7 @@ class ViewImage:
     color: np.ndarray  # (H, W, 4) float32, the render target after quantisation
     covered: np.ndarray  # (H, W) bool: rasterised and not killed
     seconds: float
+    dropped: int = 0  # triangles dropped for an inf/NaN position (as D3D9 drops them)
 
 
 def quantize(color: np.ndarray, target_format: str) -> np.ndarray:
@@ -134,4 +135,4 @@ def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, pr
             killed[covered] = res.killed
         covered &= ~killed
     color = quantize(color, scene.target_format)
-    return ViewImage(color, covered, time.perf_counter() - t0)
+    return ViewImage(color, covered, time.perf_counter() - t0, frags.dropped)

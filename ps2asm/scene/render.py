@@ -142,6 +142,7 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
         "specialized": specialize,
         "specialization": {stage: res.table() for stage, res in prepared.specialization},
         "interp_seconds_per_view": float(np.median([v.seconds for _, v in interp_imgs])),
+        "dropped_triangles": sum(v.dropped for _, v in interp_imgs),
         "gl_seconds_per_view": (float(np.median([v.seconds for _, v in gl_imgs]))
                                 if gl_imgs else None),
         "gl_renderer": gl_render.renderer if gl_render is not None else None,
@@ -166,6 +167,9 @@ def format_summary(summary: dict) -> str:
     lines.append(f"time per view: interpreter {summary['interp_seconds_per_view'] * 1e3:.1f} ms"
                  + (f", GL {summary['gl_seconds_per_view'] * 1e3:.1f} ms "
                     f"({summary['gl_renderer']})" if summary["gl_seconds_per_view"] else ""))
+    if summary.get("dropped_triangles"):
+        lines.append(f"dropped triangles (inf/NaN positions, summed over the views): "
+                     f"{summary['dropped_triangles']}")
     if summary["agreement"]:
         a = summary["agreement"]
         lines.append(
