@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span
+from .nesting import MAX_DEPTH, TOML_STRINGS, too_deep_at
 
 FILTERS = ("point", "linear")
 MIP_FILTERS = ("none", "point", "linear")
@@ -166,7 +167,7 @@ class _Reader:
             return default
         value = table[key]
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
+            value = float(value) if abs(value) < 2 ** 1000 else math.inf
         if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
             self.error(path, f"expected {_kind_name(kind)}, got {type(value).__name__} {value!r}")
             return default
@@ -175,7 +176,8 @@ class _Reader:
             return default
         return value
 
-    def vector(self, table: dict, path: str, n: int, default=None, *, lo=1):
+    def vector(self, table: dict, path: str, n: int, default=None, *, lo=1, finite=False):
+        """A list of numbers; ``finite``: no inf or nan (constants may hold them)."""
         key = path.rpartition(".")[2]
         if key not in table:
             return default
@@ -184,7 +186,30 @@ class _Reader:
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
             self.error(path, f"expected a list of {lo}..{n} numbers, got {value!r}")
             return default
-        return tuple(float(v) for v in value)
+        try:
+            out = tuple(float(v) for v in value)
+        except OverflowError:  # an integer beyond float range
+            self.error(path, f"expected finite numbers, got {value!r}")
+            return default
+        if finite and not all(map(math.isfinite, out)):
+            self.error(path, f"expected finite numbers, got {value!r}")
+            return default
+        return out
+
+    def number(self, table: dict, path: str, default: float, *, low=-math.inf, high=math.inf,
+               open_low=False, open_high=False) -> float:
+        """A finite number in [low, high] (an open end excludes the bound itself)."""
+        value = self.get(table, path, float, default)
+        if not isinstance(value, float):
+            return default
+        inside = math.isfinite(value) and (low < value if open_low else low <= value) and \
+            (value < high if open_high else value <= high)
+        if not inside:
+            lb, hb = ("(" if open_low else "["), (")" if open_high else "]")
+            self.error(path, f"expected a finite number in {lb}{_num(low)}, {_num(high)}{hb}, "
+                       f"got {value!r}")
+            return default
+        return value
 
     def table(self, parent: dict, path: str, *, required=False) -> dict:
         key = path.rpartition(".")[2]
@@ -204,6 +229,10 @@ class _Reader:
             if key not in known:
                 self.error(f"{path}.{key}" if path else key,
                            f"unknown key (expected one of {', '.join(sorted(known))})")
+
+
+def _num(v: float) -> str:
+    return f"{v:g}" if math.isfinite(v) else ("-inf" if v < 0 else "inf")
 
 
 def _kind_name(kind) -> str:
@@ -291,12 +320,53 @@ def _register_index(r: _Reader, table: dict, path: str, default: str | None):
     return int(m.group(1))
 
 
+def _check_views(r: _Reader, camera: Camera, sweep: Sweep | None, cam: dict,
+                 sw: dict) -> None:
+    """Every view needs an eye away from the target and an up vector off the view axis
+    (look_at divides by both)."""
+    probe = Scene(Path("."), "", 1, 1, "rgba8", (0, 0, 0, 1), (), None, None, 0, None, {},
+                  camera, sweep)
+    eye_key = "camera.eye" if "eye" in cam else "camera.distance"
+    up_key = "camera.up"
+    views = [("of the camera", camera.eye, eye_key, up_key)]
+    if sweep is not None:
+        sweep_key = "sweep." + next((k for k in ("from", "to", "axis") if k in sw), "steps")
+        views += [(f"{label} of the sweep", eye, eye_key, sweep_key)
+                  for label, eye in probe.eyes()]
+    up_norm = math.hypot(*camera.up)
+    if up_norm == 0:
+        r.error(up_key, "expected a non-zero up vector")
+        return
+    for label, eye, eye_key, up_key in views:
+        view = [t - e for t, e in zip(camera.target, eye)]
+        dist = math.hypot(*view)
+        if not dist > 1e-9 * max(1.0, *map(abs, camera.target)):
+            r.error(eye_key, f"the eye {_vec(eye)} is at the target {_vec(camera.target)}")
+            return
+        cx = view[1] * camera.up[2] - view[2] * camera.up[1]
+        cy = view[2] * camera.up[0] - view[0] * camera.up[2]
+        cz = view[0] * camera.up[1] - view[1] * camera.up[0]
+        if math.hypot(cx, cy, cz) <= 1e-6 * dist * up_norm:
+            r.error(up_key, f"up {_vec(camera.up)} is parallel to the view direction of the "
+                    f"view {label} (eye {_vec(eye)}, target {_vec(camera.target)})")
+            return
+
+
+def _vec(v) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+
+
 def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) -> Scene:
     """Parse and check a scene; raises ShaderError with every problem found."""
     source = SourceFile(filename, text)
     base = base or Path(filename).resolve().parent
     try:
         doc = tomllib.loads(text)
+    except RecursionError:
+        at = too_deep_at(text, TOML_STRINGS)
+        span = None if at is None else Span(source, at, at + 1)
+        raise ShaderError(Diagnostic(f"not valid TOML: nested more than {MAX_DEPTH} deep", span,
+                                     rule="scene-syntax", filename=filename)) from None
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
@@ -340,23 +410,28 @@ def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) 
             mesh = {**mesh, "file": str(mpath)}
     else:
         r.get(mesh, "mesh.kind", str, "quad", choices=("quad",))
-        r.vector(mesh, "mesh.size", 2, lo=2)
+        size = r.vector(mesh, "mesh.size", 2, lo=2, finite=True)
+        if size is not None and not all(v > 0 for v in size):
+            r.error("mesh.size", f"expected two sizes > 0, got {list(size)}")
     cam = r.table(doc, "camera")
     r.unknown(cam, "camera", {"eye", "distance", "angle", "target", "up", "fov_y", "near",
                               "far"})
-    target = r.vector(cam, "camera.target", 3, (0.0, 0.0, 0.0), lo=3)
+    target = r.vector(cam, "camera.target", 3, (0.0, 0.0, 0.0), lo=3, finite=True)
     if "eye" in cam:
-        eye_pos = r.vector(cam, "camera.eye", 3, (0.0, 0.0, 3.0), lo=3)
+        eye_pos = r.vector(cam, "camera.eye", 3, (0.0, 0.0, 3.0), lo=3, finite=True)
     else:
-        dist = r.get(cam, "camera.distance", float, 3.0)
-        ang = math.radians(r.get(cam, "camera.angle", float, 0.0))
+        dist = r.number(cam, "camera.distance", 3.0, low=0, open_low=True)
+        ang = math.radians(r.number(cam, "camera.angle", 0.0))
         eye_pos = (target[0] + dist * math.sin(ang), target[1], target[2] + dist * math.cos(ang))
-    near = r.get(cam, "camera.near", float, 0.1)
-    far = r.get(cam, "camera.far", float, 100.0)
-    if not 0 < near < far:
+    near = r.number(cam, "camera.near", 0.1, low=0, open_low=True)
+    far = r.number(cam, "camera.far", 100.0, low=0, open_low=True)
+    if not near < far:
         r.error("camera.near", f"expected 0 < near < far, got near={near}, far={far}")
-    camera = Camera(eye_pos, target, r.vector(cam, "camera.up", 3, (0.0, 1.0, 0.0), lo=3),
-                    r.get(cam, "camera.fov_y", float, 45.0), near, far)
+    # a perspective needs 0 < fov < 180 degrees (tan(fov / 2) finite and > 0)
+    camera = Camera(eye_pos, target,
+                    r.vector(cam, "camera.up", 3, (0.0, 1.0, 0.0), lo=3, finite=True),
+                    r.number(cam, "camera.fov_y", 45.0, low=0, high=180, open_low=True,
+                             open_high=True), near, far)
     sweep = None
     if "sweep" in doc:
         sw = r.table(doc, "sweep")
@@ -366,9 +441,11 @@ def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) 
         if not 1 <= steps <= 256:
             r.error("sweep.steps", f"expected 1 .. 256 views, got {steps}")
         sweep = Sweep(r.get(sw, "sweep.axis", str, "y", choices=("x", "y")),
-                      r.get(sw, "sweep.from", float, -60.0), r.get(sw, "sweep.to", float, 60.0),
-                      steps)
-    clear = r.vector(s, "scene.clear", 4, (0.0, 0.0, 0.0, 1.0), lo=4)
+                      r.number(sw, "sweep.from", -60.0, low=-3600, high=3600),
+                      r.number(sw, "sweep.to", 60.0, low=-3600, high=3600), steps)
+    if not r.errors:
+        _check_views(r, camera, sweep, cam, doc.get("sweep") if sweep is not None else {})
+    clear = r.vector(s, "scene.clear", 4, (0.0, 0.0, 0.0, 1.0), lo=4, finite=True)
     scene = None
     if not r.errors:
         scene = Scene(

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..diagnostics import Diagnostic, ShaderError
+from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span
+from .nesting import MAX_DEPTH, too_deep_at
 
 
 @dataclass(frozen=True)
@@ -43,19 +44,31 @@ def _pad4(rows) -> np.ndarray:
     arr = np.asarray(rows, np.float64)
     out = np.tile(np.array([0, 0, 0, 1], np.float64), (len(arr), 1))
     out[:, :arr.shape[1]] = arr
-    return out.astype(np.float32)
+    with np.errstate(over="ignore"):   # beyond float32 is inf, as a vertex buffer holds it
+        return out.astype(np.float32)
 
 
 def load_mesh_file(path) -> Mesh:
     path = Path(path)
 
-    def fail(msg):
-        raise ShaderError(Diagnostic(msg, filename=str(path), rule="mesh"))
+    def fail(msg, offset=None):
+        span = None if offset is None else Span(SourceFile(str(path), text), offset, offset + 1)
+        raise ShaderError(Diagnostic(msg, span, filename=str(path), rule="mesh"))
 
+    text = ""
     try:
-        doc = json.loads(path.read_text())
+        text = path.read_text()
     except (OSError, ValueError) as exc:
         fail(f"cannot read mesh file: {exc}")
+    deep = too_deep_at(text)
+    if deep is not None:
+        fail(f"nested more than {MAX_DEPTH} deep", deep)
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        fail(f"not valid JSON: {exc.msg}", min(exc.pos, max(len(text) - 1, 0)))
+    except ValueError as exc:   # e.g. an integer of too many digits
+        fail(f"not valid JSON: {exc}")
     if not isinstance(doc, dict) or not isinstance(doc.get("vertices"), dict):
         fail("a mesh file is a JSON object with 'vertices' {v#: [[...], ...]} and 'triangles'")
     verts = {}
@@ -63,23 +76,26 @@ def load_mesh_file(path) -> Mesh:
     for name, rows in doc["vertices"].items():
         try:
             arr = np.asarray(rows, np.float64)
-        except (TypeError, ValueError):
-            fail(f"vertices.{name}: expected a list of number lists")
+        except (TypeError, ValueError, OverflowError):
+            fail(f"vertices.{name}: expected a list of number lists (numbers of float range)")
         if arr.ndim != 2 or not 1 <= arr.shape[1] <= 4:
             fail(f"vertices.{name}: expected rows of 1 to 4 numbers, got shape {arr.shape}")
         if n is not None and len(arr) != n:
             fail(f"vertices.{name}: {len(arr)} vertices, but others have {n}")
         n = len(arr)
         verts[name] = _pad4(arr)
-    try:
-        tris = np.asarray(doc.get("triangles"), np.int64)
-    except (TypeError, ValueError):
+    rows = doc.get("triangles")
+    if n is None or not isinstance(rows, list) or not all(
+            isinstance(r, list) and len(r) == 3 for r in rows):
         fail("triangles: expected a list of [i, j, k] index triples")
-    if n is None or tris.ndim != 2 or tris.shape[1] != 3:
-        fail("triangles: expected a list of [i, j, k] index triples")
-    if tris.size and (tris.min() < 0 or tris.max() >= n):
-        fail(f"triangles: indices must lie in 0 .. {n - 1}")
-    return Mesh(verts, tris)
+    # checked as Python integers: an index like 10**30 does not fit int64
+    for k, tri in enumerate(rows):
+        for i in tri:
+            if isinstance(i, bool) or not isinstance(i, int):
+                fail(f"triangles[{k}]: expected integer indices, got {i!r}")
+            if not 0 <= i < n:
+                fail(f"triangles[{k}]: index {i} outside 0 .. {n - 1}")
+    return Mesh(verts, np.array(rows, np.int64).reshape(-1, 3))
 
 
 def mesh_for(spec: dict) -> Mesh:
