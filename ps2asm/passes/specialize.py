@@ -2,7 +2,8 @@
 
 Passes, in order: static flow (``fold_flow``), constant propagation and folding (``fold``),
 dead-code elimination with write-mask narrowing (``dce``; unused texture lookups go here),
-then removal of unused declarations and definitions (``cleanup``).  The result is validated.
+then removal of unused declarations and definitions (``cleanup``).  The result is validated
+(with lenient=True when the input was: it may keep what the relaxed rules allow).
 """
 from __future__ import annotations
 
@@ -62,9 +63,9 @@ class SpecializeResult:
         return print_program(self.program)
 
 
-def _validate(program: Program):
+def _validate(program: Program, lenient: bool = False):
     from ..validate import validate
-    return validate(program)
+    return validate(program, lenient=lenient)
 
 
 def _legacy_only(profile_rules) -> bool:
@@ -127,7 +128,9 @@ def specialize(program_or_shader, *, constants=None, consume=None, textures=None
     st = cleanup(st, pool, floats, ints, bools)
     new = flatten(st, program.span)
     try:
-        new_info = _validate(new)
+        # held to the rules the input was: a shader loaded with lenient=True may rely on
+        # relaxed rules (two c# in one instruction, _sat on oC0), and so may its result
+        new_info = _validate(new, lenient=info.lenient)
     except Exception as exc:  # a bug in a pass, not the user's fault: say so plainly
         raise RuntimeError(f"internal error: the specialised program is invalid:\n{exc}") from exc
     return SpecializeResult(new, Stats.of(info), Stats.of(new_info), new_info)
