@@ -1,6 +1,10 @@
 """Building a texture's stored levels: shape checks, format conversion, D3D9 channel
 defaults and box-filtered mip chains.  Every level comes out as (L, H, W, 4) in the storage
-dtype (uint8, float16 or float32), L = 1 for 2d, 6 for cube, D for volume textures.
+dtype (uint8, float16 or float32), L = 1 for 2d, 6 for cube, D for volume textures, as a view
+into one store that holds the whole chain.
+
+Memory: the store is the only full-size array (RGBA8: 4 bytes per texel, 4/3 of that with
+mips); conversion and mip filtering work in float64 bands of at most ``BAND_BYTES``.
 """
 from __future__ import annotations
 
@@ -83,30 +87,66 @@ def fill_channels(arr: np.ndarray, fmt: str) -> np.ndarray:
     return out
 
 
-def _box_axis(a: np.ndarray, axis: int) -> np.ndarray:
-    """Halve one axis (to max(1, n // 2)) with an exact box filter (fractional weights if odd)."""
-    n = a.shape[axis]
-    m = max(1, n // 2)
-    if m == n:
-        return a
-    # Output texel i covers source range [i*n/m, (i+1)*n/m): weight = overlap length * m/n.
+BAND_BYTES = 32 << 20   # float64 working set of one band of rows (conversion, mip filter)
+
+
+def _band_rows(row_bytes: int) -> int:
+    return max(1, BAND_BYTES // max(1, row_bytes))
+
+
+def _box_taps(n: int, m: int):
+    """The exact box filter from n texels to m = max(1, n // 2): output texel i covers the
+    source range [i n/m, (i + 1) n/m) and weighs each source texel by its overlap times m/n.
+    Returns (m, K) source indices and weights, K <= 3 taps (unused taps weigh 0)."""
     edges = np.arange(m + 1, dtype=np.float64) * n / m
-    src = np.arange(n, dtype=np.float64)
-    overlap = np.clip(np.minimum(edges[1:, None], src[None, :] + 1)
-                      - np.maximum(edges[:-1, None], src[None, :]), 0.0, None)
-    weights = overlap * (m / n)
-    return np.moveaxis(np.tensordot(weights, np.moveaxis(a, axis, 0), axes=(1, 0)), 0, axis)
+    first = np.floor(edges[:-1]).astype(np.int64)
+    k = 3 if n % m else n // m
+    src = np.minimum(first[:, None] + np.arange(k), n - 1)
+    overlap = np.clip(np.minimum(edges[1:, None], src + 1.0) - np.maximum(edges[:-1, None], src),
+                      0.0, None)
+    overlap[:, 1:][src[:, 1:] == src[:, :-1]] = 0.0   # a tap clipped onto the last texel
+    return src, overlap * (m / n)
 
 
-def _next_level(level: np.ndarray, kind: str) -> np.ndarray:
-    """A box-filtered level below ``level`` ((L, H, W, 4) in storage dtype)."""
-    a = level.astype(np.float64)
-    a = _box_axis(_box_axis(a, 1), 2)
-    if kind == "volume":
-        a = _box_axis(a, 0)
-    if level.dtype == np.uint8:
-        return np.floor(a + 0.5).astype(np.uint8)
-    return a.astype(level.dtype)
+def _box_axis(a: np.ndarray, axis: int, taps, rows=slice(None), first: int = 0) -> np.ndarray:
+    """Box-filter one axis of ``a`` (float64) with ``taps`` (from _box_taps), for the output
+    texels ``rows``; ``a`` holds the source texels from index ``first`` on."""
+    src, weight = taps[0][rows], taps[1][rows]
+    shape = [1] * a.ndim
+    shape[axis] = len(src)
+    out = None
+    for k in range(src.shape[1]):
+        term = np.take(a, src[:, k] - first, axis=axis) * weight[:, k].reshape(shape)
+        out = term if out is None else out + term
+    return out
+
+
+def _next_level(level: np.ndarray, out: np.ndarray, kind: str) -> None:
+    """Box-filter ``level`` ((L, H, W, 4), storage dtype) into ``out`` (the next level), in
+    bands of output rows, so no float64 copy of a whole level is made."""
+    layers, h, w = level.shape[:3]
+    lo, ho, wo = out.shape[:3]
+    tl = _box_taps(layers, lo) if kind == "volume" else None
+    th = _box_taps(h, ho) if ho != h else None
+    tw = _box_taps(w, wo) if wo != w else None
+    band = _band_rows(layers * w * 4 * 8 * 3)
+    for r0 in range(0, ho, band):
+        r1 = min(ho, r0 + band)
+        if th is None:
+            s0, s1 = r0, r1
+        else:
+            s0, s1 = int(th[0][r0:r1].min()), int(th[0][r0:r1].max()) + 1
+        a = level[:, s0:s1].astype(np.float64)
+        if th is not None:
+            a = _box_axis(a, 1, th, slice(r0, r1), s0)
+        if tw is not None:
+            a = _box_axis(a, 2, tw)
+        if tl is not None and lo != layers:
+            a = _box_axis(a, 0, tl)
+        if level.dtype == np.uint8:
+            out[:, r0:r1] = np.floor(a + 0.5)
+        else:
+            out[:, r0:r1] = a
 
 
 def _level_shape(shape: tuple, kind: str) -> tuple:
@@ -116,21 +156,51 @@ def _level_shape(shape: tuple, kind: str) -> tuple:
     return (layers, max(1, h // 2), max(1, w // 2))
 
 
-def build_levels(base: np.ndarray, kind: str, fmt: str, mipmaps) -> list:
-    levels = [base]
-    if mipmaps is False or mipmaps is None:
-        return levels
+def _write_level(out: np.ndarray, arr: np.ndarray, fmt: str) -> None:
+    """Convert ``arr`` ((L, H, W, C), any accepted dtype) into ``out`` ((L, H, W, 4), the
+    storage dtype), in bands of rows: float temporaries stay a band in size."""
+    band = _band_rows(arr.shape[0] * arr.shape[2] * 4 * 8 * 2)
+    for r0 in range(0, arr.shape[1], band):
+        part = arr[:, r0:r0 + band]
+        out[:, r0:r0 + band] = fill_channels(convert(part, fmt), fmt)
+
+
+def build_levels(arr: np.ndarray, kind: str, fmt: str, mipmaps):
+    """Every level of the texture in one store: ``(rows, levels)``, ``rows`` (N, 4) in the
+    storage dtype holding the levels one after another, ``levels`` (L, H, W, 4) views into it.
+
+    ``arr`` is the caller's data with its channel axis ((L, H, W, C), see with_channels);
+    it is converted once into the store (the store is a copy: the caller's array stays
+    theirs), and mip levels are filtered from the level above in bands."""
+    shapes = [arr.shape[:3]]
+    given = []
     if mipmaps is True:
-        while levels[-1].shape[1:3] != (1, 1) or (kind == "volume" and levels[-1].shape[0] != 1):
-            levels.append(_next_level(levels[-1], kind))
-        return levels
-    if not isinstance(mipmaps, (list, tuple)):
-        raise _bad(f"mipmaps must be False, True or a list of arrays, got {type(mipmaps).__name__}")
-    for i, data in enumerate(mipmaps, start=1):
-        arr = with_channels(to_array(data, kind), kind, f"mip level {i}")
-        want = _level_shape(levels[-1].shape, kind)
-        if arr.shape[:3] != want:
-            got = arr.shape[1:3] if kind == "2d" else arr.shape[:3]
-            raise _bad(f"mip level {i} must have size {want[1:] if kind == '2d' else want}, got {got}")
-        levels.append(fill_channels(convert(arr, fmt), fmt))
-    return levels
+        while shapes[-1][1:3] != (1, 1) or (kind == "volume" and shapes[-1][0] != 1):
+            shapes.append(_level_shape(shapes[-1], kind))
+    elif mipmaps is not False and mipmaps is not None:
+        if not isinstance(mipmaps, (list, tuple)):
+            raise _bad(f"mipmaps must be False, True or a list of arrays, got "
+                       f"{type(mipmaps).__name__}")
+        for i, data in enumerate(mipmaps, start=1):
+            level = with_channels(to_array(data, kind), kind, f"mip level {i}")
+            want = _level_shape(shapes[-1], kind)
+            if level.shape[:3] != want:
+                got = level.shape[1:3] if kind == "2d" else level.shape[:3]
+                raise _bad(f"mip level {i} must have size {want[1:] if kind == '2d' else want}, "
+                           f"got {got}")
+            shapes.append(want)
+            given.append(level)
+    sizes = [int(np.prod(sh)) for sh in shapes]
+    rows = np.empty((sum(sizes), 4), STORE_DTYPE[fmt])
+    levels = []
+    start = 0
+    for sh, size in zip(shapes, sizes):
+        levels.append(rows[start:start + size].reshape(sh + (4,)))
+        start += size
+    _write_level(levels[0], arr, fmt)
+    for k in range(1, len(levels)):
+        if given:
+            _write_level(levels[k], given[k - 1], fmt)
+        else:
+            _next_level(levels[k - 1], levels[k], kind)
+    return rows, levels

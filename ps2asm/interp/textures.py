@@ -33,7 +33,7 @@ from itertools import product
 import numpy as np
 
 from ..diagnostics import UsageError
-from .texture_levels import build_levels, convert, fill_channels, to_array, with_channels
+from .texture_levels import build_levels, to_array, with_channels
 
 FILTERS = ("point", "linear")
 MIP_FILTERS = ("none", "point", "linear")
@@ -246,36 +246,35 @@ class Texture:
         self._check_border(state)
         self.kind = kind
         self.format = format
-        levels = build_levels(fill_channels(convert(arr, format), format), kind, format, mipmaps)
+        rows, levels = build_levels(arr, kind, format, mipmaps)
+        rows.flags.writeable = False   # the store is built once; the levels are views of it
         for lv in levels:
-            lv.flags.writeable = False  # the packed store is built once; keep the two in step
+            lv.flags.writeable = False
         self._levels = levels
         self.levels = len(levels)
         self.depth = levels[0].shape[0] if kind == "volume" else 1
         self.height, self.width = levels[0].shape[1:3]
         self.state = state
-        self._build_store()
+        self._build_store(rows)
 
     @staticmethod
     def _check_border(state: SamplerState):
         if not all(math.isfinite(c) for c in state.border_color):
             raise _bad(f"border colour must be finite, got {state.border_color}")
 
-    def _build_store(self):
-        flat = [lv.reshape(-1, 4) for lv in self._levels]
-        sizes = [len(f) for f in flat]
+    def _build_store(self, rows):
+        sizes = [lv.shape[0] * lv.shape[1] * lv.shape[2] for lv in self._levels]
         self._off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         self._w = np.array([lv.shape[2] for lv in self._levels], dtype=np.int64)
         self._h = np.array([lv.shape[1] for lv in self._levels], dtype=np.int64)
         self._d = np.array([lv.shape[0] for lv in self._levels], dtype=np.int64)
-        rows = np.concatenate(flat)
         if self.format == "rgba8":
-            w = rows.astype(np.uint32)
-            self._store = (w[:, 0] | (w[:, 1] << 8) | (w[:, 2] << 16) | (w[:, 3] << 24)).astype(_WORD)
+            # the R, G, B, A bytes of a texel read as one little-endian word: a view, no copy
+            self._store = rows.view(_WORD).reshape(-1)
             self._finite = True
         else:
-            self._store = np.ascontiguousarray(rows)
-            self._finite = bool(np.isfinite(rows).all())
+            self._store = rows
+            self._finite = all(bool(np.isfinite(lv).all()) for lv in self._levels)
 
     # -- introspection -------------------------------------------------------------------------
 
