@@ -107,8 +107,42 @@ def needs_derivatives(textures) -> bool:
     return any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
 
 
+PIXEL_BAND = 1 << 20   # pixels per pixel-shader pass: inputs, outputs and temporaries
+
+
+def _bands(start: int, stop: int, rows: int, even: bool):
+    """[start, stop) in bands of ``rows`` rows.  ``even`` (quads for derivatives): ``rows``
+    is even, so every band starts an even number of rows below ``start`` and 2x2 quads are
+    those of one pass over the whole range; a lone last row joins the band above it."""
+    bounds = list(range(start, stop, rows))
+    if even and len(bounds) > 1 and stop - bounds[-1] == 1:
+        bounds.pop()
+    return list(zip(bounds, bounds[1:] + [stop]))
+
+
+def _band_inputs(ps, frags, rows: slice, cols: slice | None):
+    """The pixel shader's inputs over one band: the covered pixels of ``rows`` as flat lanes
+    (``cols`` None), or the image ``rows`` x ``cols`` (derivatives)."""
+    covered = frags.covered[rows]
+    where = covered if cols is None else (slice(None), cols)
+    inputs = {}
+    for reg in sorted(declared_inputs(ps)):
+        src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
+        if src in frags.varyings:
+            inputs[reg] = frags.varyings[src][rows][where]
+        else:   # not written by the vertex shader: (0, 0, 0, 1), as pixel_inputs gives
+            base = np.zeros(covered.shape + (4,), np.float32)
+            base[..., 3] = 1.0
+            inputs[reg] = base[where]
+    return inputs
+
+
 def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, profile=None):
-    """Render one view on the interpreter; returns a ViewImage."""
+    """Render one view on the interpreter; returns a ViewImage.
+
+    The pixel shader runs over bands of rows of at most ``PIXEL_BAND`` pixels (with
+    derivatives, bands of whole row pairs of the covered bounding box, so the quads are
+    those of one pass over the box): memory for its inputs and registers stays a band's."""
     t0 = time.perf_counter()
     precision = precision or scene.precision
     profile = profile or scene.profile
@@ -116,23 +150,33 @@ def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, pr
     color = np.empty((scene.height, scene.width, 4), np.float32)
     color[:] = np.asarray(scene.clear, np.float32)
     covered = frags.covered.copy()
-    if covered.any():
+    rows_hit = np.flatnonzero(covered.any(axis=1))
+    if len(rows_hit):
         image = needs_derivatives(textures)
-        inputs, where = pixel_inputs(ps, frags, image=image)
-        res = ps.run(inputs=inputs, constants=scene.pixel.constants, textures=textures,
-                     precision=precision, profile=profile)
-        out = res["oC0"]
-        killed = np.zeros_like(covered)
+        y0, y1 = int(rows_hit[0]), int(rows_hit[-1]) + 1
+        cols_hit = np.flatnonzero(covered.any(axis=0))
+        cols = slice(int(cols_hit[0]), int(cols_hit[-1]) + 1) if image else None
+        width = (cols.stop - cols.start) if image else scene.width
+        rows = max(1, PIXEL_BAND // width)
         if image:
-            region = color[where]
-            keep = covered[where] & ~res.killed
-            region[keep] = out[keep]
-            killed[where] = res.killed & covered[where]
-        else:
-            vals = color[covered]
-            vals[~res.killed] = out[~res.killed]
-            color[covered] = vals
-            killed[covered] = res.killed
-        covered &= ~killed
-    color = quantize(color, scene.target_format)
+            rows = max(2, rows // 2 * 2)
+        for a, b in _bands(y0, y1, rows, image):
+            band = slice(a, b)
+            res = ps.run(inputs=_band_inputs(ps, frags, band, cols), constants=scene.pixel.constants,
+                         textures=textures, precision=precision, profile=profile)
+            out = res["oC0"]
+            if image:
+                region = color[band, cols]
+                keep = covered[band, cols] & ~res.killed
+                region[keep] = out[keep]
+                covered[band, cols] &= ~res.killed
+            else:
+                vals = color[band][covered[band]]
+                vals[~res.killed] = out[~res.killed]
+                color[band][covered[band]] = vals
+                cov = covered[band]
+                cov[cov] = ~res.killed
+    band_rows = max(1, PIXEL_BAND // scene.width)
+    for a in range(0, scene.height, band_rows):
+        color[a:a + band_rows] = quantize(color[a:a + band_rows], scene.target_format)
     return ViewImage(color, covered, time.perf_counter() - t0, frags.dropped)

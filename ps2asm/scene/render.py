@@ -18,7 +18,7 @@ from .agreement import Agreement, compare_views
 from .config import Scene
 from .mesh import mesh_for
 from .pipeline import render_view_interp
-from .sheets import contact_sheet, difference_image, save_gif, save_png
+from .sheets import ContactSheet, difference_image, save_gif, save_png
 
 
 @dataclass
@@ -109,42 +109,50 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
         except Exception as exc:  # noqa: BLE001 - no GL here: render the interpreter alone
             gl_error = f"{type(exc).__name__}: {exc}"
     views = scene.eyes()
-    interp_imgs, gl_imgs, agreements = [], [], []
+    # Each view is drawn into its sheet cells as soon as it is rendered and then dropped:
+    # memory holds one view's float images and the RGB8 sheets, whatever the view count.
+    size = (len(views), scene.height, scene.width)
+    interp_sheet = ContactSheet(*size, title="interpreter")
+    gl_sheet = diff_sheet = None
+    if gl_render is not None:
+        gl_sheet = ContactSheet(*size, title=f"GL ({gl_render.renderer})")
+        diff_sheet = ContactSheet(*size, title="|interp - GL| x 16")
+    interp_seconds, gl_seconds, agreements = [], [], []
+    dropped = 0
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} views"), TimeElapsedColumn(),
                   console=console, disable=not progress, transient=False) as bar:
         task = bar.add_task(f"rendering {scene.name}", total=len(views))
-        for label, eye in views:
+        for index, (label, eye) in enumerate(views):
             iv = render_view_interp(scene, prepared.vs, prepared.ps, prepared.mesh, eye,
                                     prepared.textures)
-            interp_imgs.append((label, iv))
+            interp_sheet.add(index, label, iv.color)
+            interp_seconds.append(iv.seconds)
+            dropped += iv.dropped
             if gl_render is not None:
                 gv = gl_render.render(eye)
-                gl_imgs.append((label, gv))
+                gl_sheet.add(index, label, gv.color)
+                diff_sheet.add(index, label, difference_image(iv.color, gv.color))
+                gl_seconds.append(gv.seconds)
                 agreements.append(compare_views(iv, gv))
+                del gv
+            del iv
             bar.advance(task)
     files = {}
-    sheet = contact_sheet([(lbl, v.color) for lbl, v in interp_imgs], title="interpreter")
-    files["interp_sheet"] = save_png(sheet, out_dir / "interp_sheet.png")
-    files["sweep_gif"] = save_gif([v.color for _, v in interp_imgs], out_dir / "sweep.gif")
-    if gl_imgs:
-        files["gl_sheet"] = save_png(contact_sheet([(lbl, v.color) for lbl, v in gl_imgs],
-                                                   title=f"GL ({gl_render.renderer})"),
-                                     out_dir / "gl_sheet.png")
-        diffs = [(lbl, difference_image(a.color, b.color))
-                 for (lbl, a), (_, b) in zip(interp_imgs, gl_imgs)]
-        files["diff_sheet"] = save_png(contact_sheet(diffs, title="|interp - GL| x 16"),
-                                       out_dir / "diff_sheet.png")
+    files["interp_sheet"] = save_png(interp_sheet.array(), out_dir / "interp_sheet.png")
+    files["sweep_gif"] = save_gif(interp_sheet, out_dir / "sweep.gif")
+    if gl_sheet is not None:
+        files["gl_sheet"] = save_png(gl_sheet.array(), out_dir / "gl_sheet.png")
+        files["diff_sheet"] = save_png(diff_sheet.array(), out_dir / "diff_sheet.png")
     summary = {
         "scene": scene.name,
         "size": [scene.width, scene.height],
         "views": [lbl for lbl, _ in views],
         "specialized": specialize,
         "specialization": {stage: res.table() for stage, res in prepared.specialization},
-        "interp_seconds_per_view": float(np.median([v.seconds for _, v in interp_imgs])),
-        "dropped_triangles": sum(v.dropped for _, v in interp_imgs),
-        "gl_seconds_per_view": (float(np.median([v.seconds for _, v in gl_imgs]))
-                                if gl_imgs else None),
+        "interp_seconds_per_view": float(np.median(interp_seconds)),
+        "dropped_triangles": dropped,
+        "gl_seconds_per_view": float(np.median(gl_seconds)) if gl_seconds else None,
         "gl_renderer": gl_render.renderer if gl_render is not None else None,
         "gl_unavailable": gl_error,
         "agreement": Agreement.combine(agreements).as_dict() if agreements else None,
