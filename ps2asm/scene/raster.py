@@ -154,8 +154,8 @@ def rasterize(positions: np.ndarray, triangles: np.ndarray, varyings: dict[str, 
     for i, n in enumerate(names):
         if n in color_names and color_mode == "linear":
             is_color[4 * i:4 * i + 4] = True
-    target = _Target(width, height, names, depth_test)
     triangles = np.asarray(triangles, np.int64).reshape(-1, 3)
+    target = _Target(width, height, names, depth_test, len(triangles))
     dropped = drawn = 0
     # triangles in batches too: big temporaries cost a page fault per 4 KiB when allocated
     for start in range(0, len(triangles), TRIANGLE_BATCH):
@@ -174,15 +174,17 @@ class _Target:
     """The render target being filled: depth, coverage, triangle ids, one float32 image per
     varying, and the drawing order of the fragment each pixel holds."""
 
-    def __init__(self, width, height, names, depth_test):
+    def __init__(self, width, height, names, depth_test, triangles):
         self.width, self.height = width, height
         self.names = names
         self.depth_test = depth_test
         self.depth = np.full(height * width, np.inf)
-        self.order = np.full(height * width, -1, np.int64)
+        # (clipping makes at most 4 pieces of a triangle: int32 holds the drawing order)
+        wide = np.int64 if 4 * triangles >= 2 ** 31 else np.int32
+        self.order = np.full(height * width, -1, wide)
         self.tri_id = np.full(height * width, -1, np.int32)
         self.images = {n: np.zeros((height * width, 4), np.float32) for n in names}
-        self.scratch = np.empty(height * width, np.int64)   # per pixel, for _winners
+        self.scratch = np.empty(height * width, np.int32)   # per pixel, for _winners
 
     def fragments(self, dropped) -> Fragments:
         h, w = self.height, self.width
@@ -329,7 +331,7 @@ def _winners(pix, z, order, target: _Target) -> np.ndarray:
     pixels: with the depth test the smallest z that beats the target's (nan and +inf never
     do), the earliest among equal z; without it the last.  The fragments come in drawing
     order; only pixels that several of them hit need sorting."""
-    serial = np.arange(len(pix))
+    serial = np.arange(len(pix), dtype=np.int32)   # a batch holds far fewer than 2**31
     target.scratch[pix] = serial            # one of each pixel's fragments lands
     shared = target.scratch[pix] != serial  # pixels hit twice or more in this batch
     if shared.any():
