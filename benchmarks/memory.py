@@ -42,7 +42,7 @@ def peak_of(cmd, env) -> int:
             f"print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
     with tempfile.TemporaryDirectory() as scratch:
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             env=env, cwd=scratch)
+                             env=env, cwd=scratch, check=False)
     if out.returncode:
         raise SystemExit(out.stderr)
     return int(out.stdout.split()[-1]) * 1024   # Linux reports KiB

@@ -26,7 +26,7 @@ from ps2asm.scene.raster import rasterize  # noqa: E402
 
 
 def grid_mesh(triangles: int):
-    n = max(1, int(round((triangles / 2) ** 0.5)))
+    n = max(1, round((triangles / 2) ** 0.5))
     u, v = np.meshgrid(np.linspace(-1, 1, n + 1), np.linspace(-1, 1, n + 1))
     w = 1.0 + 0.5 * (u + 1)               # perspective: w from 1 to 2 across the screen
     pos = np.stack([u * w, v * w, 0.5 * w, w], -1).reshape(-1, 4)

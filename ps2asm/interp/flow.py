@@ -66,7 +66,7 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
     closers, elses, labels = _match_blocks(instructions)
     out: list[tuple[int, int | None]] = []
     executed = 0
-    loops: list[int] = []   # the loops (and calls) being run, outermost first
+    loops: list[int] = []   # the rep/loop instructions being run, outermost first
 
     def count(pc: int):
         nonlocal executed

@@ -12,10 +12,10 @@ import numpy as np
 
 MAX_DEPTH = 64   # scene and mesh files need 3 or 4 levels
 
-JSON_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
+JSON_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
 # TOML: basic and literal strings (multi-line ones too) and comments
 TOML_STRINGS = re.compile(r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|'
-                          r"'[^'\n]*'|#[^\n]*", re.S)
+                          r"'[^'\n]*'|#[^\n]*", re.DOTALL)
 
 
 def too_deep_at(text: str, strings: re.Pattern = JSON_STRINGS,

@@ -5,6 +5,8 @@ import numpy as np
 import pytest
 
 import ps2asm
+from ps2asm.diagnostics import ShaderError
+from ps2asm.interp.flow import MAX_EXECUTED, schedule
 
 
 def vs(body, constants=None, inputs=None):
@@ -69,8 +71,6 @@ def test_mova_rounds_half_away_from_zero():
 
 
 # -- the executed-instruction cap counts every pass, whatever the body holds ---------------
-from ps2asm.diagnostics import ShaderError  # noqa: E402
-from ps2asm.interp.flow import MAX_EXECUTED, schedule  # noqa: E402
 
 CAP_BODIES = {
     "empty rep": "rep i0\nendrep\n",
