@@ -85,21 +85,11 @@ def pixel_inputs(ps, frags, *, image: bool):
     write read as 0 with w = 1, the values Wine's uninitialised-varyings test accepts.
     """
     covered = frags.covered
-    if image:
-        ys, xs = np.nonzero(covered)
-        where = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
-    else:
-        where = covered
-    inputs = {}
-    for reg in sorted(declared_inputs(ps)):
-        src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
-        if src in frags.varyings:
-            inputs[reg] = frags.varyings[src][where]
-        else:
-            base = np.zeros(covered.shape + (4,), np.float32)
-            base[..., 3] = 1.0
-            inputs[reg] = base[where]
-    return inputs, where
+    if not image:
+        return _band_inputs(ps, frags, slice(None), None), covered
+    ys, xs = np.nonzero(covered)
+    where = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+    return _band_inputs(ps, frags, *where), where
 
 
 def needs_derivatives(textures) -> bool:
