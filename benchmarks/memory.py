@@ -11,6 +11,10 @@
 Each line gives the peak RSS (``resource.getrusage(RUSAGE_CHILDREN).ru_maxrss``, so the child
 alone) and the peak per texel or per pixel.  ``PS2ASM_ROOT=/path/to/checkout`` measures another
 version of the package (the "before" figure).
+
+Measured (peak RSS, 24 GB machine): texture 8192 x 8192 RGBA8 with mips, 5.55 GiB (88.8 bytes
+per texel) before, 0.68 GiB (10.8, of which 4 are the input array) after; scene 4096 x 4096
+with 9 views and no GL, 4.50 GiB (287.8 bytes per pixel) before, 1.62 GiB (103.9) after.
 """
 from __future__ import annotations
 

@@ -7,6 +7,10 @@ one oT0 varying, covering the whole target, so every pixel is drawn once and mos
 cover a few pixels: the case of a finely tessellated model.  It prints the median seconds of
 ``ps2asm.scene.raster.rasterize`` and the triangles and pixels per second.  To measure another
 version of the package, put its checkout first: ``PS2ASM_ROOT=/path/to/checkout``.
+
+Measured on the 2-core machine, 1024 x 1024: 100,352 triangles, 9,235 triangles/s with the
+per-triangle rasteriser (10.9 s) and 246,204 triangles/s vectorised (0.41 s); 999,698
+triangles vectorised in 1.6 s (620,038 triangles/s).
 """
 from __future__ import annotations
 
