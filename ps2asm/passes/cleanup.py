@@ -9,8 +9,16 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from ..ir import (Declaration, Definition, DefinitionKind, Register, RegisterFile, Role,
-                  to_float32, INSTRUCTIONS)
+from ..ir import (
+    INSTRUCTIONS,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Register,
+    RegisterFile,
+    Role,
+    to_float32,
+)
 from .pool import ConstantPool
 from .structure import Structure, instructions_in
 

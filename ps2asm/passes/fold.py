@@ -18,8 +18,17 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..ir import (INSTRUCTIONS, Instruction, Opcode, Register, RegisterFile, Role, Src,
-                  components_read, undefined_after)
+from ..ir import (
+    INSTRUCTIONS,
+    Instruction,
+    Opcode,
+    Register,
+    RegisterFile,
+    Role,
+    Src,
+    components_read,
+    undefined_after,
+)
 from . import facts as F
 from .pool import ConstantPool
 from .structure import IfBlock, LoopBlock, Structure, instructions_in
