@@ -15,8 +15,18 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..ir import (INSTRUCTIONS, Dst, Instruction, Opcode, Register, RegisterFile, Role, Src,
-                  WriteMask, components_read)
+from ..ir import (
+    INSTRUCTIONS,
+    Dst,
+    Instruction,
+    Opcode,
+    Register,
+    RegisterFile,
+    Role,
+    Src,
+    WriteMask,
+    components_read,
+)
 from .structure import IfBlock, LoopBlock, Structure, instructions_in
 from .transfer import SCALAR_OUTPUTS, written_components
 

@@ -8,8 +8,16 @@ from __future__ import annotations
 
 from typing import Callable
 
-from ..ir import (INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Instruction, Opcode, Register,
-                  RegisterFile, Src)
+from ..ir import (
+    INSTRUCTIONS,
+    MACROS,
+    TEXTURE_LOOKUPS,
+    Instruction,
+    Opcode,
+    Register,
+    RegisterFile,
+    Src,
+)
 from . import facts as F
 
 SCALAR_OUTPUTS = frozenset({RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT,
