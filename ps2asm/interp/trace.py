@@ -4,6 +4,11 @@ A record holds the instruction text (the printer's canonical form), its source l
 destination register before and after, and each source as the instruction read it (after
 swizzle and negate; ``None`` for components it does not consume), all in the format the
 instruction ran in, with the values also as hex bit patterns of that format.
+
+Sources are shown by result position (column i is what feeds the destination's component i),
+except the scalar source of a replicate op (``rcp``, ``rsq``, ``exp``, ...): it feeds every
+component, so its one value is shown in the column of the register component it reads
+(``rcp r3.x, c0.y`` shows c0's y, in the y column).
 """
 from __future__ import annotations
 
@@ -11,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ir import format_src
+from ..ir import INSTRUCTIONS, format_src
 
 
 def bits_hex(value: float, fmt) -> str:
@@ -83,13 +88,16 @@ class Tracer:
         before = {g: self._lane_values(rows, i) if rows is not None else None
                   for g, i in self.local}
         sources = {}
+        info = INSTRUCTIONS.get(op.ins.opcode)
         for g, i in self.local:
             per = []
-            for src, vals in zip(op.ins.srcs, srcs):
+            for k, (src, vals) in enumerate(zip(op.ins.srcs, srcs)):
                 if vals and isinstance(vals[0], list):  # a macro's matrix rows: show the first
                     vals = vals[0]
                 lane_vals = tuple(None if v is None else
                                   float(np.broadcast_to(v, (st.n,))[i]) for v in (vals or [None] * 4))
+                if info is not None and k < len(info.reads) and info.reads[k] == "scalar":
+                    lane_vals = _in_read_column(lane_vals, src.swizzle.scalar_component)
                 per.append(SourceValue(format_src(src), lane_vals,
                                        tuple(bits_hex(v, op.fmt) for v in lane_vals)))
             sources[g] = tuple(per)
@@ -109,6 +117,14 @@ class Tracer:
                 dst=str(ins.dst.register) + str(ins.dst.mask) if ins.dst is not None else None,
                 before=before[g], after=after, sources=sources[g],
                 before_hex=hexes(before[g]), after_hex=hexes(after), aL=aL, killed=killed))
+
+
+def _in_read_column(values: tuple, component: int) -> tuple:
+    """A scalar source's one value (the last swizzled position) moved to the column of the
+    register component it was read from."""
+    out = [None] * 4
+    out[component] = values[3]
+    return tuple(out)
 
 
 def _num(v) -> str:
