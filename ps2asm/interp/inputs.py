@@ -7,9 +7,11 @@ Conventions (documented for users):
   per-lane scalars have shape ``lead + (1,)``; a 1-D array of at most 4 numbers (or a plain
   number) is one vector shared by every lane.  All inputs broadcast to one lead shape, and
   the outputs have shape ``lead + (4,)``.  Components an input does not give read as
-  (0, 0, 0, 1) (x, y, z = 0, w = 1), and so does a declared input that is not passed at all
-  (D3D9's default for vertex elements and colour inputs; Wine's uninitialised-varying test
-  for texture coordinates).
+  (0, 0, 0, 1) (x, y, z = 0, w = 1) (D3D9's default for vertex elements and colour inputs).
+  Every declared input that some instruction reads must be given: leaving one out is a
+  ``UsageError`` naming it, not a silent (0, 0, 0, 1).  A declared input no instruction
+  reads may be left out (it cannot change a result); pass ``None`` for an input that
+  should read (0, 0, 0, 1) on purpose (Wine's uninitialised-varying test).
 * ``constants``: ``{"c0": (x, y, z, w) | fewer numbers (the rest 0) | one number (the
   rest 0), "i0": (count, start, step, 0), "b0": True}``.  ``def`` in the shader overrides
   the value given here (D3D9).  Unset registers read 0 / False.
@@ -92,6 +94,8 @@ def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
         arg = f"inputs[{name!r}]"
         if reg not in info.inputs:
             raise UsageError(arg, f"the shader declares no {name}")
+        if value is None:  # asked for: reads (0, 0, 0, 1)
+            continue
         arr = _numeric_array(value, arg)
         if arr.ndim == 0:
             arr = arr.reshape(1)
@@ -104,6 +108,38 @@ def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
             raise UsageError(arg, "a 1-D input is one vector of 1-4 components")
         out[reg] = arr
     return out
+
+
+def inputs_read(program) -> list[Register]:
+    """The input registers (v#, t#) some instruction of ``program`` reads, in register order."""
+    from ..ir import INSTRUCTIONS, Role
+    files = (RegisterFile.INPUT, RegisterFile.TEXCOORD)
+    found = set()
+    for ins in program.instructions:
+        info = INSTRUCTIONS.get(ins.opcode)
+        for k, src in enumerate(ins.srcs):
+            reg = src.register
+            if reg.file not in files:
+                continue
+            rows = 1
+            if info is not None and k < len(info.roles) and info.roles[k] is Role.MATRIX:
+                rows = info.matrix_rows
+            found.update(Register(reg.file, reg.index + r) for r in range(rows))
+    return sorted(found, key=lambda r: (r.file.value, r.index))
+
+
+def check_inputs_given(inputs, shader) -> None:
+    """Every declared input that an instruction reads must be a key of ``inputs``."""
+    given = set(inputs or {}) if isinstance(inputs, dict) else set()
+    missing = [r for r in inputs_read(shader.program)
+               if r in shader.info.inputs and str(r) not in given]
+    if missing:
+        names = ", ".join(str(r) for r in missing)
+        first = str(missing[0])
+        raise UsageError(f"inputs[{first!r}]",
+                         f"the shader reads {names} but inputs gives no value for "
+                         f"{'them' if len(missing) > 1 else 'it'} (pass an array, or None "
+                         f"to read (0, 0, 0, 1))")
 
 
 def lead_shape(inputs: dict, shape) -> tuple[int, ...]:
@@ -242,6 +278,7 @@ def check_arguments(shader, inputs, constants, textures, trace, target_format, s
     info = shader.info
     profile = str(shader.profile)
     ins = check_inputs(inputs, info, profile)
+    check_inputs_given(inputs, shader)
     lead = lead_shape(ins, shape)
     floats, ints, bools = check_constants(constants, profile)
     return RunArguments(

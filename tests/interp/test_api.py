@@ -111,10 +111,11 @@ def test_argument_errors_name_the_argument(kwargs, argument):
 
 def test_vs_integer_constant_ranges():
     sh = ps2asm.parse("vs_2_0\ndcl_position v0\nrep i0\nmov r0, v0\nendrep\nmov oPos, v0\n")
+    v0 = np.zeros((2, 4))
     with pytest.raises(UsageError, match="count"):
-        sh.run(constants={"i0": (256, 0, 0, 0)})
+        sh.run(inputs={"v0": v0}, constants={"i0": (256, 0, 0, 0)})
     with pytest.raises(UsageError, match="whole numbers"):
-        sh.run(constants={"i0": (1.5, 0, 0, 0)})
+        sh.run(inputs={"v0": v0}, constants={"i0": (1.5, 0, 0, 0)})
 
 
 def test_unbound_sampler_reads_0001():

@@ -77,8 +77,8 @@ def test_unset_constants_read_zero_and_def_overrides_api():
 
 def test_missing_input_components_read_0_0_0_1():
     res = run_ps("dcl t0\ndcl v0\nmov r0, t0\nadd r0, r0, v0\nmov oC0, r0\n",
-                 {"t0": np.array([[0.5, 0.25]])})
-    assert list(res["oC0"][0]) == [0.5, 0.25, 0, 2]  # t0 = (.5,.25,0,1), v0 not given
+                 {"t0": np.array([[0.5, 0.25]]), "v0": None})
+    assert list(res["oC0"][0]) == [0.5, 0.25, 0, 2]  # t0 = (.5,.25,0,1), v0 = None
 
 
 def test_color_inputs_quantised_to_8_bits_in_profiles_that_say_so():

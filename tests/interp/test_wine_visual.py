@@ -58,10 +58,10 @@ def _colour(case, profile, ps_inputs=None):
     if ps_text is None:
         return fixed_function_color(vs_res, vs), np.zeros((), bool)
     ps = ps2asm.parse(ps_text)
-    inputs = {}
+    # a varying no vertex shader writes is uninitialised: None reads (0, 0, 0, 1)
+    inputs = {str(r): None for r in ps.info.inputs}
     if vs_res is not None:
-        declared = {str(r) for r in ps.info.inputs}
-        inputs = {k: v for k, v in varyings(vs_res, vs, profile).items() if k in declared}
+        inputs.update({k: v for k, v in varyings(vs_res, vs, profile).items() if k in inputs})
     if ps_inputs is not None:
         inputs = ps_inputs
     textures = {f"s{i}": None for i in ps.info.samplers}  # the unbound-sampler cases
