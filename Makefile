@@ -30,7 +30,7 @@ install: deps $(STAMP)
 
 demo: install
 	$(VENV)/bin/ps2asm check shaders/*.psh shaders/*.vsh
-	$(VENV)/bin/ps2asm run shaders/hologram.psh -o out/hologram.png
+	$(VENV)/bin/ps2asm run shaders/hologram.psh --demo -o out/hologram.png
 	$(VENV)/bin/ps2asm render shaders/hologram.scene.toml -o out/
 	@echo "demo: the hologram sweep of the embedded default is out/hologram.png;"
 	@echo "      the scene's views are out/interp_sheet.png (interpreter), out/gl_sheet.png (GL),"

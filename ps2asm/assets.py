@@ -1,4 +1,11 @@
-"""Built-in images: N x N sprite atlases drawn with Pillow (no files, no network).
+"""Shipped assets: the example shaders (``shader_path``) and the built-in textures.
+
+The built-in textures are drawn here, in code (no image files, no network), so they are in
+every installation: N x N sprite atlases (2D), a cube map (``cube_faces``) and a volume
+(``colour_volume``).  ``builtin_texture(name)`` finds them by the names the command line
+uses (``atlas3x3``, ``cube``, ``volume``).
+
+The atlases are drawn with Pillow.
 
 Frame k of an N x N atlas sits at column ``k % N``, row ``k // N``; row 0 is the top of the
 array, i.e. v = 0.  Each frame shows a shaded cube turning through the N*N views (one
@@ -16,6 +23,7 @@ import colorsys
 import math
 import re
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -118,10 +126,95 @@ def atlas(n: int = 3, size: int = 1024) -> np.ndarray:
     return _atlas(int(n), int(size))
 
 
-def builtin_texture(name: str, size: int = 1024) -> np.ndarray:
-    """A built-in image by name: 'atlasNxN' for N = 2..16 (e.g. 'atlas3x3', 'atlas4x4')."""
+CUBE_FACES = ("+x", "-x", "+y", "-y", "+z", "-z")  # D3D9's face order
+CUBE_SIZE = 64   # texels per side of a face of the built-in cube map
+VOLUME_SIZE = 32  # texels per side of the built-in volume
+
+
+def cube_face_colour(face: int) -> tuple[int, int, int]:
+    """RGB (0..255) of face ``face`` (0..5 in D3D9 order +X, -X, +Y, -Y, +Z, -Z) of the
+    built-in cube map: six hues a sixth of the circle apart."""
+    r, g, b = colorsys.hsv_to_rgb(face / 6, _SATURATION, _VALUE)
+    return round(r * 255), round(g * 255), round(b * 255)
+
+
+@lru_cache(maxsize=4)
+def cube_faces(size: int = CUBE_SIZE) -> np.ndarray:
+    """The built-in cube map, (6, size, size, 4) uint8, read-only: face f is filled with
+    ``cube_face_colour(f)`` and its top-left quarter (s, t < 0.5) is white, so each face's
+    orientation shows and no two faces are alike."""
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 2 <= size <= 4096:
+        raise UsageError("size", f"cube face size must be an integer 2..4096, got {size!r}")
+    faces = np.empty((6, size, size, 4), np.uint8)
+    for f in range(6):
+        faces[f, ..., :3] = cube_face_colour(f)
+    faces[..., 3] = 255
+    faces[:, : size // 2, : size // 2, :3] = 255
+    faces.flags.writeable = False
+    return faces
+
+
+@lru_cache(maxsize=4)
+def colour_volume(size: int = VOLUME_SIZE) -> np.ndarray:
+    """The built-in volume, (size, size, size, 4) uint8, read-only: the texel at depth d,
+    row y, column x holds the colour of its own centre, RGB = round(255 * ((x, y, d) + 0.5)
+    / size), alpha 255 -- so a lookup at (u, v, w) reads about (u, v, w, 1)."""
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 2 <= size <= 256:
+        raise UsageError("size", f"volume size must be an integer 2..256, got {size!r}")
+    ramp = np.round(255 * (np.arange(size) + 0.5) / size).astype(np.uint8)
+    vol = np.empty((size, size, size, 4), np.uint8)
+    vol[..., 0] = ramp[None, None, :]
+    vol[..., 1] = ramp[None, :, None]
+    vol[..., 2] = ramp[:, None, None]
+    vol[..., 3] = 255
+    vol.flags.writeable = False
+    return vol
+
+
+BUILTIN_NAMES = ("atlasNxN", "cube", "volume")
+BUILTIN_KINDS = {"cube": "cube", "volume": "volume"}  # every other built-in is 2d
+
+
+def builtin_kind(name: str) -> str:
+    """The texture kind ('2d', 'cube' or 'volume') of built-in ``name``."""
+    return BUILTIN_KINDS.get(name, "2d")
+
+
+def builtin_texture(name: str, size: int | None = None) -> np.ndarray:
+    """A built-in image by name: 'atlasNxN' for N = 2..16 (e.g. 'atlas3x3'; 2D, ``size``
+    default 1024), 'cube' (``cube_faces``) or 'volume' (``colour_volume``)."""
+    if name == "cube":
+        return cube_faces(CUBE_SIZE if size is None else size)
+    if name == "volume":
+        return colour_volume(VOLUME_SIZE if size is None else size)
     m = re.fullmatch(r"atlas(\d+)x(\d+)", name) if isinstance(name, str) else None
     if m is None or m.group(1) != m.group(2) or not 2 <= int(m.group(1)) <= MAX_FRAMES_PER_SIDE:
         raise UsageError("name", f"unknown built-in texture {name!r}; expected 'atlasNxN' with "
-                                 f"N = 2..{MAX_FRAMES_PER_SIDE}, e.g. 'atlas3x3'")
-    return atlas(int(m.group(1)), size)
+                                 f"N = 2..{MAX_FRAMES_PER_SIDE} (e.g. 'atlas3x3'), 'cube' or "
+                                 f"'volume'")
+    return atlas(int(m.group(1)), 1024 if size is None else size)
+
+
+# -- shipped shaders -------------------------------------------------------------------------
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def shader_dirs() -> tuple[Path, ...]:
+    """Where the example shaders are: inside the installed package (a wheel puts them in
+    ps2asm/shaders/), then the checkout's shaders/ next to the package."""
+    return (_PACKAGE / "shaders", _PACKAGE.parent / "shaders")
+
+
+def shader_path(name: str) -> Path:
+    """The path of a shipped example shader or scene, e.g. ``shader_path("hologram.psh")``;
+    works in a checkout and from an installed wheel, from any working directory."""
+    if not isinstance(name, str) or not name or Path(name).name != name:
+        raise UsageError("name", f"expected a file name such as 'hologram.psh', got {name!r}")
+    for folder in shader_dirs():
+        if (folder / name).is_file():
+            return folder / name
+    known = sorted({p.name for d in shader_dirs() if d.is_dir() for p in d.iterdir()
+                    if p.suffix in (".psh", ".vsh", ".toml")})
+    raise UsageError("name", f"no shipped shader {name!r}; the shipped ones are "
+                             f"{', '.join(known) or 'none (broken installation)'}")

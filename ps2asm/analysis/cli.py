@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..diagnostics import UsageError
 
-DEFAULT_SHADER = "shaders/hologram.psh"
+DEFAULT_SHADER = "hologram.psh"  # a shipped shader, found by ps2asm.assets.shader_path
 
 
 def add_report_parser(sub) -> None:
@@ -48,7 +48,7 @@ def add_report_parser(sub) -> None:
                                     "and profile; count wrong and stray frames, seams and uv "
                                     "errors; name the instruction where each kind of deviation "
                                     "appears (trace, exact replay); then run the extreme cases.")
-    s.add_argument("--shader", default=DEFAULT_SHADER, metavar="FILE",
+    s.add_argument("--shader", default=None, metavar="FILE",
                    help=f"a shader with the hologram contract (default {DEFAULT_SHADER})")
     s.add_argument("--quick", action="store_true",
                    help="a reduced sweep (N = 2,3,5,7,12,16, +-8 ULPs) that fits CI time")
@@ -131,6 +131,7 @@ def parse_ns(text: str | None):
 
 
 def stability_command(args) -> int:
+    from ..assets import shader_path
     from ..shader import load
     from .extremes import extreme_cases
     from .stability import SweepConfig, sweep
@@ -144,7 +145,7 @@ def stability_command(args) -> int:
         if not 0 <= args.half_width <= 4096:
             raise UsageError("--half-width", f"must be 0..4096, got {args.half_width}")
         config.half_width = args.half_width
-    shader = load(args.shader)
+    shader = load(shader_path(DEFAULT_SHADER) if args.shader is None else args.shader)
     console = _console()
     with console.status("sweeping") as status:
         result = sweep(shader, config, progress=lambda what: status.update(f"sweeping {what}"))

@@ -1,11 +1,32 @@
 """``ps2asm run``: run a shader on the interpreter over input buffers.
 
-With no ``-i`` inputs it runs on an embedded default: for the hologram contract (t0 = uv,
-t1.x = DP, c0.x = N, s0 = atlas) a built-in 3x3 atlas and a DP sweep through the nine frames,
-laid out as a 3x3 grid of panels; for other pixel shaders a uv grid over 256x256 lanes.
+Whatever is not given gets a default, so any valid shader runs as it is:
+
+* inputs (when no ``-i`` is given): every declared input, over a 256 x 256 grid of lanes
+  whose pixel centres are u = (x + 0.5) / 256, v = (y + 0.5) / 256 (x the column, y the
+  row, v = 0 the top row).  Texture coordinates (ps ``t#``, vs ``dcl_texcoord``) read
+  (u, v, 0, 1); colours (ps ``v#``, vs ``dcl_color``) are ramps, (u, v, 1 - u, 1) for the
+  even-numbered and (1 - v, u, v, 1) for the odd-numbered ones; a vs ``dcl_position`` is the
+  clip-space grid (2u - 1, 1 - 2v, 0.5, 1) (``positiont``: pixel centres (x + 0.5, y + 0.5,
+  0.5, 1)); normals (0, 0, -1, 0) face the viewer, tangents (1, 0, 0, 0), binormals
+  (0, 1, 0, 0), blend weights (u, 1 - u, 0, 0), point sizes (1, 0, 0, 0), fog (u, 0, 0, 0);
+  every other usage (blend indices, ...) (0, 0, 0, 1).  Once some ``-i`` is given, every
+  input the shader reads must be given.
+* textures: a sampler without ``-t`` gets the built-in of its declared kind: dcl_2d the 3x3
+  atlas (``builtin:atlas3x3``, 256 x 256), dcl_cube the six-colour cube map
+  (``builtin:cube``), dcl_volume the colour volume (``builtin:volume``); see ps2asm.assets.
+* constants: a ``c#`` neither ``def``-ined nor given by ``-c`` reads 0.
+* ``--demo``: the hologram's sweep instead (shaders/hologram.psh: t0 = uv, t1.x = DP,
+  c0.x = N, s0 = atlas): the built-in 3x3 atlas under a DP sweep through the nine frames,
+  laid out as a 3 x 3 grid of panels.
+
+Without ``-o`` nothing is written: a summary of every output (shape, per-channel min, max,
+mean over the live lanes, NaN and inf counts, killed lanes) is printed instead.
 """
 from __future__ import annotations
 
+import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -13,16 +34,46 @@ from ..diagnostics import UsageError
 from ..shader import load
 from .files import atomic_path
 
-PANEL = 192  # pixels per side of one panel of the default sweep
-DEFAULT_GRID = 256  # lanes per side of the default run of other shaders
+PANEL = 192  # pixels per side of one panel of the demo sweep
+DEFAULT_GRID = 256  # lanes per side of the default inputs
+DEFAULT_ATLAS = 256  # texels per side of the default 2D texture
+
+DEFAULTS_HELP = """\
+defaults (what runs when an argument is not given):
+  inputs      with no -i, every declared input over a 256x256 grid of pixel centres
+              u = (x+0.5)/256, v = (y+0.5)/256 (v = 0 the top row):
+                texture coordinates (t#, dcl_texcoord)   (u, v, 0, 1)
+                colours v0, v2.. (ps v#, dcl_color)      (u, v, 1-u, 1)
+                colours v1, v3..                         (1-v, u, v, 1)
+                vs dcl_position                          (2u-1, 1-2v, 0.5, 1)
+                vs dcl_positiont                         (x+0.5, y+0.5, 0.5, 1)
+                vs normal / tangent / binormal           (0,0,-1,0) / (1,0,0,0) / (0,1,0,0)
+                vs blendweight / psize / fog             (u,1-u,0,0) / (1,0,0,0) / (u,0,0,0)
+                any other usage                          (0, 0, 0, 1)
+              with some -i, every input the shader reads must be given
+  textures    a sampler without -t gets the built-in of its declared kind:
+              dcl_2d builtin:atlas3x3 (256x256), dcl_cube builtin:cube,
+              dcl_volume builtin:volume
+  constants   c# neither def-ined nor given by -c read 0
+  --demo      the hologram sweep of shaders/hologram.psh (t0 = uv, t1.x = DP,
+              c0.x = N = 3, s0 = the 3x3 atlas, one panel per frame)
+  -o          none: nothing is written; a summary of each output is printed
+
+textures for -t: IMAGE.png (2D), FILE.npy of shape (H, W, C) for dcl_2d, (6, S, S, C)
+(faces +X, -X, +Y, -Y, +Z, -Z) for dcl_cube, (D, H, W, C) for dcl_volume; uint8 is
+RGBA8 UNORM, float16/float32 are float textures; or builtin:atlasNxN, builtin:cube,
+builtin:volume."""
 
 
 def add_run_parser(sub) -> None:
     p = sub.add_parser("run", help="run a shader on the interpreter",
-                       description="Run a shader over input buffers on the SIMD interpreter and "
-                                   "write its outputs (.npz, .npy, or .png for image-shaped "
-                                   "colour outputs). With no -i inputs, runs on an embedded "
-                                   "default (the hologram sweep for hologram-like shaders).")
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Run a shader over input buffers on the SIMD interpreter. "
+                                   "Every input, texture and constant not given gets a "
+                                   "default (below). With -o it writes the outputs (.npz, "
+                                   ".npy, or .png for image-shaped colour outputs); without "
+                                   "-o it writes nothing and prints a summary per output.",
+                       epilog=DEFAULTS_HELP)
     p.add_argument("shader", metavar="SHADER")
     p.add_argument("-i", "--input", action="append", default=[], metavar="NAME=FILE",
                    help="input register from a .npy file (NAME=FILE.npy), or every array of a "
@@ -31,13 +82,18 @@ def add_run_parser(sub) -> None:
                    help="a constant register (c#, i#, b#): up to four numbers, or true/false")
     p.add_argument("-t", "--texture", action="append", default=[],
                    metavar="sN=FILE[:filter[:address]]",
-                   help="a sampler's texture: IMAGE.png, FILE.npy or builtin:atlas3x3; filter "
+                   help="a sampler's texture: IMAGE.png, FILE.npy (2D, cube or volume, as "
+                        "the shader declares sN) or builtin:atlas3x3|cube|volume; filter "
                         "point|linear, address wrap|clamp|mirror|border")
+    p.add_argument("--demo", action="store_true",
+                   help="run the hologram's sweep (shaders/hologram.psh): the built-in 3x3 "
+                        "atlas under a DP sweep, one panel per frame")
     p.add_argument("--precision", choices=["fp32", "fp24", "fp16", "ref"], default=None)
     p.add_argument("--profile", default=None, help="hardware profile (ieee, d3d9, r300, nv30, ...)")
     p.add_argument("--target-format", choices=["rgba8", "rgba16f", "rgba32f"], default=None)
     p.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="OUT.npz (all outputs), OUT.npy (oC0 or oPos) or OUT.png")
+                   help="OUT.npz (all outputs), OUT.npy (oC0 or oPos) or OUT.png; without -o "
+                        "nothing is written")
     p.add_argument("--trace", default=None, metavar="X,Y",
                    help="print the per-instruction trace of one lane (x,y for image inputs, or "
                         "a flat lane index)")
@@ -85,59 +141,163 @@ def load_array(path: str, what: str):
     raise UsageError(what, f"unsupported file type {p.suffix!r} (use .npy, .npz or .png)")
 
 
-def parse_texture(text: str):
-    from ..assets import builtin_texture
+_SAMPLER = re.compile(r"^s(\d+)$")
+
+
+def sampler_kind(name: str, shader) -> str:
+    """The declared kind ('2d', 'cube', 'volume') of sampler ``name`` of ``shader``."""
+    m = _SAMPLER.match(name)
+    if m is None:
+        raise UsageError(f"-t {name}", "expected a sampler name s0, s1, ...")
+    samplers = shader.info.samplers
+    if not shader.profile.is_pixel:
+        raise UsageError(f"-t {name}", f"{shader.profile} has no samplers")
+    if int(m.group(1)) not in samplers:
+        declared = ", ".join(f"s{i}" for i in sorted(samplers)) or "none"
+        raise UsageError(f"-t {name}", f"the shader declares no {name} (its samplers: {declared})")
+    return str(samplers[int(m.group(1))])
+
+
+_SHAPES = {"2d": "(H, W, C) or an image", "cube": "(6, S, S, C), faces +X, -X, +Y, -Y, +Z, -Z",
+           "volume": "(D, H, W, C)"}
+
+
+def parse_texture(text: str, shader):
+    """``sN=FILE[:filter[:address]]`` -> (name, Texture of the kind the shader declares)."""
+    from ..assets import builtin_kind, builtin_texture
     from ..interp.textures import Texture
     name, sep, spec = text.partition("=")
-    if not sep:
+    name = name.strip()
+    if not sep or not name:
         raise UsageError("-t", f"expected sN=FILE[:filter[:address]], got {text!r}")
+    what = f"-t {name}"
+    kind = sampler_kind(name, shader)
     if spec.startswith("builtin:"):
         head, *opts = spec[len("builtin:"):].split(":")
-        data = builtin_texture(head)
+        try:
+            data = builtin_texture(head)
+        except UsageError as exc:
+            raise UsageError(what, _message(exc)) from None
+        if builtin_kind(head) != kind:
+            raise UsageError(what, f"{name} is declared dcl_{kind} but builtin:{head} is a "
+                                   f"{builtin_kind(head)} texture")
     else:
         head, *opts = spec.split(":")
-        data = load_array(head, f"-t {name}")
+        data = load_array(head, what)
+        if isinstance(data, dict):
+            raise UsageError(what, "a texture is one array: give a .npy or an image, not a .npz")
+        if kind != "2d" and Path(head).suffix.lower() != ".npy":
+            raise UsageError(what, f"{name} is declared dcl_{kind}: give a .npy of shape "
+                                   f"{_SHAPES[kind]}")
+        if data.ndim != 4 and kind != "2d":
+            raise UsageError(what, f"{name} is declared dcl_{kind}: the array must have shape "
+                                   f"{_SHAPES[kind]}, not {data.shape}")
     kw = {}
     if len(opts) > 0 and opts[0]:
         kw["filter"] = opts[0]
     if len(opts) > 1 and opts[1]:
         kw["address"] = opts[1]
-    return name.strip(), Texture(data, **kw)
+    if len(opts) > 2:
+        raise UsageError(what, f"expected sN=FILE[:filter[:address]], got {text!r}")
+    try:
+        return name, Texture(data, kind=kind, **kw)
+    except UsageError as exc:
+        raise UsageError(what, f"{_message(exc)} ({name} is dcl_{kind})") from None
 
 
-def hologram_like(shader) -> bool:
-    info = shader.info
-    names = {str(r) for r in info.inputs}
-    return shader.profile.is_pixel and {"t0", "t1"} <= names and 0 in info.samplers
+def _message(exc: UsageError) -> str:
+    """A UsageError's text without its argument prefix."""
+    text = str(exc)
+    prefix = f"{exc.argument}: "
+    return text[len(prefix):] if text.startswith(prefix) else text
 
 
-def default_run_arguments(shader):
-    """Inputs, constants and textures of the embedded default (see the module docstring)."""
+def _pixel_grid(size: int):
+    """Column x, row y and the pixel-centre coordinates u, v of a size x size grid."""
+    import numpy as np
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    return x, y, (x + 0.5) / size, (y + 0.5) / size
+
+
+def default_input(reg, dcl, profile_is_pixel: bool, size: int = DEFAULT_GRID):
+    """The default (size, size, 4) float32 value of one declared input (module docstring)."""
+    import numpy as np
+    from ..ir import RegisterFile, Usage
+    x, y, u, v = _pixel_grid(size)
+    zero, one = np.zeros_like(u), np.ones_like(u)
+    uv = (u, v, zero, one)
+    ramps = ((u, v, 1 - u, one), (1 - v, u, v, one))
+    if profile_is_pixel:
+        comps = uv if reg.file is RegisterFile.TEXCOORD else ramps[reg.index % 2]
+    else:
+        usage = dcl.usage
+        comps = {
+            Usage.POSITION: (2 * u - 1, 1 - 2 * v, 0.5 * one, one),
+            Usage.POSITIONT: (x + 0.5, y + 0.5, 0.5 * one, one),
+            Usage.TEXCOORD: uv,
+            Usage.COLOR: ramps[dcl.usage_index % 2],
+            Usage.NORMAL: (zero, zero, -one, zero),
+            Usage.TANGENT: (one, zero, zero, zero),
+            Usage.BINORMAL: (zero, one, zero, zero),
+            Usage.BLENDWEIGHT: (u, 1 - u, zero, zero),
+            Usage.PSIZE: (one, zero, zero, zero),
+            Usage.FOG: (u, zero, zero, zero),
+        }.get(usage, (zero, zero, zero, one))
+    return np.stack(comps, -1).astype(np.float32)
+
+
+def default_inputs(shader, size: int = DEFAULT_GRID) -> dict:
+    """Every declared input's default, by register name."""
+    pixel = shader.profile.is_pixel
+    return {str(reg): default_input(reg, dcl, pixel, size) for reg, dcl in shader.info.inputs.items()}
+
+
+def default_texture(kind: str):
+    """The built-in texture of a sampler kind: the 3x3 atlas, the cube map or the volume."""
+    from ..assets import atlas, builtin_texture
+    from ..interp.textures import Texture
+    if kind == "2d":
+        return Texture(atlas(3, DEFAULT_ATLAS))
+    return Texture(builtin_texture(kind), kind=kind)
+
+
+def demo_arguments(shader):
+    """Inputs, constants and textures of the hologram sweep (``--demo``)."""
     import numpy as np
     from ..assets import atlas
     from ..interp.textures import Texture
-    if hologram_like(shader):
-        n = 3
-        size = PANEL * n
-        y, x = np.mgrid[0:size, 0:size].astype(np.float64)
-        u = (x % PANEL + 0.5) / PANEL
-        v = (y % PANEL + 0.5) / PANEL
-        panel = (y // PANEL) * n + (x // PANEL)
-        dp = (panel + 0.5) / (n * n)  # the middle of frame k's DP interval
-        inputs = {"t0": np.stack([u, v], -1).astype(np.float32),
-                  "t1": dp[..., None].astype(np.float32)}
-        constants = {"c0": (float(n), 0, 0, 0), "c1": (0.0, 0, 0, 0)}
-        textures = {"s0": Texture(atlas(n, 768), filter="linear", address="clamp")}
-        return inputs, constants, textures
-    size = DEFAULT_GRID
-    y, x = np.mgrid[0:size, 0:size].astype(np.float32)
-    uv = np.stack([(x + 0.5) / size, (y + 0.5) / size, np.zeros_like(x), np.ones_like(x)], -1)
-    inputs = {str(r): uv for r in shader.info.inputs}
-    textures = {f"s{i}": Texture(atlas(3, 256)) for i in shader.info.samplers}
-    return inputs, {}, textures
+    from ..ir import Register, RegisterFile
+    info = shader.info
+    lacks = [what for what, ok in (
+        ("is not a pixel shader", shader.profile.is_pixel),
+        ("declares no t0", Register(RegisterFile.TEXCOORD, 0) in info.inputs),
+        ("declares no t1", Register(RegisterFile.TEXCOORD, 1) in info.inputs),
+        ("has no dcl_2d s0", str(info.samplers.get(0)) == "2d")) if not ok]
+    if lacks:
+        raise UsageError("--demo", f"the hologram sweep needs the hologram's inputs (t0 = uv, "
+                                   f"t1.x = DP, c0.x = N, s0 = a 2D atlas, as "
+                                   f"shaders/hologram.psh); {shader.filename} "
+                                   f"{', '.join(lacks)}")
+    n = 3
+    size = PANEL * n
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    u = (x % PANEL + 0.5) / PANEL
+    v = (y % PANEL + 0.5) / PANEL
+    panel = (y // PANEL) * n + (x // PANEL)
+    dp = (panel + 0.5) / (n * n)  # the middle of frame k's DP interval
+    inputs = {"t0": np.stack([u, v], -1).astype(np.float32),
+              "t1": dp[..., None].astype(np.float32)}
+    # the hologram reads nothing else; any other declared input gets its default
+    for name, value in default_inputs(shader, size).items():
+        inputs.setdefault(name, value)
+    constants = {"c0": (float(n), 0, 0, 0), "c1": (0.0, 0, 0, 0)}
+    textures = {"s0": Texture(atlas(n, 768), filter="linear", address="clamp")}
+    return inputs, constants, textures
 
 
 def gather_inputs(args, shader):
+    """The inputs, constants and textures of a run: the flags, then the defaults."""
+    from ..interp.inputs import inputs_read
     inputs, constants, textures = {}, {}, {}
     for item in args.input:
         if "=" in item:
@@ -155,14 +315,49 @@ def gather_inputs(args, shader):
         name, value = parse_constant(item)
         constants[name] = value
     for item in args.texture:
-        name, tex = parse_texture(item)
+        name, tex = parse_texture(item, shader)
         textures[name] = tex
-    if not inputs:
-        d_inputs, d_constants, d_textures = default_run_arguments(shader)
+    if getattr(args, "demo", False):
+        if args.input:
+            raise UsageError("--demo", "the demo builds every input itself; leave out -i")
+        d_inputs, d_constants, d_textures = demo_arguments(shader)
         inputs = d_inputs
         constants = {**d_constants, **constants}
         textures = {**d_textures, **textures}
+    elif not inputs:
+        inputs = default_inputs(shader)
+    else:
+        declared = [str(r) for r in shader.info.inputs]
+        for name in inputs:
+            if name not in declared:
+                raise UsageError(f"-i {name}", f"the shader declares no input {name} (its "
+                                               f"inputs: {', '.join(declared) or 'none'})")
+        missing = [str(r) for r in inputs_read(shader.program)
+                   if r in shader.info.inputs and str(r) not in inputs]
+        if missing:
+            flags = " ".join(f"-i {m}=FILE.npy" for m in missing)
+            raise UsageError(f"-i {missing[0]}",
+                             f"the shader reads {', '.join(missing)}: give {flags} (or no -i "
+                             f"at all for the default inputs)")
+    for index, kind in shader.info.samplers.items():
+        textures.setdefault(f"s{index}", default_texture(str(kind)))
     return inputs, constants, textures
+
+
+# API argument (as Shader.run's UsageError names it) -> the flag that gives it
+_FLAGS = (("inputs", "-i"), ("constants", "-c"), ("textures", "-t"), ("trace", "--trace"),
+          ("target_format", "--target-format"), ("profile", "--profile"),
+          ("precision", "--precision"))
+
+
+def cli_error(exc: UsageError) -> UsageError:
+    """``Shader.run``'s UsageError re-addressed to the flag: ``textures['s1']`` -> ``-t s1``."""
+    arg = exc.argument
+    for api, flag in _FLAGS:
+        m = re.fullmatch(re.escape(api) + r"(?:\[['\"]?([^'\"\]]*)['\"]?\])?", arg)
+        if m:
+            return UsageError(f"{flag} {m.group(1)}" if m.group(1) else flag, _message(exc))
+    return exc
 
 
 def parse_trace(text: str | None):
@@ -215,18 +410,25 @@ def run_command(args) -> int:
     t0 = time.perf_counter()
     # a shader that reads no input still runs over the default grid of lanes
     shape = None if args.input or inputs else (DEFAULT_GRID, DEFAULT_GRID)
-    result = shader.run(inputs=inputs, constants=constants, textures=textures,
-                        precision=args.precision, profile=args.profile,
-                        trace=parse_trace(args.trace), target_format=args.target_format,
-                        shape=shape)
+    try:
+        result = shader.run(inputs=inputs, constants=constants, textures=textures,
+                            precision=args.precision, profile=args.profile,
+                            trace=parse_trace(args.trace), target_format=args.target_format,
+                            shape=shape)
+    except UsageError as exc:
+        raise cli_error(exc) from None
     elapsed = time.perf_counter() - t0
-    out = Path(args.output) if args.output else Path("out") / f"{Path(args.shader).stem}.png"
-    if args.output is None and result["oC0" if "oC0" in result else next(iter(result.keys()))].ndim != 3:
-        out = out.with_suffix(".npz")
-    write_outputs(result, out)
     lanes = int(result.killed.size)
-    print(f"{shader.filename}: {lanes} lanes in {elapsed * 1e3:.1f} ms "
-          f"({result.precision}, profile {result.profile}); wrote {out}")
+    head = (f"{shader.filename}: {lanes} lanes in {elapsed * 1e3:.1f} ms "
+            f"({result.precision}, profile {result.profile})")
+    if args.output is None:  # nothing written: say what came out instead
+        from .run_summary import format_summary
+        print(head)
+        print(format_summary(result))
+    else:
+        out = Path(args.output)
+        write_outputs(result, out)
+        print(f"{head}; wrote {out}")
     if result.trace:
         from ..interp.trace import format_trace
         print(format_trace(result.trace))

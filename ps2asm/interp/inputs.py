@@ -238,8 +238,9 @@ def check_textures(textures, info, profile: str) -> dict[int, object]:
             given[reg.index] = value
     for index, kind in info.samplers.items():
         if index not in given:
-            raise UsageError("textures", f"the shader samples s{index} (dcl_{kind}); pass "
-                             f"textures={{'s{index}': ...}}, or None for an unbound sampler")
+            raise UsageError(f"textures['s{index}']",
+                             f"the shader samples s{index} (dcl_{kind}) and textures gives no "
+                             f"texture for it (pass a Texture, or None for an unbound sampler)")
     return given
 
 

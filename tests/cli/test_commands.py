@@ -45,7 +45,7 @@ def test_every_command_has_help(command):
 def test_run_default_writes_the_hologram_sweep(root, tmp_path):
     from PIL import Image
     out = tmp_path / "holo.png"
-    assert main(["run", str(root / "shaders" / "hologram.psh"), "-o", str(out)]) == 0
+    assert main(["run", str(root / "shaders" / "hologram.psh"), "--demo", "-o", str(out)]) == 0
     img = np.asarray(Image.open(out)).astype(int)
     panel = img.shape[0] // 3
     frames = atlas(3, 768).astype(int)
@@ -87,7 +87,7 @@ def test_run_trace_prints_the_lane(root, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args,message", [
-    (["-i", "t0={bad}"], "inputs['t0']"),
+    (["-i", "t0={bad}", "-i", "t1={uv}"], "-i t0"),
     (["-i", "t9={uv}"], "t9"),
     (["-c", "c0=abc"], "-c c0"),
     (["-t", "s0=/nonexistent.png"], "no such file"),

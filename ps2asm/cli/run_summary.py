@@ -1,0 +1,47 @@
+"""The summary ``ps2asm run`` prints when it writes no file: what each output holds.
+
+Per output register: its shape, then per channel the min, max and mean over the live
+(not killed) lanes' finite values and the count of NaN and inf values among them; last, the
+number of killed lanes.  Scalar outputs (oDepth, oFog, oPts) show their one channel.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_SCALAR = ("oDepth", "oFog", "oPts")
+
+
+def channel_stats(values: np.ndarray) -> dict:
+    """min, max, mean of the finite entries of a 1-D array (None when there are none) and
+    its NaN and inf counts."""
+    values = np.asarray(values, np.float64)
+    finite = values[np.isfinite(values)]
+    some = finite.size > 0
+    return {"min": float(finite.min()) if some else None,
+            "max": float(finite.max()) if some else None,
+            "mean": float(finite.mean()) if some else None,
+            "nan": int(np.isnan(values).sum()), "inf": int(np.isinf(values).sum())}
+
+
+def _num(v) -> str:
+    return "-" if v is None else f"{v:.7g}"
+
+
+def format_summary(result) -> str:
+    killed = np.asarray(result.killed, bool)
+    live = ~killed.reshape(-1)
+    lines = []
+    for name in sorted(result.keys()):
+        arr = np.asarray(result[name])
+        flat = arr.reshape(-1, arr.shape[-1])[live]
+        letters = "rgba" if name.startswith("oC") else "xyzw"
+        count = 1 if name in _SCALAR else arr.shape[-1]
+        lines.append(f"{name}  shape {arr.shape}")
+        lines.append(f"  {'':<2} {'min':>14} {'max':>14} {'mean':>14} {'NaN':>9} {'inf':>9}")
+        for c in range(count):
+            st = channel_stats(flat[:, c])
+            lines.append(f"  {letters[c]:<2} {_num(st['min']):>14} {_num(st['max']):>14} "
+                         f"{_num(st['mean']):>14} {st['nan']:>9} {st['inf']:>9}")
+    lines.append(f"killed lanes: {int(killed.sum())} of {killed.size}")
+    lines.append("(no -o given: nothing written)")
+    return "\n".join(lines)
