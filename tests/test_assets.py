@@ -113,3 +113,102 @@ def test_unknown_builtin_raises_usage_error(name):
 def test_bad_atlas_arguments(args):
     with pytest.raises(UsageError):
         atlas(*args)
+
+
+# ---- cube map and volume --------------------------------------------------------------------
+
+def test_cube_faces_are_six_distinct_faces():
+    from ps2asm.assets import cube_face_colour, cube_faces
+    faces = cube_faces()
+    assert faces.shape == (6, 64, 64, 4) and faces.dtype == np.uint8
+    assert not faces.flags.writeable and (faces[..., 3] == 255).all()
+    for a in range(6):
+        for b in range(a + 1, 6):
+            assert not np.array_equal(faces[a], faces[b]), (a, b)
+    hues = [colorsys.rgb_to_hsv(*(np.array(cube_face_colour(f)) / 255))[0] for f in range(6)]
+    for f in range(6):
+        assert hue_distance(hues[f], f / 6) < 0.01
+        # the top-left quarter is white, the rest the face colour
+        assert (faces[f, :32, :32, :3] == 255).all()
+        assert (faces[f, 32:, :, :3] == cube_face_colour(f)).all()
+        assert (faces[f, :, 32:, :3] == cube_face_colour(f)).all()
+
+
+def test_colour_volume_holds_its_texel_centres():
+    from ps2asm.assets import colour_volume
+    vol = colour_volume(8)
+    assert vol.shape == (8, 8, 8, 4)
+    for d, y, x in [(0, 0, 0), (7, 3, 5), (2, 6, 1)]:
+        want = [round(255 * (x + 0.5) / 8), round(255 * (y + 0.5) / 8), round(255 * (d + 0.5) / 8), 255]
+        assert vol[d, y, x].tolist() == want
+
+
+def test_builtin_names_and_kinds():
+    from ps2asm.assets import builtin_kind, colour_volume, cube_faces
+    assert np.array_equal(builtin_texture("cube"), cube_faces()) and builtin_kind("cube") == "cube"
+    assert np.array_equal(builtin_texture("volume"), colour_volume()) and builtin_kind("volume") == "volume"
+    assert builtin_texture("atlas3x3", 96).shape == (96, 96, 4) and builtin_kind("atlas3x3") == "2d"
+    with pytest.raises(UsageError, match="'cube' or 'volume'"):
+        builtin_texture("sphere")
+
+
+# ---- shipped shaders ------------------------------------------------------------------------
+
+def test_shader_path_finds_the_checkout_shaders(root):
+    from ps2asm.assets import shader_path
+    for name in ("hologram.psh", "hologram.vsh", "hologram_stable.psh", "hologram.scene.toml"):
+        assert shader_path(name).read_bytes() == (root / "shaders" / name).read_bytes()
+
+
+@pytest.mark.parametrize("name", ["nope.psh", "../README.md", "", "shaders/hologram.psh", 3])
+def test_shader_path_rejects_other_names(name):
+    from ps2asm.assets import shader_path
+    with pytest.raises(UsageError):
+        shader_path(name)
+
+
+def test_the_wheel_ships_the_shaders_and_runs_outside_the_checkout(root, tmp_path):
+    import os
+    import subprocess
+    import sys
+    import zipfile
+    wheels, target, elsewhere = tmp_path / "wheels", tmp_path / "site", tmp_path / "cwd"
+    elsewhere.mkdir()
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", str(root), "--no-deps",
+                            "--no-build-isolation", "-q", "-w", str(wheels)],
+                           capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    (wheel,) = wheels.glob("ps2asm-*.whl")
+    shipped = sorted(p.name for p in (root / "shaders").iterdir()
+                     if p.suffix in (".psh", ".vsh", ".toml"))
+    with zipfile.ZipFile(wheel) as zf:
+        for name in shipped:
+            assert zf.read(f"ps2asm/shaders/{name}") == (root / "shaders" / name).read_bytes()
+    install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q",
+                              "--target", str(target), str(wheel)], capture_output=True, text=True)
+    assert install.returncode == 0, install.stderr
+    env = dict(os.environ, PYTHONPATH=str(target))
+    script = ("import numpy as np, ps2asm\n"
+              "from ps2asm.assets import shader_path, builtin_texture\n"
+              "p = shader_path('hologram.psh')\nprint(p)\n"
+              "sh = ps2asm.load(p)\n"
+              "y, x = np.mgrid[0:4, 0:4]\n"
+              "uv = np.stack([(x + .5) / 4, (y + .5) / 4], -1).astype(np.float32)\n"
+              "res = sh.run(inputs={'t0': uv, 't1': np.full((4, 4, 1), 0.5, np.float32)},\n"
+              "             constants={'c0': 3},\n"
+              "             textures={'s0': ps2asm.Texture(builtin_texture('atlas3x3', 96))})\n"
+              "print(res['oC0'].shape)\n")
+    run = subprocess.run([sys.executable, "-c", script], cwd=elsewhere, env=env,
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    path, shape = run.stdout.strip().splitlines()
+    assert path == str(target / "ps2asm" / "shaders" / "hologram.psh") and shape == "(4, 4, 4)"
+    report = subprocess.run([sys.executable, "-m", "ps2asm", "report", "stability", "--quick",
+                             "--n", "3", "--no-extremes", "--json", "stab.json"],
+                            cwd=elsewhere, env=env, capture_output=True, text=True)
+    assert report.returncode == 0, report.stderr
+    assert (elsewhere / "stab.json").is_file()
+    demo = subprocess.run([sys.executable, "-m", "ps2asm", "run",
+                           str(target / "ps2asm" / "shaders" / "hologram.psh"), "--demo"],
+                          cwd=elsewhere, env=env, capture_output=True, text=True)
+    assert demo.returncode == 0 and "(576, 576, 4)" in demo.stdout, demo.stderr

@@ -91,7 +91,7 @@ def test_target_format_quantises_colour_outputs():
     (dict(constants={"c40": 1}), "constants['c40']"),
     (dict(constants={"c0": (1, 2, 3, 4, 5)}), "constants['c0']"),
     (dict(constants={"i0": (1, 0, 0, 0)}), "constants['i0']"),
-    (dict(textures={}), "textures"),
+    (dict(textures={}), "textures['s0']"),
     (dict(textures={"s0": "tex"}), "textures['s0']"),
     (dict(textures={"s1": None}), "textures['s1']"),
     (dict(textures={"s0": ps2asm.Texture(np.zeros((2, 2, 2, 4)), kind="volume")}), "textures['s0']"),
@@ -107,6 +107,39 @@ def test_argument_errors_name_the_argument(kwargs, argument):
     with pytest.raises(UsageError) as exc:
         sh.run(**base)
     assert exc.value.argument == argument, str(exc.value)
+
+
+def test_a_declared_input_that_is_read_must_be_given():
+    sh = ps2asm.parse("ps_2_0\ndcl t0\ndcl t1\ndcl v0\nmov r0, t0\nadd r0, r0, t1\nmov oC0, r0\n")
+    with pytest.raises(UsageError) as exc:
+        sh.run(inputs={"t0": np.zeros((2, 4))})
+    assert exc.value.argument == "inputs['t1']" and "reads t1" in str(exc.value)
+    with pytest.raises(UsageError, match="reads t0, t1"):
+        sh.run(shape=(3,))
+    # v0 is declared but never read: it may be left out; None asks for (0, 0, 0, 1)
+    res = sh.run(inputs={"t0": np.full((2, 4), 0.5), "t1": None})
+    assert res["oC0"].tolist() == [[0.5, 0.5, 0.5, 1.5]] * 2
+
+
+def test_vs_inputs_read_through_a_matrix_must_be_given():
+    sh = ps2asm.parse("vs_2_0\ndcl_position v0\ndcl_normal v1\nm4x4 oPos, v0, c0\n")
+    with pytest.raises(UsageError, match="reads v0"):
+        sh.run(inputs={"v1": np.zeros((2, 4))})
+    assert sh.run(inputs={"v0": np.ones((2, 4))})["oPos"].shape == (2, 4)
+
+
+def test_trace_shows_a_scalar_source_in_the_column_it_reads():
+    sh = ps2asm.parse("ps_2_0\ndef c0, 4, 2, 8, 16\nrcp r3.x, c0.x\nrcp r3.y, c0.y\n"
+                      "rsq r3.zw, c0.w\nmov r0, r3\nmov oC0, r0\n")
+    res = sh.run(trace=0, shape=(1,))
+    rcp_x, rcp_y, rsq_w = res.trace[:3]
+    assert rcp_x.text == "rcp r3.x, c0.x"
+    assert rcp_x.sources[0].values == (4.0, None, None, None)
+    assert rcp_x.sources[0].hex == ("0x40800000", "-", "-", "-")
+    assert rcp_x.after[0] == 0.25
+    assert rcp_y.sources[0].values == (None, 2.0, None, None)
+    assert rsq_w.sources[0].values == (None, None, None, 16.0)
+    assert "src c0.x           (4, -, -, -)  0x40800000 - - -" in format_trace(res.trace)
 
 
 def test_vs_integer_constant_ranges():
