@@ -183,6 +183,8 @@ def parse_texture(text: str, shader):
                                    f"{builtin_kind(head)} texture")
     else:
         head, *opts = spec.split(":")
+        if not head:
+            raise UsageError(what, f"expected {name}=FILE[:filter[:address]], got {text!r}")
         data = load_array(head, what)
         if isinstance(data, dict):
             raise UsageError(what, "a texture is one array: give a .npy or an image, not a .npz")
@@ -302,10 +304,13 @@ def gather_inputs(args, shader):
     for item in args.input:
         if "=" in item:
             name, _, path = item.partition("=")
+            name = name.strip()
+            if not name or not path:
+                raise UsageError("-i", f"expected NAME=FILE.npy or FILE.npz, got {item!r}")
             arr = load_array(path, f"-i {name}")
             if isinstance(arr, dict):
                 raise UsageError(f"-i {name}", "NAME=FILE takes a .npy file; pass a .npz alone")
-            inputs[name.strip()] = arr
+            inputs[name] = arr
         else:
             arrs = load_array(item, "-i")
             if not isinstance(arrs, dict):
