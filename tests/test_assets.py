@@ -139,14 +139,15 @@ def test_colour_volume_holds_its_texel_centres():
     vol = colour_volume(8)
     assert vol.shape == (8, 8, 8, 4)
     for d, y, x in [(0, 0, 0), (7, 3, 5), (2, 6, 1)]:
-        want = [round(255 * (x + 0.5) / 8), round(255 * (y + 0.5) / 8), round(255 * (d + 0.5) / 8), 255]
+        want = [round(255 * (c + 0.5) / 8) for c in (x, y, d)] + [255]
         assert vol[d, y, x].tolist() == want
 
 
 def test_builtin_names_and_kinds():
     from ps2asm.assets import builtin_kind, colour_volume, cube_faces
     assert np.array_equal(builtin_texture("cube"), cube_faces()) and builtin_kind("cube") == "cube"
-    assert np.array_equal(builtin_texture("volume"), colour_volume()) and builtin_kind("volume") == "volume"
+    assert np.array_equal(builtin_texture("volume"), colour_volume())
+    assert builtin_kind("volume") == "volume"
     assert builtin_texture("atlas3x3", 96).shape == (96, 96, 4) and builtin_kind("atlas3x3") == "2d"
     with pytest.raises(UsageError, match="'cube' or 'volume'"):
         builtin_texture("sphere")

@@ -29,10 +29,21 @@ import argparse
 import re
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..diagnostics import UsageError
 from ..shader import load
 from .files import atomic_path
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..interp.textures import Texture
+    from ..ir import Declaration, Register
+    from ..shader import Shader
+    from ..validate.info import ProgramInfo
+
+RunSetup = tuple[dict[str, Any], dict[str, Any], dict[str, Any]]  # inputs, constants, textures
 
 PANEL = 192  # pixels per side of one panel of the demo sweep
 DEFAULT_GRID = 256  # lanes per side of the default inputs
@@ -65,14 +76,14 @@ RGBA8 UNORM, float16/float32 are float textures; or builtin:atlasNxN, builtin:cu
 builtin:volume."""
 
 
-def add_run_parser(sub) -> None:
+def add_run_parser(sub: Any) -> None:
     p = sub.add_parser("run", help="run a shader on the interpreter",
                        formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Run a shader over input buffers on the SIMD interpreter. "
-                                   "Every input, texture and constant not given gets a "
-                                   "default (below). With -o it writes the outputs (.npz, "
-                                   ".npy, or .png for image-shaped colour outputs); without "
-                                   "-o it writes nothing and prints a summary per output.",
+                       description="Run a shader over input buffers on the SIMD interpreter.\n"
+                                   "Every input, texture and constant not given gets a default "
+                                   "(below).\nWith -o it writes the outputs (.npz, .npy, or "
+                                   ".png for image-shaped colour\noutputs); without -o it "
+                                   "writes nothing and prints a summary per output.",
                        epilog=DEFAULTS_HELP)
     p.add_argument("shader", metavar="SHADER")
     p.add_argument("-i", "--input", action="append", default=[], metavar="NAME=FILE",
@@ -102,7 +113,7 @@ def add_run_parser(sub) -> None:
     p.set_defaults(func=run_command)
 
 
-def parse_constant(text: str):
+def parse_constant(text: str) -> tuple[str, Any]:
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not name:
@@ -144,12 +155,19 @@ def load_array(path: str, what: str):
 _SAMPLER = re.compile(r"^s(\d+)$")
 
 
-def sampler_kind(name: str, shader) -> str:
+def _info(shader: Shader) -> ProgramInfo:
+    """The validator's facts (``load`` validates, so they are there)."""
+    if shader.info is None:
+        raise UsageError("SHADER", "the shader has not been validated")
+    return shader.info
+
+
+def sampler_kind(name: str, shader: Shader) -> str:
     """The declared kind ('2d', 'cube', 'volume') of sampler ``name`` of ``shader``."""
     m = _SAMPLER.match(name)
     if m is None:
         raise UsageError(f"-t {name}", "expected a sampler name s0, s1, ...")
-    samplers = shader.info.samplers
+    samplers = _info(shader).samplers
     if not shader.profile.is_pixel:
         raise UsageError(f"-t {name}", f"{shader.profile} has no samplers")
     if int(m.group(1)) not in samplers:
@@ -162,7 +180,7 @@ _SHAPES = {"2d": "(H, W, C) or an image", "cube": "(6, S, S, C), faces +X, -X, +
            "volume": "(D, H, W, C)"}
 
 
-def parse_texture(text: str, shader):
+def parse_texture(text: str, shader: Shader) -> tuple[str, Texture]:
     """``sN=FILE[:filter[:address]]`` -> (name, Texture of the kind the shader declares)."""
     from ..assets import builtin_kind, builtin_texture
     from ..interp.textures import Texture
@@ -194,7 +212,7 @@ def parse_texture(text: str, shader):
         if data.ndim != 4 and kind != "2d":
             raise UsageError(what, f"{name} is declared dcl_{kind}: the array must have shape "
                                    f"{_SHAPES[kind]}, not {data.shape}")
-    kw = {}
+    kw: dict[str, Any] = {}
     if len(opts) > 0 and opts[0]:
         kw["filter"] = opts[0]
     if len(opts) > 1 and opts[1]:
@@ -221,9 +239,11 @@ def _pixel_grid(size: int):
     return x, y, (x + 0.5) / size, (y + 0.5) / size
 
 
-def default_input(reg, dcl, profile_is_pixel: bool, size: int = DEFAULT_GRID):
+def default_input(reg: Register, dcl: Declaration, profile_is_pixel: bool,
+                  size: int = DEFAULT_GRID) -> np.ndarray:
     """The default (size, size, 4) float32 value of one declared input (module docstring)."""
     import numpy as np
+
     from ..ir import RegisterFile, Usage
     x, y, u, v = _pixel_grid(size)
     zero, one = np.zeros_like(u), np.ones_like(u)
@@ -244,17 +264,18 @@ def default_input(reg, dcl, profile_is_pixel: bool, size: int = DEFAULT_GRID):
             Usage.BLENDWEIGHT: (u, 1 - u, zero, zero),
             Usage.PSIZE: (one, zero, zero, zero),
             Usage.FOG: (u, zero, zero, zero),
-        }.get(usage, (zero, zero, zero, one))
+        }.get(usage, (zero, zero, zero, one)) if usage is not None else (zero, zero, zero, one)
     return np.stack(comps, -1).astype(np.float32)
 
 
-def default_inputs(shader, size: int = DEFAULT_GRID) -> dict:
+def default_inputs(shader: Shader, size: int = DEFAULT_GRID) -> dict[str, np.ndarray]:
     """Every declared input's default, by register name."""
     pixel = shader.profile.is_pixel
-    return {str(reg): default_input(reg, dcl, pixel, size) for reg, dcl in shader.info.inputs.items()}
+    return {str(reg): default_input(reg, dcl, pixel, size)
+            for reg, dcl in _info(shader).inputs.items()}
 
 
-def default_texture(kind: str):
+def default_texture(kind: str) -> Texture:
     """The built-in texture of a sampler kind: the 3x3 atlas, the cube map or the volume."""
     from ..assets import atlas, builtin_texture
     from ..interp.textures import Texture
@@ -263,13 +284,14 @@ def default_texture(kind: str):
     return Texture(builtin_texture(kind), kind=kind)
 
 
-def demo_arguments(shader):
+def demo_arguments(shader: Shader) -> RunSetup:
     """Inputs, constants and textures of the hologram sweep (``--demo``)."""
     import numpy as np
+
     from ..assets import atlas
     from ..interp.textures import Texture
     from ..ir import Register, RegisterFile
-    info = shader.info
+    info = _info(shader)
     lacks = [what for what, ok in (
         ("is not a pixel shader", shader.profile.is_pixel),
         ("declares no t0", Register(RegisterFile.TEXCOORD, 0) in info.inputs),
@@ -297,7 +319,7 @@ def demo_arguments(shader):
     return inputs, constants, textures
 
 
-def gather_inputs(args, shader):
+def gather_inputs(args: argparse.Namespace, shader: Shader) -> RunSetup:
     """The inputs, constants and textures of a run: the flags, then the defaults."""
     from ..interp.inputs import inputs_read
     inputs, constants, textures = {}, {}, {}
@@ -332,19 +354,19 @@ def gather_inputs(args, shader):
     elif not inputs:
         inputs = default_inputs(shader)
     else:
-        declared = [str(r) for r in shader.info.inputs]
+        declared = [str(r) for r in _info(shader).inputs]
         for name in inputs:
             if name not in declared:
                 raise UsageError(f"-i {name}", f"the shader declares no input {name} (its "
                                                f"inputs: {', '.join(declared) or 'none'})")
         missing = [str(r) for r in inputs_read(shader.program)
-                   if r in shader.info.inputs and str(r) not in inputs]
+                   if r in _info(shader).inputs and str(r) not in inputs]
         if missing:
             flags = " ".join(f"-i {m}=FILE.npy" for m in missing)
             raise UsageError(f"-i {missing[0]}",
                              f"the shader reads {', '.join(missing)}: give {flags} (or no -i "
                              f"at all for the default inputs)")
-    for index, kind in shader.info.samplers.items():
+    for index, kind in _info(shader).samplers.items():
         textures.setdefault(f"s{index}", default_texture(str(kind)))
     return inputs, constants, textures
 
@@ -365,7 +387,7 @@ def cli_error(exc: UsageError) -> UsageError:
     return exc
 
 
-def parse_trace(text: str | None):
+def parse_trace(text: str | None) -> int | tuple[int, ...] | None:
     if text is None:
         return None
     try:

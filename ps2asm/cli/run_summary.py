@@ -6,7 +6,12 @@ number of killed lanes.  Scalar outputs (oDepth, oFog, oPts) show their one chan
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..interp.result import RunResult
 
 _SCALAR = ("oDepth", "oFog", "oPts")
 
@@ -27,7 +32,7 @@ def _num(v) -> str:
     return "-" if v is None else f"{v:.7g}"
 
 
-def format_summary(result) -> str:
+def format_summary(result: RunResult) -> str:
     killed = np.asarray(result.killed, bool)
     live = ~killed.reshape(-1)
     lines = []

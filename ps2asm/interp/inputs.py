@@ -26,11 +26,17 @@ import math
 import numbers
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..diagnostics import UsageError
 from ..ir import Register, RegisterFile, register_count
+
+if TYPE_CHECKING:
+    from ..ir import Program
+    from ..shader import Shader
+    from ..validate.info import ProgramInfo
 
 _NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
 _FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,
@@ -81,7 +87,7 @@ def _numeric_array(value, arg: str) -> np.ndarray:
     return arr
 
 
-def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
+def check_inputs(inputs: Any, info: ProgramInfo, profile: str) -> dict[Register, np.ndarray]:
     if inputs is None:
         return {}
     if not isinstance(inputs, dict):
@@ -110,11 +116,11 @@ def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
     return out
 
 
-def inputs_read(program) -> list[Register]:
+def inputs_read(program: Program) -> list[Register]:
     """The input registers (v#, t#) some instruction of ``program`` reads, in register order."""
     from ..ir import INSTRUCTIONS, Role
     files = (RegisterFile.INPUT, RegisterFile.TEXCOORD)
-    found = set()
+    found: set[Register] = set()
     for ins in program.instructions:
         info = INSTRUCTIONS.get(ins.opcode)
         for k, src in enumerate(ins.srcs):
@@ -128,11 +134,11 @@ def inputs_read(program) -> list[Register]:
     return sorted(found, key=lambda r: (r.file.value, r.index))
 
 
-def check_inputs_given(inputs, shader) -> None:
+def check_inputs_given(inputs: Any, shader: Shader) -> None:
     """Every declared input that an instruction reads must be a key of ``inputs``."""
     given = set(inputs or {}) if isinstance(inputs, dict) else set()
-    missing = [r for r in inputs_read(shader.program)
-               if r in shader.info.inputs and str(r) not in given]
+    declared = shader.info.inputs if shader.info is not None else {}
+    missing = [r for r in inputs_read(shader.program) if r in declared and str(r) not in given]
     if missing:
         names = ", ".join(str(r) for r in missing)
         first = str(missing[0])
@@ -142,7 +148,7 @@ def check_inputs_given(inputs, shader) -> None:
                          f"to read (0, 0, 0, 1))")
 
 
-def lead_shape(inputs: dict, shape) -> tuple[int, ...]:
+def lead_shape(inputs: dict, shape: Any) -> tuple[int, ...]:
     shapes = [a.shape[:-1] for a in inputs.values()]
     if shape is not None:
         try:
@@ -172,12 +178,12 @@ def _float_constant(value, arg: str) -> tuple:
 
 def _int_constant(value, arg: str) -> tuple:
     seq = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
-    vals = []
+    vals: list[int] = []
     for v in seq:
         if isinstance(v, bool) or not isinstance(v, (numbers.Integral, numbers.Real)) or \
-                not math.isfinite(float(v)) or float(v) != int(v):
+                not math.isfinite(float(v)) or not float(v).is_integer():
             raise UsageError(arg, f"integer constants take whole numbers, got {v!r}")
-        vals.append(int(v))
+        vals.append(int(float(v)))
     if not 1 <= len(vals) <= 4:
         raise UsageError(arg, f"expected 1 to 4 integers (count, start, step, 0), got {len(vals)}")
     vals += [0] * (4 - len(vals))
@@ -191,8 +197,10 @@ def _int_constant(value, arg: str) -> tuple:
     return tuple(vals)
 
 
-def check_constants(constants, profile: str):
-    floats, ints, bools = {}, {}, {}
+def check_constants(constants: Any, profile: str) -> tuple[dict, dict, dict]:
+    floats: dict[int, tuple] = {}
+    ints: dict[int, tuple] = {}
+    bools: dict[int, bool] = {}
     if constants is None:
         return floats, ints, bools
     if not isinstance(constants, dict):
@@ -213,7 +221,7 @@ def check_constants(constants, profile: str):
     return floats, ints, bools
 
 
-def check_textures(textures, info, profile: str) -> dict[int, object]:
+def check_textures(textures: Any, info: ProgramInfo, profile: str) -> dict[int, object]:
     from .textures import Texture
     given = {}
     if textures is not None:
@@ -244,7 +252,7 @@ def check_textures(textures, info, profile: str) -> dict[int, object]:
     return given
 
 
-def check_trace(trace, lead: tuple) -> list[int] | None:
+def check_trace(trace: Any, lead: tuple) -> list[int] | None:
     if trace is None:
         return None
     entries = trace if isinstance(trace, list) else [trace]
@@ -268,15 +276,18 @@ def check_trace(trace, lead: tuple) -> list[int] | None:
     return out
 
 
-def check_target_format(target_format):
+def check_target_format(target_format: str | None) -> str | None:
     if target_format not in TARGET_FORMATS:
         raise UsageError("target_format", f"expected one of rgba8, rgba16f, rgba32f or None, "
                          f"got {target_format!r}")
     return target_format
 
 
-def check_arguments(shader, inputs, constants, textures, trace, target_format, shape=None):
+def check_arguments(shader: Shader, inputs: Any, constants: Any, textures: Any, trace: Any,
+                    target_format: str | None, shape: Any = None) -> RunArguments:
     info = shader.info
+    if info is None:
+        raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
     profile = str(shader.profile)
     ins = check_inputs(inputs, info, profile)
     check_inputs_given(inputs, shader)

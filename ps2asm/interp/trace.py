@@ -12,14 +12,16 @@ component, so its one value is shown in the column of the register component it 
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..ir import INSTRUCTIONS, format_src
 
 
-def bits_hex(value: float, fmt) -> str:
+def bits_hex(value: float | None, fmt: Any) -> str:
     """The bit pattern of ``value`` in ``fmt``: the format's own bits where numerics offers
     them (fp24, fp16), float32 bits for fp32 and float64 bits for the float64 reference."""
     if value is None:
@@ -82,7 +84,7 @@ class Tracer:
             out.append(float(r[i] if r.shape[0] > 1 else r[0]))
         return tuple(out)
 
-    def capture(self, op, st, srcs):
+    def capture(self, op: Any, st: Any, srcs: list) -> tuple[dict, dict]:
         """Destination and sources of the traced lanes, taken before the instruction writes."""
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         before = {g: self._lane_values(rows, i) if rows is not None else None
@@ -103,7 +105,8 @@ class Tracer:
             sources[g] = tuple(per)
         return before, sources
 
-    def record(self, step, op, st, captured, aL):
+    def record(self, step: int, op: Any, st: Any, captured: tuple[dict, dict],
+               aL: int | None) -> None:
         before, sources = captured
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         ins = op.ins
@@ -131,7 +134,7 @@ def _num(v) -> str:
     return "-" if v is None else f"{v:.7g}"
 
 
-def format_trace(records) -> str:
+def format_trace(records: Iterable[TraceRecord]) -> str:
     """A plain-text table: one block per executed instruction and lane."""
     lines = []
     for r in sorted(records, key=lambda r: (r.lane, r.step)):
@@ -146,7 +149,7 @@ def format_trace(records) -> str:
             vals = ", ".join(_num(v) for v in s.values)
             bits = " ".join(s.hex)
             lines.append(f"    src {s.text:<14} ({vals})  {bits}")
-        if r.dst is not None:
+        if r.dst is not None and r.before is not None and r.after is not None:
             lines.append(f"    {r.dst:<18} before ({', '.join(_num(v) for v in r.before)})")
             after_hex = " ".join(r.after_hex or ())
             lines.append(f"    {'':<18} after  ({', '.join(_num(v) for v in r.after)})  {after_hex}")

@@ -18,7 +18,7 @@ def files_under(path):
 def summary_rows(text: str, register: str) -> dict:
     """channel letter -> (min, max, mean, nan, inf) of one register's block."""
     lines = text.splitlines()
-    start = next(i for i, l in enumerate(lines) if l.startswith(f"{register}  shape"))
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"{register}  shape"))
     rows = {}
     for line in lines[start + 2:]:
         parts = line.split()
@@ -33,7 +33,8 @@ def test_no_output_flag_writes_nothing_anywhere(root, tmp_path):
     work.mkdir()
     env = dict(os.environ, PYTHONPATH=str(root))
     for shader in ("hologram.psh", "hologram.vsh"):
-        res = subprocess.run([sys.executable, "-m", "ps2asm", "run", str(root / "shaders" / shader)],
+        res = subprocess.run([sys.executable, "-m", "ps2asm", "run",
+                              str(root / "shaders" / shader)],
                              cwd=work, env=env, capture_output=True, text=True)
         assert res.returncode == 0, res.stderr
         assert "nothing written" in res.stdout and "wrote" not in res.stdout
