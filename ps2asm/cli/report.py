@@ -14,12 +14,13 @@ from ..analysis.extremes import extreme_cases
 from ..analysis.plots import error_vs_time, stability_heatmap
 from ..analysis.stability import SweepConfig, sweep
 from ..analysis.tables import accuracy_rich, extremes_rich, kinds_rich, stability_rich
+from ..assets import shader_path
 from ..diagnostics import UsageError
 from ..files import CheckedStdout, check_output_path, write_text
 from ..shader import load
 from .run import gather_inputs
 
-DEFAULT_SHADER = "shaders/hologram.psh"
+DEFAULT_SHADER = "hologram.psh"  # a shipped shader, found by ps2asm.assets.shader_path
 
 
 def configure_report(p: argparse.ArgumentParser) -> None:
@@ -57,7 +58,7 @@ def configure_report(p: argparse.ArgumentParser) -> None:
                                     "and profile; count wrong and stray frames, seams and uv "
                                     "errors; name the instruction where each kind of deviation "
                                     "appears (trace, exact replay); then run the extreme cases.")
-    s.add_argument("--shader", default=DEFAULT_SHADER, metavar="FILE",
+    s.add_argument("--shader", default=None, metavar="FILE",
                    help=f"a shader with the hologram contract (default {DEFAULT_SHADER})")
     s.add_argument("--quick", action="store_true",
                    help="a reduced sweep (N = 2,3,5,7,12,16, +-8 ULPs) that fits CI time")
@@ -154,7 +155,7 @@ def stability_command(args: argparse.Namespace) -> int:
         if not 0 <= args.half_width <= 4096:
             raise UsageError("--half-width", f"must be 0..4096, got {args.half_width}")
         config.half_width = args.half_width
-    shader = load(args.shader)
+    shader = load(shader_path(DEFAULT_SHADER) if args.shader is None else args.shader)
     console = _console()
     with console.status("sweeping") as status:
         result = sweep(shader, config, progress=lambda what: status.update(f"sweeping {what}"))

@@ -7,9 +7,11 @@ Conventions (documented for users):
   per-lane scalars have shape ``lead + (1,)``; a 1-D array of at most 4 numbers (or a plain
   number) is one vector shared by every lane.  All inputs broadcast to one lead shape, and
   the outputs have shape ``lead + (4,)``.  Components an input does not give read as
-  (0, 0, 0, 1) (x, y, z = 0, w = 1), and so does a declared input that is not passed at all
-  (D3D9's default for vertex elements and colour inputs; Wine's uninitialised-varying test
-  for texture coordinates).
+  (0, 0, 0, 1) (x, y, z = 0, w = 1) (D3D9's default for vertex elements and colour inputs).
+  Every declared input that some instruction reads must be given: leaving one out is a
+  ``UsageError`` naming it, not a silent (0, 0, 0, 1).  A declared input no instruction
+  reads may be left out (it cannot change a result); pass ``None`` for an input that
+  should read (0, 0, 0, 1) on purpose (Wine's uninitialised-varying test).
 * ``constants``: ``{"c0": (x, y, z, w) | fewer numbers (the rest 0) | one number (the
   rest 0), "i0": (count, start, step, 0), "b0": True}``.  ``def`` in the shader overrides
   the value given here (D3D9).  Unset registers read 0 / False.
@@ -24,12 +26,25 @@ import math
 import numbers
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from ..diagnostics import UsageError
-from ..ir import Register, RegisterFile, register_count
+from ..ir import INSTRUCTIONS, Register, RegisterFile, Role, register_count
 from .textures import Texture
+
+if TYPE_CHECKING:
+    from ..ir import Profile, Program
+    from ..validate.info import ProgramInfo
+
+
+class Shader(Protocol):
+    """What the engine reads from a ``ps2asm.Shader`` (which sits above the engines)."""
+
+    program: Program
+    info: ProgramInfo | None
+    profile: Profile
 
 _NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
 _FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,
@@ -80,7 +95,7 @@ def _numeric_array(value, arg: str) -> np.ndarray:
     return arr
 
 
-def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
+def check_inputs(inputs: Any, info: ProgramInfo, profile: str) -> dict[Register, np.ndarray]:
     if inputs is None:
         return {}
     if not isinstance(inputs, dict):
@@ -93,6 +108,8 @@ def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
         arg = f"inputs[{name!r}]"
         if reg not in info.inputs:
             raise UsageError(arg, f"the shader declares no {name}")
+        if value is None:  # asked for: reads (0, 0, 0, 1)
+            continue
         arr = _numeric_array(value, arg)
         if arr.ndim == 0:
             arr = arr.reshape(1)
@@ -107,7 +124,38 @@ def check_inputs(inputs, info, profile: str) -> dict[Register, np.ndarray]:
     return out
 
 
-def lead_shape(inputs: dict, shape) -> tuple[int, ...]:
+def inputs_read(program: Program) -> list[Register]:
+    """The input registers (v#, t#) some instruction of ``program`` reads, in register order."""
+    files = (RegisterFile.INPUT, RegisterFile.TEXCOORD)
+    found: set[Register] = set()
+    for ins in program.instructions:
+        info = INSTRUCTIONS.get(ins.opcode)
+        for k, src in enumerate(ins.srcs):
+            reg = src.register
+            if reg.file not in files:
+                continue
+            rows = 1
+            if info is not None and k < len(info.roles) and info.roles[k] is Role.MATRIX:
+                rows = info.matrix_rows
+            found.update(Register(reg.file, reg.index + r) for r in range(rows))
+    return sorted(found, key=lambda r: (r.file.value, r.index))
+
+
+def check_inputs_given(inputs: Any, shader: Shader) -> None:
+    """Every declared input that an instruction reads must be a key of ``inputs``."""
+    given = set(inputs or {}) if isinstance(inputs, dict) else set()
+    declared = shader.info.inputs if shader.info is not None else {}
+    missing = [r for r in inputs_read(shader.program) if r in declared and str(r) not in given]
+    if missing:
+        names = ", ".join(str(r) for r in missing)
+        first = str(missing[0])
+        raise UsageError(f"inputs[{first!r}]",
+                         f"the shader reads {names} but inputs gives no value for "
+                         f"{'them' if len(missing) > 1 else 'it'} (pass an array, or None "
+                         f"to read (0, 0, 0, 1))")
+
+
+def lead_shape(inputs: dict, shape: Any) -> tuple[int, ...]:
     shapes = [a.shape[:-1] for a in inputs.values()]
     if shape is not None:
         try:
@@ -137,12 +185,12 @@ def _float_constant(value, arg: str) -> tuple:
 
 def _int_constant(value, arg: str) -> tuple:
     seq = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
-    vals = []
+    vals: list[int] = []
     for v in seq:
         if isinstance(v, bool) or not isinstance(v, (numbers.Integral, numbers.Real)) or \
-                not math.isfinite(float(v)) or float(v) != int(v):
+                not math.isfinite(float(v)) or not float(v).is_integer():
             raise UsageError(arg, f"integer constants take whole numbers, got {v!r}")
-        vals.append(int(v))
+        vals.append(int(float(v)))
     if not 1 <= len(vals) <= 4:
         raise UsageError(arg, f"expected 1 to 4 integers (count, start, step, 0), got {len(vals)}")
     vals += [0] * (4 - len(vals))
@@ -156,8 +204,10 @@ def _int_constant(value, arg: str) -> tuple:
     return tuple(vals)
 
 
-def check_constants(constants, profile: str):
-    floats, ints, bools = {}, {}, {}
+def check_constants(constants: Any, profile: str) -> tuple[dict, dict, dict]:
+    floats: dict[int, tuple] = {}
+    ints: dict[int, tuple] = {}
+    bools: dict[int, bool] = {}
     if constants is None:
         return floats, ints, bools
     if not isinstance(constants, dict):
@@ -178,7 +228,7 @@ def check_constants(constants, profile: str):
     return floats, ints, bools
 
 
-def check_textures(textures, info, profile: str) -> dict[int, object]:
+def check_textures(textures: Any, info: ProgramInfo, profile: str) -> dict[int, object]:
     given = {}
     if textures is not None:
         if not isinstance(textures, dict):
@@ -202,12 +252,13 @@ def check_textures(textures, info, profile: str) -> dict[int, object]:
             given[reg.index] = value
     for index, kind in info.samplers.items():
         if index not in given:
-            raise UsageError("textures", f"the shader samples s{index} (dcl_{kind}); pass "
-                             f"textures={{'s{index}': ...}}, or None for an unbound sampler")
+            raise UsageError(f"textures['s{index}']",
+                             f"the shader samples s{index} (dcl_{kind}) and textures gives no "
+                             f"texture for it (pass a Texture, or None for an unbound sampler)")
     return given
 
 
-def check_trace(trace, lead: tuple) -> list[int] | None:
+def check_trace(trace: Any, lead: tuple) -> list[int] | None:
     if trace is None:
         return None
     entries = trace if isinstance(trace, list) else [trace]
@@ -231,17 +282,21 @@ def check_trace(trace, lead: tuple) -> list[int] | None:
     return out
 
 
-def check_target_format(target_format):
+def check_target_format(target_format: str | None) -> str | None:
     if target_format not in TARGET_FORMATS:
         raise UsageError("target_format", f"expected one of rgba8, rgba16f, rgba32f or None, "
                          f"got {target_format!r}")
     return target_format
 
 
-def check_arguments(shader, inputs, constants, textures, trace, target_format, shape=None):
+def check_arguments(shader: Shader, inputs: Any, constants: Any, textures: Any, trace: Any,
+                    target_format: str | None, shape: Any = None) -> RunArguments:
     info = shader.info
+    if info is None:
+        raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
     profile = str(shader.profile)
     ins = check_inputs(inputs, info, profile)
+    check_inputs_given(inputs, shader)
     lead = lead_shape(ins, shape)
     floats, ints, bools = check_constants(constants, profile)
     return RunArguments(
