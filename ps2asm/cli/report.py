@@ -44,6 +44,8 @@ def configure_report(p: argparse.ArgumentParser) -> None:
     a.add_argument("-c", "--constant", action="append", default=[], metavar="cN=x,y,z,w")
     a.add_argument("-t", "--texture", action="append", default=[],
                    metavar="sN=FILE[:filter[:address]]")
+    a.add_argument("--demo", action="store_true",
+                   help="a shader: run the hologram sweep, as `ps2asm run --demo` does")
     a.add_argument("--view", default=None, help="a scene's view: label, index or all (default)")
     a.add_argument("--repeat", type=int, default=3, help="runs per engine (median; default 3)")
     a.add_argument("--no-gl", action="store_true", help="leave out the GL engines")
