@@ -4,18 +4,25 @@ A record holds the instruction text (the printer's canonical form), its source l
 destination register before and after, and each source as the instruction read it (after
 swizzle and negate; ``None`` for components it does not consume), all in the format the
 instruction ran in, with the values also as hex bit patterns of that format.
+
+Sources are shown by result position (column i is what feeds the destination's component i),
+except the scalar source of a replicate op (``rcp``, ``rsq``, ``exp``, ...): it feeds every
+component, so its one value is shown in the column of the register component it reads
+(``rcp r3.x, c0.y`` shows c0's y, in the y column).
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ..ir import format_src
+from ..ir import INSTRUCTIONS, format_src
 from ..numerics.formats import bits_of
 
 
-def bits_hex(value: float, fmt) -> str:
+def bits_hex(value: float | None, fmt: Any) -> str:
     """The bit pattern of ``value`` in ``fmt``: the format's own bits where numerics offers
     them (fp24, fp16), float32 bits for fp32 and float64 bits for the float64 reference."""
     if value is None:
@@ -77,25 +84,29 @@ class Tracer:
             out.append(float(r[i] if r.shape[0] > 1 else r[0]))
         return tuple(out)
 
-    def capture(self, op, st, srcs):
+    def capture(self, op: Any, st: Any, srcs: list) -> tuple[dict, dict]:
         """Destination and sources of the traced lanes, taken before the instruction writes."""
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         before = {g: self._lane_values(rows, i) if rows is not None else None
                   for g, i in self.local}
         sources = {}
+        info = INSTRUCTIONS.get(op.ins.opcode)
         for g, i in self.local:
             per = []
-            for src, vals in zip(op.ins.srcs, srcs):
+            for k, (src, vals) in enumerate(zip(op.ins.srcs, srcs)):
                 if vals and isinstance(vals[0], list):  # a macro's matrix rows: show the first
                     vals = vals[0]
                 lane_vals = tuple(None if v is None else
                                   float(np.broadcast_to(v, (st.n,))[i]) for v in (vals or [None] * 4))
+                if info is not None and k < len(info.reads) and info.reads[k] == "scalar":
+                    lane_vals = _in_read_column(lane_vals, src.swizzle.scalar_component)
                 per.append(SourceValue(format_src(src), lane_vals,
                                        tuple(bits_hex(v, op.fmt) for v in lane_vals)))
             sources[g] = tuple(per)
         return before, sources
 
-    def record(self, step, op, st, captured, aL):
+    def record(self, step: int, op: Any, st: Any, captured: tuple[dict, dict],
+               aL: int | None) -> None:
         before, sources = captured
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         ins = op.ins
@@ -111,11 +122,19 @@ class Tracer:
                 before_hex=hexes(before[g]), after_hex=hexes(after), aL=aL, killed=killed))
 
 
+def _in_read_column(values: tuple, component: int) -> tuple:
+    """A scalar source's one value (the last swizzled position) moved to the column of the
+    register component it was read from."""
+    out = [None] * 4
+    out[component] = values[3]
+    return tuple(out)
+
+
 def _num(v) -> str:
     return "-" if v is None else f"{v:.7g}"
 
 
-def format_trace(records) -> str:
+def format_trace(records: Iterable[TraceRecord]) -> str:
     """A plain-text table: one block per executed instruction and lane."""
     lines = []
     for r in sorted(records, key=lambda r: (r.lane, r.step)):
@@ -130,7 +149,7 @@ def format_trace(records) -> str:
             vals = ", ".join(_num(v) for v in s.values)
             bits = " ".join(s.hex)
             lines.append(f"    src {s.text:<14} ({vals})  {bits}")
-        if r.dst is not None:
+        if r.dst is not None and r.before is not None and r.after is not None:
             lines.append(f"    {r.dst:<18} before ({', '.join(_num(v) for v in r.before)})")
             after_hex = " ".join(r.after_hex or ())
             lines.append(f"    {'':<18} after  ({', '.join(_num(v) for v in r.after)})  {after_hex}")
