@@ -28,8 +28,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import ps2asm  # noqa: E402
-from ps2asm.passes import specialize  # noqa: E402
 from ps2asm.assets import atlas  # noqa: E402
+from ps2asm.passes import specialize  # noqa: E402
 
 
 def hand_written(uv, dp, n, blend, texels, filt):
@@ -141,14 +141,14 @@ def main(argv=None) -> int:
     for blend in (0, 1):
         for filt in ("point", "linear"):
             tex = ps2asm.Texture(img, filter=filt, address="clamp")
-            base_t, base_m = measure(lambda: hand_written(uv, dp[..., 0], args.n, blend, words,
-                                                          filt), args.repeat)
+            base_t, base_m = measure(lambda blend=blend, filt=filt: hand_written(
+                uv, dp[..., 0], args.n, blend, words, filt), args.repeat)
             print(f"{'numpy by hand (fp32)':<28}{blend:>6}{filt:>8}{base_t:>10.3f}"
                   f"{mpix / base_t:>9.1f}{base_m / 2**20:>10.1f}{'1.00x':>10}")
             consts = {"c0": (args.n, 0, 0, 0), "c1": (blend, 0, 0, 0)}
             for label, sh in (("", shader), (" specialised", specialised[blend])):
                 for prec in args.precisions.split(","):
-                    def run(sh=sh, prec=prec):
+                    def run(sh=sh, prec=prec, consts=consts, tex=tex):
                         return sh.run(inputs={"t0": uv, "t1": dp}, constants=consts,
                                       textures={"s0": tex}, precision=prec)
                     t, m = measure(run, args.repeat)

@@ -18,8 +18,7 @@ from ps2asm.analysis.accuracy import accuracy_report, scene_workload  # noqa: E4
 from ps2asm.analysis.engines import all_engines  # noqa: E402
 from ps2asm.analysis.plots import error_vs_time, stability_heatmap  # noqa: E402
 from ps2asm.analysis.stability import SweepConfig, sweep  # noqa: E402
-from ps2asm.analysis.tables import (accuracy_markdown, markdown,  # noqa: E402
-                                    side_by_side_markdown)
+from ps2asm.analysis.tables import accuracy_markdown, markdown, side_by_side_markdown  # noqa: E402
 
 
 def kinds_markdown(result) -> str:

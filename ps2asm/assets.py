@@ -118,9 +118,12 @@ def _atlas(n: int, size: int) -> np.ndarray:
 
 def atlas(n: int = 3, size: int = 1024) -> np.ndarray:
     """An n x n atlas of n**2 numbered frames as a read-only (size, size, 4) uint8 array."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_FRAMES_PER_SIDE:
-        raise UsageError("n", f"frames per side must be an integer 1..{MAX_FRAMES_PER_SIDE}, got {n!r}")
-    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 16 * n <= size <= 8192:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) \
+            or not 1 <= n <= MAX_FRAMES_PER_SIDE:
+        raise UsageError("n", f"frames per side must be an integer 1..{MAX_FRAMES_PER_SIDE}, "
+                              f"got {n!r}")
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) \
+            or not 16 * n <= size <= 8192:
         raise UsageError("size", f"atlas size must be an integer {16 * n}..8192 for n = {n}, "
                                  f"got {size!r}")
     return _atlas(int(n), int(size))

@@ -67,7 +67,7 @@ class Span:
     def column(self) -> int:
         return self.source.location(self.start)[1]
 
-    def cover(self, other: "Span | None") -> "Span":
+    def cover(self, other: Span | None) -> Span:
         if other is None or other.source is not self.source:
             return self
         return Span(self.source, min(self.start, other.start), max(self.end, other.end))
@@ -141,14 +141,14 @@ def render(diag: Diagnostic) -> str:
     return f"{head}\n    {''.join(shown)}\n    {pad}{caret}"
 
 
-def render_all(diags: "list[Diagnostic] | tuple[Diagnostic, ...]") -> str:
+def render_all(diags: list[Diagnostic] | tuple[Diagnostic, ...]) -> str:
     return "\n".join(render(d) for d in diags)
 
 
 class ShaderError(Exception):
     """The one exception bad shader input raises; it carries every diagnostic found."""
 
-    def __init__(self, diagnostics: "list[Diagnostic] | Diagnostic"):
+    def __init__(self, diagnostics: list[Diagnostic] | Diagnostic):
         if isinstance(diagnostics, Diagnostic):
             diagnostics = [diagnostics]
         self.diagnostics: list[Diagnostic] = list(diagnostics)

@@ -34,7 +34,7 @@ class Shader:
         """Canonical assembly text of the program."""
         return print_program(self.program)
 
-    def validated(self, *, lenient: bool = False) -> "Shader":
+    def validated(self, *, lenient: bool = False) -> Shader:
         """This shader with ``info`` filled in (raises ShaderError if invalid)."""
         if self.info is not None:
             return self

@@ -68,7 +68,8 @@ def test_label_areas_differ(n):
         masks.append(mask)
     for i in range(len(masks)):
         for j in range(i + 1, len(masks)):
-            assert masks[i].shape != masks[j].shape or not np.array_equal(masks[i], masks[j]), (i, j)
+            assert masks[i].shape != masks[j].shape \
+                or not np.array_equal(masks[i], masks[j]), (i, j)
 
 
 @pytest.mark.parametrize("n", [3, 4])
@@ -100,7 +101,8 @@ def test_builtin_names_and_cache():
     assert a is atlas(3, 1024) and a.shape == (1024, 1024, 4)
     assert not a.flags.writeable
     assert builtin_texture("atlas4x4").shape == (1024, 1024, 4)
-    assert not np.array_equal(builtin_texture("atlas2x2", size=256), builtin_texture("atlas16x16", size=256))
+    assert not np.array_equal(builtin_texture("atlas2x2", size=256),
+                              builtin_texture("atlas16x16", size=256))
 
 
 @pytest.mark.parametrize("name", ["atlas3x4", "atlas1x1", "atlas17x17", "atlas", "noise", 3])

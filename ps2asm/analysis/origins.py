@@ -14,14 +14,13 @@ texture lookups and other instructions take the traced value (no deviation of th
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable
 
 import numpy as np
 
-from ..ir import (MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role,
-                  components_read)
+from ..ir import MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role, components_read
 from ..numerics.ulp import ulp_of
 
 INPUT_STEP = -1  # pseudo step of a register nobody wrote (input, constant)

@@ -194,7 +194,7 @@ class SweepConfig:
     traces_per_case: int = 3              # N values per case whose wrong lanes are traced
 
     @classmethod
-    def quick(cls) -> "SweepConfig":
+    def quick(cls) -> SweepConfig:
         return cls(ns=(2, 3, 5, 7, 12, 16), half_width=8, traces_per_case=1)
 
 

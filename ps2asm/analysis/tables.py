@@ -168,7 +168,8 @@ def side_by_side_markdown(sweeps: list[dict], shaders: list) -> str:
                 e = s[(case, blend)]
                 row += [str(e["wrong"]), str(e["stray"]), str(e["seam"]), _g(e["uv"])]
             rows.append(row)
+        lanes = sum(sums[0][(c, blend)]['lanes'] for c in cfg['cases'][:1])
         parts += [f"blend {blend:g} (N = {_ns(cfg['ns'])}, ±{cfg['half_width']} float32 ULPs "
-                  f"around every boundary, {sum(sums[0][(c, blend)]['lanes'] for c in cfg['cases'][:1])} "
+                  f"around every boundary, {lanes} "
                   f"lanes per format):", "", markdown(cols, rows), ""]
     return "\n".join(parts)

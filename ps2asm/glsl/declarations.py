@@ -3,12 +3,25 @@ the interface description that goes with them."""
 from __future__ import annotations
 
 from ..ir import Register, RegisterFile, SamplerType
-from .interface import (BakedConstant, ConstantArray, ExtraUniform, Interface, SamplerBinding,
-                        StageInput, StageOutput)
 from .glsl_module import GlslModule
+from .interface import (
+    BakedConstant,
+    ConstantArray,
+    ExtraUniform,
+    Interface,
+    SamplerBinding,
+    StageInput,
+    StageOutput,
+)
 from .literals import vec4_literal
-from .resources import (CONSTANT_FILE_SIZE, constant_array_name, register_variable,
-                        sampler_name, varying_location, varying_name)
+from .resources import (
+    CONSTANT_FILE_SIZE,
+    constant_array_name,
+    register_variable,
+    sampler_name,
+    varying_location,
+    varying_name,
+)
 
 _SAMPLER_TYPES = {SamplerType.TWO_D: "sampler2D", SamplerType.CUBE: "samplerCube",
                   SamplerType.VOLUME: "sampler3D"}
@@ -128,7 +141,7 @@ def assemble(em, main_rows):
     # --- helpers (requested while the body was generated) ------------------------------
     if res.relative:
         em._helpers["d3d_c_rel"] = _relative_fetch(em, constants)
-    for name, text in em._helpers.items():
+    for text in em._helpers.values():
         out.add(text.rstrip("\n"))
 
     out.add("void main() {")

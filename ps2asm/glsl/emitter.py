@@ -8,18 +8,31 @@ line that comes from an instruction ends with ``// asm line N: <asm text>``.
 from __future__ import annotations
 
 from ..diagnostics import Diagnostic, ShaderError, UsageError
-from ..ir import (Definition, Instruction, Opcode, Program, Register,
-                  RegisterFile, SamplerType, format_instruction)
+from ..ir import (
+    Definition,
+    Instruction,
+    Opcode,
+    Program,
+    Register,
+    RegisterFile,
+    SamplerType,
+    format_instruction,
+)
 from ..numerics import get_profile
 from ..shader import Shader, from_program
 from . import declarations
 from .glsl_module import GlslModule
 from .helpers import helper_source
 from .operands import InstructionContext
-from .precision import (exact_step_helpers, format_key, needs_exact_steps, needs_rounding,
-                        rounding_function_name, rounding_helper)
-from .resources import (constant_array_name, input_name, register_variable, sampler_name,
-                        scan)
+from .precision import (
+    exact_step_helpers,
+    format_key,
+    needs_exact_steps,
+    needs_rounding,
+    rounding_function_name,
+    rounding_helper,
+)
+from .resources import constant_array_name, input_name, register_variable, sampler_name, scan
 from .rules import RULES
 from .targets import Target, get_target
 

@@ -100,7 +100,7 @@ def validate_many(items, *, spirv: bool | None = None) -> list[list[Diagnostic]]
 def _validate_in(tmp, norm, results, spirv) -> None:
     """Write each shader into ``tmp`` and run one process per (stage, mode) group."""
     groups: dict[tuple, list[int]] = {}
-    for i, (module, source, stage, target) in enumerate(norm):
+    for i, (_module, source, stage, target) in enumerate(norm):
         path = os.path.join(tmp, f"s{i}.{_STAGE_FLAG[stage]}")
         with open(path, "w") as fh:
             fh.write(source)

@@ -99,7 +99,8 @@ def _mova(t: Target) -> str:
             f"    if ({_isnan('x', t)}) r = 0.0;\n"
             "    return int(clamp(r, -16777216.0, 16777216.0));\n}\n"
             "ivec4 d3d_mova(vec4 x) {\n"
-            "    return ivec4(d3d_mova1(x.x), d3d_mova1(x.y), d3d_mova1(x.z), d3d_mova1(x.w));\n}\n")
+            "    return ivec4(d3d_mova1(x.x), d3d_mova1(x.y), d3d_mova1(x.z), d3d_mova1(x.w));\n"
+            "}\n")
 
 
 HELPERS = {

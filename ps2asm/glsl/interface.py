@@ -90,7 +90,7 @@ class Interface:
         for group in (self.constants, self.samplers, self.inputs, self.outputs):
             for item in group:
                 if item.name == glsl_name:
-                    return getattr(item, "register", None) or getattr(item, "file")
+                    return getattr(item, "register", None) or item.file
         return None
 
     def name_of(self, register: str) -> str | None:

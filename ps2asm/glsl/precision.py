@@ -93,7 +93,8 @@ def rounding_helper(fmt, target: Target) -> str:
                      f"{name}(v.z), {name}(v.w)); }}\n")
     if _is_ieee_half(fmt) and target.pack_half:
         return (f"// {key}: IEEE half, round to nearest even (packHalf2x16)\n"
-                f"float {name}(float x) {{ return unpackHalf2x16(packHalf2x16(vec2(x, 0.0))).x; }}\n"
+                f"float {name}(float x) {{ "
+                f"return unpackHalf2x16(packHalf2x16(vec2(x, 0.0))).x; }}\n"
                 f"vec4 {name}(vec4 v) {{ return vec4(unpackHalf2x16(packHalf2x16(v.xy)), "
                 f"unpackHalf2x16(packHalf2x16(v.zw))); }}\n")
     lim = format_limits(fmt)
@@ -181,7 +182,7 @@ def exact_step_helpers(fmt, target: Target) -> str:
     else:
         sub = ""
     vec = []
-    for op, params in (("add", "a, b"), ("sub", "a, b"), ("mul", "a, b"), ("lmul", "a, b"),
+    for op, _params in (("add", "a, b"), ("sub", "a, b"), ("mul", "a, b"), ("lmul", "a, b"),
                        ("div", "a, b")):
         comps = ", ".join(f"d3d_{op}_{key}(a.{c}, b.{c})" for c in "xyzw")
         vec.append(f"vec4 d3d_{op}_{key}(vec4 a, vec4 b) {{ return vec4({comps}); }}")

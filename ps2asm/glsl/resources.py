@@ -7,8 +7,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..ir import (INSTRUCTIONS, REGISTER_COUNTS, Profile, Program, Register,
-                  RegisterFile, Role, SamplerType, components_read)
+from ..ir import (
+    INSTRUCTIONS,
+    REGISTER_COUNTS,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    Role,
+    SamplerType,
+    components_read,
+)
 
 # A relatively addressed constant file is declared as long as the profile's (any index can be
 # reached through a0/aL).

@@ -8,7 +8,7 @@ bounds, see the package docstring.
 """
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..ir import COMPONENTS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode, SamplerType
 from .operands import InstructionContext

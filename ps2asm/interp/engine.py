@@ -20,13 +20,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ir import INSTRUCTIONS, Opcode, RegisterFile, Role, TEXTURE_LOOKUPS, components_read
-from ..ir import register_count
+from ..ir import (
+    INSTRUCTIONS,
+    TEXTURE_LOOKUPS,
+    Opcode,
+    RegisterFile,
+    Role,
+    components_read,
+    register_count,
+)
 from .flow import schedule
 from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
 from .lanes import load_input
-from .operands import (ConstantFile, TileState, make_reader, matrix_reader, plain_store,
-                       rounding_store)
+from .operands import (
+    ConstantFile,
+    TileState,
+    make_reader,
+    matrix_reader,
+    plain_store,
+    rounding_store,
+)
 from .step import Step
 from .texturing import KillOp, TextureOp
 

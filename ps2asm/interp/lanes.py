@@ -13,7 +13,8 @@ def _tile_slice(arr, lead, start, count, quad):
     k = arr.shape[-1]
     if not lead:
         return arr.reshape(1, k)
-    if all(st == 0 or n == 1 for st, n in zip(arr.strides[:-1], arr.shape[:-1])):  # the same value in every lane
+    # the same value in every lane
+    if all(st == 0 or n == 1 for st, n in zip(arr.strides[:-1], arr.shape[:-1])):
         return arr[(0,) * len(lead)].reshape(1, k)
     if quad is not None:
         w = lead[1]

@@ -52,7 +52,8 @@ def with_channels(arr: np.ndarray, kind: str, what: str) -> np.ndarray:
     if kind == "2d":
         arr = arr[None]
     elif kind == "cube" and (arr.shape[0] != 6 or arr.shape[1] != arr.shape[2]):
-        raise _bad(f"{what} for a cube texture must be 6 square faces (6, S, S, C), got {arr.shape}")
+        raise _bad(f"{what} for a cube texture must be 6 square faces (6, S, S, C), "
+                   f"got {arr.shape}")
     return arr
 
 

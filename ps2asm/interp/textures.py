@@ -96,7 +96,8 @@ class SamplerState:
                 or not math.isfinite(self.mip_lod_bias):
             raise _bad(f"mip_lod_bias must be a finite number, got {self.mip_lod_bias!r}", arg)
         object.__setattr__(self, "mip_lod_bias", float(self.mip_lod_bias))
-        if isinstance(self.max_mip_level, bool) or not isinstance(self.max_mip_level, (int, np.integer)) \
+        if isinstance(self.max_mip_level, bool) \
+                or not isinstance(self.max_mip_level, (int, np.integer)) \
                 or self.max_mip_level < 0:
             raise _bad(f"max_mip_level must be an integer >= 0, got {self.max_mip_level!r}", arg)
         object.__setattr__(self, "max_mip_level", int(self.max_mip_level))
@@ -175,7 +176,8 @@ def cube_face(coords: np.ndarray):
     """
     c = np.asarray(coords, dtype=np.float64)
     a = np.abs(c[:, :3])
-    ax = np.where((a[:, 0] >= a[:, 1]) & (a[:, 0] >= a[:, 2]), 0, np.where(a[:, 1] >= a[:, 2], 1, 2))
+    ax = np.where((a[:, 0] >= a[:, 1]) & (a[:, 0] >= a[:, 2]), 0,
+                  np.where(a[:, 1] >= a[:, 2], 1, 2))
     lanes = np.arange(len(c))
     major = c[lanes, ax]
     face = 2 * ax + (major < 0)
@@ -240,7 +242,8 @@ class Texture:
                                  address_w=w, border_color=tuple(border))
         elif not isinstance(state, SamplerState):
             raise _bad(f"state must be a SamplerState, got {type(state).__name__}")
-        elif (filter, address, mip_filter, tuple(border)) != ("point", "wrap", "none", (0, 0, 0, 0)):
+        elif (filter, address, mip_filter, tuple(border)) \
+                != ("point", "wrap", "none", (0, 0, 0, 0)):
             raise _bad("give either state= or the sampler keywords (filter, address, "
                        "mip_filter, border), not both")
         self._check_border(state)
@@ -285,12 +288,13 @@ class Texture:
         lv = self._levels[level]
         return lv[0] if self.kind == "2d" else lv
 
-    def with_state(self, **changes) -> "Texture":
+    def with_state(self, **changes) -> Texture:
         """The same texels read with a changed sampler state (fields of SamplerState)."""
         names = {f.name for f in fields(SamplerState)}
         unknown = sorted(set(changes) - names)
         if unknown:
-            raise _bad(f"unknown sampler state {', '.join(unknown)}; expected {', '.join(sorted(names))}")
+            raise _bad(f"unknown sampler state {', '.join(unknown)}; "
+                       f"expected {', '.join(sorted(names))}")
         state = replace(self.state, **changes)
         self._check_border(state)
         other = copy.copy(self)  # texel storage is shared, never written after __init__
@@ -364,8 +368,8 @@ class Texture:
         need = 2 if self.kind == "2d" else 3
         c = np.asarray(coords)
         if c.ndim != 2 or c.shape[1] < need:
-            raise _bad(f"coords for a {self.kind} texture must have shape (n, {need}), got {c.shape}",
-                       "coords")
+            raise _bad(f"coords for a {self.kind} texture must have shape (n, {need}), "
+                       f"got {c.shape}", "coords")
         if not (np.issubdtype(c.dtype, np.floating) or np.issubdtype(c.dtype, np.integer)):
             raise _bad(f"coords must be numbers, got dtype {c.dtype}", "coords")
         n = c.shape[0]
@@ -385,8 +389,8 @@ class Texture:
         for start in range(0, n, _CHUNK):
             stop = min(n, start + _CHUNK)
             part = None if lod is None or lod.ndim == 0 else lod[start:stop]
-            out[start:stop] = self._sample_chunk(c[start:stop, :need], lod if part is None else part,
-                                                 work)
+            out[start:stop] = self._sample_chunk(c[start:stop, :need],
+                                                 lod if part is None else part, work)
         return out
 
     def _sample_chunk(self, coords, lod, work) -> np.ndarray:

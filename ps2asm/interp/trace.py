@@ -96,8 +96,8 @@ class Tracer:
             for k, (src, vals) in enumerate(zip(op.ins.srcs, srcs)):
                 if vals and isinstance(vals[0], list):  # a macro's matrix rows: show the first
                     vals = vals[0]
-                lane_vals = tuple(None if v is None else
-                                  float(np.broadcast_to(v, (st.n,))[i]) for v in (vals or [None] * 4))
+                lane_vals = tuple(None if v is None else float(np.broadcast_to(v, (st.n,))[i])
+                                  for v in (vals or [None] * 4))
                 if info is not None and k < len(info.reads) and info.reads[k] == "scalar":
                     lane_vals = _in_read_column(lane_vals, src.swizzle.scalar_component)
                 per.append(SourceValue(format_src(src), lane_vals,
@@ -110,7 +110,8 @@ class Tracer:
         before, sources = captured
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         ins = op.ins
-        hexes = (lambda vs: None if vs is None else tuple(bits_hex(v, op.fmt) for v in vs))
+        def hexes(vs):
+            return None if vs is None else tuple(bits_hex(v, op.fmt) for v in vs)
         for g, i in self.local:
             killed = bool(st.killed[i]) if st.killed is not None else False
             after = self._lane_values(rows, i) if rows is not None else None
@@ -152,5 +153,6 @@ def format_trace(records: Iterable[TraceRecord]) -> str:
         if r.dst is not None and r.before is not None and r.after is not None:
             lines.append(f"    {r.dst:<18} before ({', '.join(_num(v) for v in r.before)})")
             after_hex = " ".join(r.after_hex or ())
-            lines.append(f"    {'':<18} after  ({', '.join(_num(v) for v in r.after)})  {after_hex}")
+            after = ", ".join(_num(v) for v in r.after)
+            lines.append(f"    {'':<18} after  ({after})  {after_hex}")
     return "\n".join(lines)

@@ -1,12 +1,55 @@
 """The IR: what every phase after parsing reads.  Imports neither lark nor numpy."""
-from .nodes import (COMPONENTS, FULL_MASK, IDENTITY, Comment, Declaration, Definition,
-                    DefinitionKind, Dst, Instruction, Profile, Program, Register, RegisterFile, RelativeAddress,
-                    SamplerType, Src, Statement, Swizzle, Usage, WriteMask, float32_bits,
-                    float32_from_bits, format_float32, to_float32)
-from .opcodes import (FLOW_OPENERS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, PROFILES,
-                      TEXTURE_LOOKUPS, InstructionInfo, Kind, Lookup, Opcode, Result, Role, Trait,
-                      components_read, undefined_after)
-from .registers import REGISTER_COUNTS, register_count
+from .nodes import (
+    COMPONENTS,
+    FULL_MASK,
+    IDENTITY,
+    Comment,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    RelativeAddress,
+    SamplerType,
+    Src,
+    Statement,
+    Swizzle,
+    Usage,
+    WriteMask,
+    float32_bits,
+    float32_from_bits,
+    format_float32,
+    to_float32,
+)
+from .opcodes import (
+    FLOW_OPENERS,
+    INSTRUCTIONS,
+    LIT_POWER_LIMIT,
+    MACROS,
+    PROFILES,
+    TEXTURE_LOOKUPS,
+    InstructionInfo,
+    Kind,
+    Lookup,
+    Opcode,
+    Result,
+    Role,
+    Trait,
+    components_read,
+    undefined_after,
+)
 from .printer import format_instruction, format_src, format_statement, print_program
+from .registers import REGISTER_COUNTS, register_count
 
-__all__ = [n for n in dir() if not n.startswith("_")]
+__all__ = ["COMPONENTS", "Comment", "Declaration", "Definition", "DefinitionKind", "Dst",
+           "FLOW_OPENERS", "FULL_MASK", "IDENTITY", "INSTRUCTIONS", "Instruction",
+           "InstructionInfo", "Kind", "LIT_POWER_LIMIT", "Lookup", "MACROS", "Opcode", "PROFILES",
+           "Profile", "Program", "REGISTER_COUNTS", "Register", "RegisterFile", "RelativeAddress",
+           "Result", "Role", "SamplerType", "Src", "Statement", "Swizzle", "TEXTURE_LOOKUPS",
+           "Trait", "Usage", "WriteMask", "components_read", "float32_bits", "float32_from_bits",
+           "format_float32", "format_instruction", "format_src", "format_statement",
+           "print_program", "register_count", "to_float32", "undefined_after"]

@@ -97,7 +97,7 @@ class Swizzle:
     components: tuple[int, int, int, int] = (0, 1, 2, 3)
 
     @classmethod
-    def parse(cls, letters: str) -> "Swizzle":
+    def parse(cls, letters: str) -> Swizzle:
         """``'xy'`` → xyyy: fewer than four letters repeat the last one (xyzw and rgba mix)."""
         idx = [_letter_index(ch) for ch in letters]
         if not 1 <= len(idx) <= 4:
@@ -107,7 +107,7 @@ class Swizzle:
         return cls(tuple(idx))  # type: ignore[arg-type]
 
     @classmethod
-    def replicate(cls, component: int) -> "Swizzle":
+    def replicate(cls, component: int) -> Swizzle:
         return cls((component,) * 4)  # type: ignore[arg-type]
 
     @property
@@ -150,7 +150,7 @@ class WriteMask:
     bits: int = 0b1111
 
     @classmethod
-    def parse(cls, letters: str) -> "WriteMask":
+    def parse(cls, letters: str) -> WriteMask:
         idx = [_letter_index(ch) for ch in letters]
         if not idx:
             raise ValueError("a write mask names at least one component")
@@ -159,7 +159,7 @@ class WriteMask:
         return cls(sum(1 << i for i in idx))
 
     @classmethod
-    def of(cls, components) -> "WriteMask":
+    def of(cls, components) -> WriteMask:
         return cls(sum(1 << c for c in set(components)))
 
     @property
@@ -176,10 +176,10 @@ class WriteMask:
     def __len__(self) -> int:
         return len(self.components)
 
-    def __and__(self, other: "WriteMask") -> "WriteMask":
+    def __and__(self, other: WriteMask) -> WriteMask:
         return WriteMask(self.bits & other.bits)
 
-    def __or__(self, other: "WriteMask") -> "WriteMask":
+    def __or__(self, other: WriteMask) -> WriteMask:
         return WriteMask(self.bits | other.bits)
 
     def text(self) -> str:
@@ -251,7 +251,7 @@ class Instruction:
         return INSTRUCTIONS[self.opcode]
 
     @property
-    def operands(self) -> tuple["Dst | Src", ...]:
+    def operands(self) -> tuple[Dst | Src, ...]:
         return ((self.dst,) if self.dst is not None else ()) + self.srcs
 
 
@@ -386,7 +386,7 @@ def to_float32(value: float) -> float:
         # struct refuses values beyond FLT_MAX; IEEE round-to-nearest overflows to inf
         # past FLT_MAX + half an ulp.
         limit = 3.4028235677973366e38  # FLT_MAX + ulp/2 rounds to inf
-        return math.copysign(math.inf, value) if abs(value) >= limit else math.copysign(3.4028234663852886e38, value)
+        return math.copysign(math.inf if abs(value) >= limit else 3.4028234663852886e38, value)
 
 
 def format_float32(value: float) -> str:

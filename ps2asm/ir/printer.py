@@ -5,8 +5,18 @@ The program's comments are written as they were, each before the statement it pr
 blank line kept in front of it where there was one) or after the statement it trailed."""
 from __future__ import annotations
 
-from .nodes import (Comment, Declaration, Definition, DefinitionKind, Dst, Instruction, Program,
-                    RegisterFile, Src, format_float32)
+from .nodes import (
+    Comment,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Program,
+    RegisterFile,
+    Src,
+    format_float32,
+)
 
 
 def format_src(src: Src) -> str:

@@ -420,7 +420,7 @@ REF = Format("ref", 52, 11, denormals=True, overflow="inf")
 FORMATS: dict[str, Format] = {f.name: f for f in (FP32, FP24, FP16, REF, FP24_IEEE)}
 
 
-def get_format(f: "str | Format") -> Format:
+def get_format(f: str | Format) -> Format:
     """A format by name (``'fp32' 'fp24' 'fp16' 'ref' 'fp24_ieee'``) or the format itself."""
     if isinstance(f, Format):
         return f
@@ -436,7 +436,7 @@ def _uint_for(fmt: Format) -> np.dtype:
     return np.dtype(np.uint32) if fmt.total_bits <= 32 else np.dtype(np.uint64)
 
 
-def bits_of(x, fmt: "str | Format") -> np.ndarray:
+def bits_of(x, fmt: str | Format) -> np.ndarray:
     """The format's own bit pattern of ``round(x)`` (fp24: a 24-bit word, fp16: 16 bits).
 
     uint32 for formats of up to 32 bits, uint64 otherwise.  NaN encodes as the quiet NaN
@@ -470,7 +470,7 @@ def bits_of(x, fmt: "str | Format") -> np.ndarray:
     return out.astype(udt)
 
 
-def from_bits(bits, fmt: "str | Format") -> np.ndarray:
+def from_bits(bits, fmt: str | Format) -> np.ndarray:
     """The value of a bit pattern of ``fmt``, as ``fmt.dtype`` (exact).
 
     The all-ones exponent decodes as inf/NaN even for formats that never produce them.

@@ -180,8 +180,8 @@ def _with_precision(p: HardwareProfile, fmt: Format) -> HardwareProfile:
     return replace(p, full=fmt, partial=fmt, vertex=fmt, flt_max=fmt.max_finite)
 
 
-def get_profile(profile: "str | HardwareProfile | None" = None,
-                precision: "str | Format | None" = None) -> HardwareProfile:
+def get_profile(profile: str | HardwareProfile | None = None,
+                precision: str | Format | None = None) -> HardwareProfile:
     """Resolve the (profile, precision) pair every engine entry point takes.
 
     neither        -> 'ieee' (fp32)

@@ -14,11 +14,32 @@ from dataclasses import dataclass
 from lark import Token, Transformer, v_args
 
 from ..diagnostics import Diagnostic, SourceFile, Span, plural
-from ..ir import (IDENTITY, INSTRUCTIONS, Declaration, Definition, DefinitionKind, Dst,
-                  Instruction, Profile, Program, Register, RegisterFile, RelativeAddress, Src,
-                  Swizzle, WriteMask)
-from .names import (WordProblem, declaration_suffix, instruction_modifiers, is_version_word,
-                    opcode_of, register_name, split_mnemonic)
+from ..ir import (
+    IDENTITY,
+    INSTRUCTIONS,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    RelativeAddress,
+    Src,
+    Swizzle,
+    WriteMask,
+)
+from .names import (
+    WordProblem,
+    declaration_suffix,
+    instruction_modifiers,
+    is_version_word,
+    opcode_of,
+    register_name,
+    split_mnemonic,
+)
 from .numbers import float32_value, integer_value, is_integer_literal
 
 _ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers

@@ -42,7 +42,7 @@ class Live:
     def __init__(self, levels=None):
         self.levels: dict = dict(levels or {})
 
-    def copy(self) -> "Live":
+    def copy(self) -> Live:
         return Live(self.levels)
 
     def get(self, reg, comp) -> int:
@@ -56,7 +56,7 @@ class Live:
         for c in comps:
             self.levels.pop((reg, c), None)
 
-    def merge(self, other: "Live") -> "Live":
+    def merge(self, other: Live) -> Live:
         out = self.copy()
         for (reg, c), lv in other.levels.items():
             out.raise_(reg, c, lv)
@@ -181,7 +181,8 @@ class Eliminator:
         init = {c for c, lv in levels.items() if lv == INIT}
         if not value and not init:
             return []
-        zero_ok = reg.file in _ZERO_OK or (reg.file is RegisterFile.RENDER_TARGET and len(init) == 4)
+        zero_ok = reg.file in _ZERO_OK \
+            or (reg.file is RegisterFile.RENDER_TARGET and len(init) == 4)
         if not value and self.zero is not None and ins.opcode is not Opcode.MOVA and zero_ok:
             live.kill(reg, init)
             return [Instruction(Opcode.MOV, Dst(reg, WriteMask.of(init)), (Src(self.zero),),

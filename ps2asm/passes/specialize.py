@@ -33,7 +33,7 @@ class Stats:
     inputs: int
 
     @classmethod
-    def of(cls, info) -> "Stats":
+    def of(cls, info) -> Stats:
         return cls(info.instruction_count, info.arithmetic_slots, info.texture_slots,
                    len(info.temps), len(info.constants_read), len(info.samplers),
                    len(info.inputs))

@@ -6,7 +6,7 @@ transcendental, ``nrm``, ``sincos``, ``crs``, ``lit``, ``dst`` and ``sgn`` resul
 """
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..ir import (
     INSTRUCTIONS,

@@ -35,7 +35,7 @@ class Agreement:
         return self.interior_sum_steps / max(1, self.interior_pixels)
 
     @classmethod
-    def combine(cls, items: list["Agreement"]) -> "Agreement":
+    def combine(cls, items: list[Agreement]) -> Agreement:
         return cls(sum(a.interior_pixels for a in items), sum(a.interior_differing for a in items),
                    max((a.interior_max_steps for a in items), default=0),
                    sum(a.interior_sum_steps for a in items),

@@ -5,7 +5,7 @@ size and target format, a camera or a sweep of eye positions, and the outputs th
 consumes.  Every problem is a Diagnostic naming the file, the line of the key (found in the
 text), the key's dotted path and what was expected, e.g.
 
-    card.scene.toml:14:1: error: [pixel.textures.s0] filter: expected one of point, linear; got 'bilinear'
+    card.toml:14:1: error: [pixel.textures.s0] filter: expected one of point, linear; got 'bilinear'
 
 Layout (every key but the shaders is optional; see shaders/hologram.scene.toml)::
 

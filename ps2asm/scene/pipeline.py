@@ -152,7 +152,8 @@ def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, pr
             rows = max(2, rows // 2 * 2)
         for a, b in _bands(y0, y1, rows, image):
             band = slice(a, b)
-            res = ps.run(inputs=_band_inputs(ps, frags, band, cols), constants=scene.pixel.constants,
+            res = ps.run(inputs=_band_inputs(ps, frags, band, cols),
+                         constants=scene.pixel.constants,
                          textures=textures, precision=precision, profile=profile)
             out = res["oC0"]
             if image:

@@ -268,7 +268,8 @@ def _set_up(tris: _Triangles, width, height, cull, drawn: int) -> _Spans | None:
     oriented = np.where(clockwise[:, None, None], b - a, a - b)
     dx, dy = oriented[..., 0], oriented[..., 1]
     top_left = ((dy == 0) & (dx > 0)) | (dy < 0)
-    as_int = (lambda v: v[keep].astype(np.int64))
+    def as_int(v):
+        return v[keep].astype(np.int64)
     return _Spans(tris, order, origin, direction, factor, top_left,
                   as_int(x0), as_int(x1), as_int(y0), as_int(y1), extra)
 

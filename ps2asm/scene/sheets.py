@@ -65,8 +65,8 @@ class ContactSheet:
         return np.asarray(self.image)
 
 
-def contact_sheet(views: list[tuple[str, np.ndarray]], *, title: str = "", columns: int | None = None
-                  ) -> np.ndarray:
+def contact_sheet(views: list[tuple[str, np.ndarray]], *, title: str = "",
+                  columns: int | None = None) -> np.ndarray:
     """Tile labelled views (H, W, 3|4 floats in [0, 1]) into one RGB8 image."""
     h, w = views[0][1].shape[:2]
     sheet = ContactSheet(len(views), h, w, title=title, columns=columns)

@@ -37,7 +37,8 @@ def grid_inputs(width: int, height: int, inputs: dict | None) -> dict:
             value = value(uv)
         arr = np.asarray(value, np.float32)
         if arr.ndim <= 1:  # one value for every lane
-            arr = np.broadcast_to(arr.reshape(1, 1, -1), (height, width, arr.size if arr.ndim else 1))
+            arr = np.broadcast_to(arr.reshape(1, 1, -1),
+                                  (height, width, arr.size if arr.ndim else 1))
         out[name] = arr
     return out
 

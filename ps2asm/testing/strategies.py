@@ -37,10 +37,34 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from ..diagnostics import UsageError
-from ..ir import (FULL_MASK, INSTRUCTIONS, IDENTITY, TEXTURE_LOOKUPS, Declaration, Definition,
-                  DefinitionKind, Dst, Instruction, Kind, Opcode, Profile, Program, Register,
-                  RegisterFile, RelativeAddress, Result, Role, SamplerType, Src, Swizzle, Usage,
-                  WriteMask, components_read, to_float32, undefined_after)
+from ..ir import (
+    FULL_MASK,
+    IDENTITY,
+    INSTRUCTIONS,
+    TEXTURE_LOOKUPS,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Kind,
+    Opcode,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    RelativeAddress,
+    Result,
+    Role,
+    SamplerType,
+    Src,
+    Swizzle,
+    Usage,
+    WriteMask,
+    components_read,
+    to_float32,
+    undefined_after,
+)
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 R = RegisterFile

@@ -34,8 +34,16 @@ Decisions on points the reference leaves unconfirmed are commented where each ru
 from __future__ import annotations
 
 from ..diagnostics import ShaderError, UsageError
-from ..ir import (Declaration, Definition, Instruction, Profile, Program, Register,
-                  RegisterFile, Role)
+from ..ir import (
+    Declaration,
+    Definition,
+    Instruction,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    Role,
+)
 from .dataflow import DataFlow
 from .flow import build_routines
 from .info import ProgramInfo

@@ -33,16 +33,16 @@ class Summary:
     def __init__(self, gen: frozenset = frozenset(), kill: frozenset = frozenset()):
         self.gen, self.kill = gen, kill
 
-    def then(self, after: "Summary") -> "Summary":
+    def then(self, after: Summary) -> Summary:
         """This code followed by ``after``."""
         gen = (self.gen - after.kill) | after.gen
         return Summary(gen, (self.kill | after.kill) - gen)
 
-    def meet(self, other: "Summary") -> "Summary":
+    def meet(self, other: Summary) -> Summary:
         """Either this code or ``other`` (if/else): written only if written on both."""
         return Summary(self.gen & other.gen, self.kill | other.kill)
 
-    def loop(self) -> "Summary":
+    def loop(self) -> Summary:
         """A rep/loop with this body, run zero or more times (see ``DataFlow``): it writes
         nothing for sure and un-writes what the body may un-write."""
         return Summary(frozenset(), self.kill)

@@ -16,8 +16,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..diagnostics import plural
-from ..ir import (TEXTURE_LOOKUPS, Declaration, Instruction, Opcode, Profile,
-                  Register, RegisterFile, Result, Role, SamplerType, components_read)
+from ..ir import (
+    TEXTURE_LOOKUPS,
+    Declaration,
+    Instruction,
+    Opcode,
+    Profile,
+    Register,
+    RegisterFile,
+    Result,
+    Role,
+    SamplerType,
+    components_read,
+)
 from . import registers as regs
 from .rules import Reporter
 
@@ -88,7 +99,7 @@ def check_instruction(ins: Instruction, position: int, ctx: Context) -> bool:
     _check_modifiers(ins, position, ctx)
     if ins.dst is not None:
         _check_destination(ins, position, ctx)
-    for i, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+    for i, (_src, role) in enumerate(zip(ins.srcs, info.roles)):
         _check_source(ins, i, role, position, ctx)
     _check_read_ports(ins, position, ctx)
     _check_special(ins, position, ctx)

@@ -36,7 +36,8 @@ RULES: dict[str, str] = {
     "scalar-mask": "vs scalar ops (rcp, rsq, exp, log, expp, logp, pow) write one component",
     "ps-swizzle": "ps_2_0 swizzles: identity, replicate, .yzxw, .zxyw, .wzyx",
     "replicate-swizzle": "scalar sources carry a replicate swizzle (.x/.y/.z/.w)",
-    "no-swizzle": "crs sources, texld operands, the matrix operand and flow operands take no swizzle",
+    "no-swizzle": "crs sources, texld operands, the matrix operand and flow operands "
+                  "take no swizzle",
     "source-modifier": "negate only on value sources; '!' only on a b# operand",
     "saturate": "_sat needs a destination and is not allowed on frc, sincos, mova or tex*",
     "vs-saturate": "_sat is a vs_3_0 modifier (Wine's assembler accepts it in vs_2_0)",

@@ -8,8 +8,15 @@ from __future__ import annotations
 
 import numbers
 
-from ..ir import (Declaration, Definition, DefinitionKind, Instruction, Profile, Register,
-                  RegisterFile)
+from ..ir import (
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Instruction,
+    Profile,
+    Register,
+    RegisterFile,
+)
 from . import registers as regs
 from .operands import operand_span
 from .rules import Reporter

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import ps2asm
-from ps2asm.analysis.accuracy import compare_one, shader_workload, accuracy_report
+from ps2asm.analysis.accuracy import accuracy_report, compare_one, shader_workload
 from ps2asm.analysis.engines import engine_by_name
 from ps2asm.analysis.errors import output_error, quantize8
 

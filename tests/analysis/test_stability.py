@@ -9,8 +9,16 @@ from pathlib import Path
 import numpy as np
 
 import ps2asm
-from ps2asm.analysis.stability import (SweepConfig, boundaries, cases, classify, exact_frame,
-                                       run_probe, sweep, sweep_values)
+from ps2asm.analysis.stability import (
+    SweepConfig,
+    boundaries,
+    cases,
+    classify,
+    exact_frame,
+    run_probe,
+    sweep,
+    sweep_values,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 STABLE = ROOT / "shaders" / "hologram_stable.psh"

@@ -81,6 +81,7 @@ def test_nan_and_inf_definitions_use_bit_casts_where_available():
                                           "mul r0, t0, c0\nmov oC0, r0\n").program)
     prog = sh.program
     from dataclasses import replace
+
     from ps2asm.ir import Definition
     d = prog.definitions[0]
     nan_def = Definition(d.kind, d.register, (float("nan"), float("inf"), -float("inf"), 0.0))

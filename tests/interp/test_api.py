@@ -94,7 +94,8 @@ def test_target_format_quantises_colour_outputs():
     (dict(textures={}), "textures['s0']"),
     (dict(textures={"s0": "tex"}), "textures['s0']"),
     (dict(textures={"s1": None}), "textures['s1']"),
-    (dict(textures={"s0": ps2asm.Texture(np.zeros((2, 2, 2, 4)), kind="volume")}), "textures['s0']"),
+    (dict(textures={"s0": ps2asm.Texture(np.zeros((2, 2, 2, 4)), kind="volume")}),
+     "textures['s0']"),
     (dict(trace=99), "trace"),
     (dict(target_format="rgb565"), "target_format"),
     (dict(profile="nv99"), "profile"),
@@ -192,7 +193,8 @@ def test_texture_lod_comes_from_quad_derivatives():
     sh = ps2asm.parse("ps_2_0\ndcl t0\ndcl_2d s0\ntexld r0, t0, s0\nmov oC0, r0\n")
     assert (sh.run(inputs={"t0": uv}, textures={"s0": tex})["oC0"][..., 0] == 2).all()
     # no image layout (1-D lanes): lod 0, the base level
-    assert (sh.run(inputs={"t0": uv.reshape(-1, 2)}, textures={"s0": tex})["oC0"][..., 0] == 0).all()
+    flat = sh.run(inputs={"t0": uv.reshape(-1, 2)}, textures={"s0": tex})["oC0"]
+    assert (flat[..., 0] == 0).all()
     # texldb adds s0.w to the LOD
     shb = ps2asm.parse("ps_2_0\ndcl t0\ndcl_2d s0\ntexldb r0, t0, s0\nmov oC0, r0\n")
     uvw = np.concatenate([uv, np.zeros((h, w, 1)), np.ones((h, w, 1))], axis=-1)

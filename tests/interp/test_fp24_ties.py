@@ -9,10 +9,9 @@ from fractions import Fraction as Q
 
 import numpy as np
 import pytest
+from interp_reference import round_to
 
 import ps2asm
-
-from interp_reference import round_to
 
 LANES = 256
 

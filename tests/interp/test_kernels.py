@@ -12,10 +12,9 @@ from fractions import Fraction as Q
 
 import numpy as np
 import pytest
+from interp_reference import FORMATS, representable, round_to, ulp_error
 
 import ps2asm
-
-from interp_reference import FORMATS, representable, round_to, ulp_error
 
 N = 48  # lanes per test
 PRECISIONS = list(FORMATS)
@@ -222,7 +221,8 @@ def test_sincos_within_one_ulp_and_leaves_zw(fmt):
     sh = ps2asm.parse("ps_2_0\ndcl t0\ndef c0, 7, 7, 7, 7\n"
                       "def c1, -1.5500992e-006, -2.1701389e-005, 0.0026041667, 0.00026041668\n"
                       "def c2, -0.020833334, -0.125, 1, 0.5\n"
-                      "mov r0, t0\nmov r4, c0\nsincos r4.xy, r0.x, c1, c2\nmov r4.z, c0\nmov oC0, r4\n")
+                      "mov r0, t0\nmov r4, c0\nsincos r4.xy, r0.x, c1, c2\nmov r4.z, c0\n"
+                      "mov oC0, r4\n")
     out = sh.run(inputs={"t0": a}, precision=fmt)["oC0"]
     for lane in range(N):
         x = float(a[lane, 0])

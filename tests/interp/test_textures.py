@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from ps2asm import UsageError
 from ps2asm.interp.textures import SamplerState, Texture, cube_face, unbound_sample
@@ -70,7 +71,8 @@ def ref_filter(level: np.ndarray, layer, coords, modes, linear, border):
         idx = []
         for k, (i, _) in enumerate(taps):
             mode = modes[k] if k < len(coords) else "clamp"
-            idx.append(i if (layer is not None and k == len(coords)) else ref_address(i, sizes[k], mode))
+            idx.append(i if (layer is not None and k == len(coords))
+                       else ref_address(i, sizes[k], mode))
         texel = np.asarray(border, float) if None in idx else level[idx[2], idx[1], idx[0]]
         total += weight * texel
         magnitude += abs(weight * texel)
@@ -124,7 +126,8 @@ def ref_sample(chain, kind, coords, state, lod=None):
             data = as_float(chain[level])
             if kind == "cube":
                 face, s, t = ref_face(c)
-                v, m = ref_filter(data, face, (s, t), ("clamp", "clamp"), linear, state.border_color)
+                v, m = ref_filter(data, face, (s, t), ("clamp", "clamp"), linear,
+                                  state.border_color)
             elif kind == "2d":
                 v, m = ref_filter(data, 0, tuple(c[:2]), modes, linear, state.border_color)
             else:
@@ -138,7 +141,8 @@ def assert_close(got, ref, mag, eps=EPS32, k=32):
     err = np.abs(got.astype(np.float64) - ref)
     bound = k * eps * mag + 1e-300
     worst = np.argmax(err - bound)
-    assert (err <= bound).all(), f"lane {np.unravel_index(worst, err.shape)}: got {got.flat[worst]}, " \
+    assert (err <= bound).all(), f"lane {np.unravel_index(worst, err.shape)}: " \
+                                 f"got {got.flat[worst]}, " \
                                  f"want {ref.flat[worst]} (bound {bound.flat[worst]:.3g})"
 
 
@@ -226,7 +230,8 @@ def test_texel_centres_and_point_floor():
     # At a texel centre bilinear returns that texel; halfway between two it is the mean.
     got = tex.sample(np.array([[0.375, 0.5], [0.5, 0.5], [0.0, 0.5]]))[:, 0] * 255
     np.testing.assert_allclose(got, [20, 25, 10], rtol=1e-6)
-    point = tex.with_state(filter="point").sample(np.array([[0.2499, 0.5], [0.25, 0.5]]))[:, 0] * 255
+    point = tex.with_state(filter="point").sample(
+        np.array([[0.2499, 0.5], [0.25, 0.5]]))[:, 0] * 255
     np.testing.assert_allclose(point, [10, 20], rtol=1e-6)
 
 
@@ -369,7 +374,8 @@ def test_lod_none_uses_level_zero_plus_bias():
     ref0, _ = ref_sample([chain[0][None]], "2d", c.astype(np.float64), SamplerState())
     np.testing.assert_array_equal(tex.sample(c), ref0.astype(np.float32))
     ref2, _ = ref_sample([chain[2][None]], "2d", c.astype(np.float64), SamplerState())
-    np.testing.assert_array_equal(tex.with_state(mip_lod_bias=2.0).sample(c), ref2.astype(np.float32))
+    np.testing.assert_array_equal(tex.with_state(mip_lod_bias=2.0).sample(c),
+                                  ref2.astype(np.float32))
     # A NaN lod is treated as 0.
     nan = tex.sample(c, np.full(50, np.nan))
     np.testing.assert_array_equal(nan, ref0.astype(np.float32))
@@ -391,13 +397,15 @@ def test_box_filtered_chain():
     np.testing.assert_allclose(t.level_data(1)[0, :, 0], [(1 + 2 + 2) / 2.5, (2 + 8 + 16) / 2.5],
                                rtol=1e-6)
     vol = Texture(rng.uniform(size=(4, 2, 2, 4)).astype(np.float32), kind="volume", mipmaps=True)
-    assert [vol.level_data(k).shape[:3] for k in range(vol.levels)] == [(4, 2, 2), (2, 1, 1), (1, 1, 1)]
+    assert [vol.level_data(k).shape[:3] for k in range(vol.levels)] \
+        == [(4, 2, 2), (2, 1, 1), (1, 1, 1)]
     np.testing.assert_allclose(vol.level_data(2)[0, 0, 0], vol.level_data(0).mean(axis=(0, 1, 2)),
                                rtol=1e-6)
 
 
 def test_lod_from_derivatives():
-    lod = Texture.lod_from_derivatives(np.array([1 / 256, 3 / 256, 0.0]), np.array([0.0, 4 / 128, 0.0]),
+    lod = Texture.lod_from_derivatives(np.array([1 / 256, 3 / 256, 0.0]),
+                                       np.array([0.0, 4 / 128, 0.0]),
                                        np.array([0.0, 0.0, 0.0]), np.array([4 / 128, 0.0, 0.0]),
                                        256, 128)
     np.testing.assert_allclose(lod[:2], [2.0, math.log2(5.0)])
@@ -410,7 +418,8 @@ def test_lod_from_derivatives():
 
 def test_unbound_sampler_reads_0001():
     for kind in ("2d", "cube", "volume"):
-        np.testing.assert_array_equal(unbound_sample(3, kind), np.tile(np.float32([0, 0, 0, 1]), (3, 1)))
+        np.testing.assert_array_equal(unbound_sample(3, kind),
+                                      np.tile(np.float32([0, 0, 0, 1]), (3, 1)))
 
 
 def test_with_state_shares_texels_and_keeps_original():
@@ -463,7 +472,8 @@ def test_large_sample_is_chunked_consistently():
     c = coords2d(70000, seed=20)
     lod = np.random.default_rng(21).uniform(-1, 6, 70000)
     whole = tex.sample(c, lod)
-    pieces = np.concatenate([tex.sample(c[i:i + 7000], lod[i:i + 7000]) for i in range(0, 70000, 7000)])
+    pieces = np.concatenate([tex.sample(c[i:i + 7000], lod[i:i + 7000])
+                             for i in range(0, 70000, 7000)])
     np.testing.assert_array_equal(whole, pieces)
     sel = np.arange(0, 70000, 997)
     ref, mag = ref_sample([a[None] for a in (tex.level_data(k) for k in range(tex.levels))], "2d",

@@ -16,8 +16,18 @@ from ps2asm.analysis.origins import REPLAY
 from ps2asm.glsl.rules import RULES
 from ps2asm.interp.flow import FLOW_OPCODES
 from ps2asm.interp.kernels import KERNELS, Arith
-from ps2asm.ir import (INSTRUCTIONS, MACROS, TEXTURE_LOOKUPS, Kind, Lookup, Opcode, Register,
-                       RegisterFile, Role, undefined_after)
+from ps2asm.ir import (
+    INSTRUCTIONS,
+    MACROS,
+    TEXTURE_LOOKUPS,
+    Kind,
+    Lookup,
+    Opcode,
+    Register,
+    RegisterFile,
+    Role,
+    undefined_after,
+)
 from ps2asm.numerics.formats import get_format
 from ps2asm.numerics.profiles import get_profile
 from ps2asm.passes.transfer import TRANSFERS

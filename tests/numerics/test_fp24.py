@@ -3,10 +3,9 @@ import math
 
 import numpy as np
 import pytest
+from numerics_exact import exact_round, fmt_kwargs
 
 from ps2asm.numerics import FP24, FP24_IEEE, Format, bits_of, from_bits
-
-from numerics_exact import exact_round, fmt_kwargs
 
 M = 16
 ULP1 = 2.0 ** -M                 # ULP at 1.0

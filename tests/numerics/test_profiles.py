@@ -5,8 +5,16 @@ import numpy as np
 import pytest
 
 from ps2asm import UsageError
-from ps2asm.numerics import (FP16, FP24, FP32, PROFILES, REF, HardwareProfile, get_format,
-                             get_profile)
+from ps2asm.numerics import (
+    FP16,
+    FP24,
+    FP32,
+    PROFILES,
+    REF,
+    HardwareProfile,
+    get_format,
+    get_profile,
+)
 
 REQUIRED = {"ieee", "d3d9", "r300", "nv30", "nv40", "nv50", "r500", "r600", "warp"}
 

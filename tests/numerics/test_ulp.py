@@ -15,7 +15,8 @@ def test_nextafter_neighbours_are_one_ulp_apart():
     x64 = x32.astype(np.float64) * np.pi
     assert (ulp_distance(x64, np.nextafter(x64, -np.inf), "ref") == 1).all()
     k = np.arange(0, 0x7F0000, 4099, dtype=np.uint32)          # fp24 patterns
-    assert (ulp_distance(from_bits(k, FP24_IEEE), from_bits(k + 1, FP24_IEEE), "fp24_ieee") == 1).all()
+    assert (ulp_distance(from_bits(k, FP24_IEEE), from_bits(k + 1, FP24_IEEE),
+                         "fp24_ieee") == 1).all()
 
 
 def test_hand_checked_distances():

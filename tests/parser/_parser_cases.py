@@ -37,7 +37,8 @@ EDGE_CASES = {
     "flow": "vs_2_0\ndefi i0, - 1, 1, 10, 0\ndefb b0, true\ndefb b1, FALSE\nrep i0\nendrep\n"
             "loop aL, i0\nmov r0, c0[aL]\nendloop\nif !b0\nelse\nendif\ncallnz l0, !b0\n"
             "call l2047\nret\nlabel l0\nret\n",
-    "every-opcode-vs": "vs_2_0\nnop\nmova a0.y, c0.z\nsub r0, r1, r2\nabs r0, r1\ndp4 oPos, v0, c0\n"
+    "every-opcode-vs": "vs_2_0\nnop\nmova a0.y, c0.z\nsub r0, r1, r2\nabs r0, r1\n"
+                       "dp4 oPos, v0, c0\n"
                        "slt r0, r1, r2\nsge r0, r1, r2\nsgn r0, r1, r2, r3\nexpp r0, r1.x\n"
                        "logp r0, r1.y\nlit r0, r1\ndst r0, r1, r2\nsincos r0.xy, r1.x, c1, c2\n"
                        "m4x4 oPos, v0, c0\nm4x3 r0.xyz, v0, c0\nm3x4 r0, v0, c0\n"

@@ -9,10 +9,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from hypothesis import given, strategies as st
+from _parser_cases import EDGE_CASES, wine_assemble
+from hypothesis import given
+from hypothesis import strategies as st
 
 import ps2asm
-from _parser_cases import EDGE_CASES, wine_assemble
 
 SHADERS = [p.read_text() for p in sorted((Path(__file__).resolve().parents[2] / "shaders")
                                          .glob("*.[pv]sh"))]

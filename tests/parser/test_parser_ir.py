@@ -6,9 +6,25 @@ import math
 import pytest
 
 import ps2asm
-from ps2asm.ir import (IDENTITY, Declaration, Definition, DefinitionKind, Dst, Instruction,
-                       Opcode, Profile, Register, RegisterFile, RelativeAddress, SamplerType,
-                       Src, Swizzle, Usage, WriteMask, float32_bits)
+from ps2asm.ir import (
+    IDENTITY,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Opcode,
+    Profile,
+    Register,
+    RegisterFile,
+    RelativeAddress,
+    SamplerType,
+    Src,
+    Swizzle,
+    Usage,
+    WriteMask,
+    float32_bits,
+)
 
 R = RegisterFile
 

@@ -8,7 +8,8 @@ from __future__ import annotations
 import decimal
 from fractions import Fraction
 
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm.ir import float32_bits, float32_from_bits

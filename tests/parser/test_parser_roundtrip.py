@@ -8,10 +8,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from _parser_cases import EDGE_CASES, wine_assemble
 
 import ps2asm
 from ps2asm.ir import print_program
-from _parser_cases import EDGE_CASES, wine_assemble
 
 SHADERS = sorted(p for p in (Path(__file__).resolve().parents[2] / "shaders").glob("*")
                  if p.suffix in (".psh", ".vsh"))

@@ -8,9 +8,9 @@ located on its version line, and nothing else (never a crash or a syntax error).
 from __future__ import annotations
 
 import pytest
+from _parser_cases import SUPPORTED, wine_assemble, wine_cases
 
 import ps2asm
-from _parser_cases import SUPPORTED, wine_assemble, wine_cases
 
 # Cases whose profile field we read differently: none.  (The preproc-* cases are tagged
 # vs_1_1 by their version line; ours is the same reading, so they count as vs_1_1.)

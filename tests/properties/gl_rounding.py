@@ -45,7 +45,7 @@ def rounding_exponents(program) -> dict[str, list[int]]:
         if ins.dst is None:
             continue
 
-        def e(i: int, c: int, row: int = 0) -> int:
+        def e(i: int, c: int, row: int = 0, srcs=srcs) -> int:
             s = srcs[i]
             return get(Register(s.register.file, s.register.index + row),
                        s.swizzle.components[c])

@@ -12,14 +12,13 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from gl_engines import EMULATING_TARGETS, bits, both, first_differences, shader_file
+from gl_floats import frame_boundaries, near_points
 from hypothesis import example, given
 from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm import Texture
-
-from gl_engines import EMULATING_TARGETS, bits, both, first_differences, shader_file
-from gl_floats import frame_boundaries, near_points
 
 pytestmark = pytest.mark.gl
 

@@ -25,14 +25,13 @@ import itertools
 
 import numpy as np
 import pytest
+from gl_engines import bits, both, first_differences, shader_file, targets_where
+from gl_floats import frame_boundaries, near_points, unit_float32
 from hypothesis import example, given
 from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm import Texture
-
-from gl_engines import bits, both, first_differences, shader_file, targets_where
-from gl_floats import frame_boundaries, near_points, unit_float32
 
 pytestmark = pytest.mark.gl
 

@@ -21,10 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gl_engines import FP32_TARGETS, bits, both, first_differences, shader_file
 from hypothesis import given
 from hypothesis import strategies as st
-
-from gl_engines import FP32_TARGETS, bits, both, first_differences, shader_file
 
 pytestmark = pytest.mark.gl
 

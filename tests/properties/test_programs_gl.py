@@ -18,14 +18,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from gl_engines import bits, both, exact_outputs, first_differences, targets_where
+from gl_rounding import POSITIVE_OPS, relative_bound, rounding_exponents
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm.ir import Definition, Instruction
-
-from gl_engines import bits, both, exact_outputs, first_differences, targets_where
-from gl_rounding import POSITIVE_OPS, relative_bound, rounding_exponents
 
 pytestmark = pytest.mark.gl
 

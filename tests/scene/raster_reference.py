@@ -69,8 +69,9 @@ def _edge_function(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray)
     return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
 
 
-def rasterize_reference(positions: np.ndarray, triangles: np.ndarray, varyings: dict[str, np.ndarray],
-              width: int, height: int, *, cull: str = "none", color_mode: str = "perspective",
+def rasterize_reference(positions: np.ndarray, triangles: np.ndarray,
+              varyings: dict[str, np.ndarray], width: int, height: int, *,
+              cull: str = "none", color_mode: str = "perspective",
               color_names: tuple[str, ...] = ("oD0", "oD1"), depth_test: bool = True
               ) -> Fragments:
     """Rasterise triangles (indices into ``positions``, clip space (n, 4)) into W x H pixels.

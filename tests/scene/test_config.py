@@ -81,7 +81,8 @@ def test_toml_syntax_error_is_located():
 
 
 def test_missing_shader_key_and_all_errors_reported():
-    diags = errors_of(GOOD.replace('shader = "hologram.vsh"', "").replace("width = 64", "width = 0"))
+    diags = errors_of(GOOD.replace('shader = "hologram.vsh"', "")
+                      .replace("width = 64", "width = 0"))
     msgs = [d.message for d in diags]
     assert any("[vertex] shader: missing" in m for m in msgs)
     assert any("[scene] width" in m for m in msgs)

@@ -42,8 +42,8 @@ def test_render_memory_does_not_grow_with_the_view_count(tmp_path):
     peaks = []
     for views in (2, 8):
         s = replace(scene, width=size, height=size, sweep=Sweep("y", -60, 60, views))
-        peaks.append(peak_bytes(lambda s=s: render_scene(s, tmp_path / str(views), use_gl=False,
-                                                         progress=False)))
+        peaks.append(peak_bytes(lambda s=s, views=views: render_scene(
+            s, tmp_path / str(views), use_gl=False, progress=False)))
     pixels = size * size
     # per added view: its cell in the RGB8 sheet (3 bytes per pixel) and its GIF frames
     # (1 byte per pixel, shown twice), with room to spare; a float RGBA view is 16

@@ -22,13 +22,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_pipeline import DISTANCE, FLAT_PS, VS_UV, expected_footprint, q8, tiny_scene
 
 from ps2asm.scene.agreement import Agreement, compare_views, interior_mask
 from ps2asm.scene.config import Sweep, load_scene
 from ps2asm.scene.pipeline import render_view_interp
 from ps2asm.scene.render import prepare
-
-from test_pipeline import FLAT_PS, VS_UV, DISTANCE, expected_footprint, q8, tiny_scene
 
 pytestmark = pytest.mark.gl
 

@@ -5,8 +5,18 @@ from __future__ import annotations
 import pytest
 
 from ps2asm import ShaderError, UsageError
-from ps2asm.ir import (Definition, DefinitionKind, Dst, Instruction, Opcode, Profile, Program,
-                       Register, RegisterFile, Src)
+from ps2asm.ir import (
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Opcode,
+    Profile,
+    Program,
+    Register,
+    RegisterFile,
+    Src,
+)
 from ps2asm.validate import validate
 
 R = RegisterFile
