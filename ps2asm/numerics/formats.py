@@ -26,7 +26,7 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, field
 from functools import cache, cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..diagnostics import UsageError
 
@@ -34,6 +34,7 @@ from ..diagnostics import UsageError
 # the GLSL back end read, and `ps2asm glsl` must not pay numpy's import for them.
 if TYPE_CHECKING:
     import numpy as np
+    import numpy.typing as npt
 
 _ROUNDINGS = ("nearest_even", "toward_zero")
 _CHUNK = 1 << 16   # lanes rounded per pass: the scratch arrays stay in cache
@@ -42,7 +43,7 @@ _OVERFLOWS = ("inf", "saturate")
 
 
 @cache
-def _wide() -> dict:
+def _wide() -> dict[np.dtype[Any], tuple[np.dtype[Any], int, np.unsignedinteger[Any]]]:
     """(uint dtype, stored fraction bits, sign mask) of the two IEEE storage widths we compute
     on, by float dtype."""
     import numpy as np
@@ -55,7 +56,7 @@ def _wide() -> dict:
 _SCRATCH = threading.local()
 
 
-def _scratch(dt: np.dtype, n: int) -> tuple:
+def _scratch(dt: np.dtype[Any], n: int) -> tuple[np.ndarray, np.ndarray]:
     """Reused per-thread work arrays for rounding n values of dtype dt (fresh arrays cost
     page faults): the uint array s, and a float one (float32: Veltkamp's c) or a uint one
     (float64: the bits before the cast to float32), n elements each."""
@@ -97,10 +98,10 @@ class Format:
     overflow: str
     rounding: str = "nearest_even"
     nan: bool = True
-    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False,
+    _cache: dict[str, dict[str, Any]] = field(default_factory=dict, init=False, repr=False, compare=False,
                          hash=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         m, e = self.mantissa_bits, self.exponent_bits
         if not (isinstance(m, int) and 1 <= m <= 52):
             raise UsageError("mantissa_bits", f"must be an int in 1..52, got {m!r}")
@@ -187,7 +188,7 @@ class Format:
             (self.mantissa_bits, self.exponent_bits))
 
     # --- rounding -------------------------------------------------------------------------
-    def round(self, x) -> np.ndarray:
+    def round(self, x: npt.ArrayLike) -> np.ndarray:
         """``x`` rounded to the nearest value of this format, as an array of ``self.dtype``.
 
         Handles overflow, subnormals (kept or flushed), NaN, +-inf and -0 as the fields
@@ -215,7 +216,7 @@ class Format:
         # same single correctly rounded RNE conversion (tests check all 65,536 halves)
         return self._round_bits(arr)
 
-    def round_into(self, x, out: np.ndarray) -> np.ndarray:
+    def round_into(self, x: npt.ArrayLike, out: np.ndarray) -> np.ndarray:
         """``round(x)`` written into ``out`` (any float dtype that can hold the values)."""
         import numpy as np
         arr = np.asarray(x)
@@ -316,10 +317,13 @@ class Format:
                 np.copyto(r, rb.view(x.dtype), casting="unsafe")
         self._fix(r, tiny, x_tiny, big, x_big)
 
-    def _fix(self, r, tiny, x_tiny, big, x_big) -> None:
+    def _fix(self, r: np.ndarray, tiny: np.ndarray | None, x_tiny: np.ndarray | None,
+             big: np.ndarray | None, x_big: np.ndarray | None) -> None:
         if tiny is not None:
+            assert x_tiny is not None
             r[tiny] = self._subnormal(x_tiny)
         if big is not None:
+            assert x_big is not None
             r[big] = self._special(x_big)
 
     def _rounded_bits(self, u: int, drop: int) -> int:
@@ -342,7 +346,7 @@ class Format:
                 lo = mid + 1
         return lo
 
-    def _consts(self, dt: np.dtype) -> dict:
+    def _consts(self, dt: np.dtype[Any]) -> dict[str, Any]:
         import numpy as np
         key = dt.str
         if key not in self._cache:
@@ -382,11 +386,14 @@ class Format:
         if self._native == "fp16":
             with np.errstate(over="ignore"):
                 return v.astype(np.float16).astype(np.float32)
+        out: np.ndarray
         if not self.denormals:
-            return np.copysign(np.zeros_like(v), v)
+            out = np.copysign(np.zeros_like(v), v)
+            return out
         w = v.astype(np.float64) / self.min_subnormal     # exact: a power-of-two scaling
         w = np.rint(w) if self.rounding == "nearest_even" else np.trunc(w)
-        return np.copysign(w * self.min_subnormal, v)
+        out = np.copysign(w * self.min_subnormal, v)
+        return out
 
     def _special(self, v: np.ndarray) -> np.ndarray:
         """Lanes beyond max_finite after rounding: overflow, +-inf, NaN."""
@@ -398,7 +405,7 @@ class Format:
         with np.errstate(invalid="ignore"):      # signalling NaN inputs
             v = v.astype(np.float64)
         nan = np.isnan(v)
-        out = np.copysign(np.full_like(v, self.max_finite), v)
+        out: np.ndarray = np.copysign(np.full_like(v, self.max_finite), v)
         if self.overflow == "inf":
             # IEEE: round-to-nearest overflows to inf, truncation stops at max_finite
             keep_inf = np.isinf(v) | (self.rounding == "nearest_even")
@@ -436,7 +443,7 @@ def _uint_for(fmt: Format) -> np.dtype:
     return np.dtype(np.uint32) if fmt.total_bits <= 32 else np.dtype(np.uint64)
 
 
-def bits_of(x, fmt: str | Format) -> np.ndarray:
+def bits_of(x: npt.ArrayLike, fmt: str | Format) -> np.ndarray:
     """The format's own bit pattern of ``round(x)`` (fp24: a 24-bit word, fp16: 16 bits).
 
     uint32 for formats of up to 32 bits, uint64 otherwise.  NaN encodes as the quiet NaN
@@ -470,7 +477,7 @@ def bits_of(x, fmt: str | Format) -> np.ndarray:
     return out.astype(udt)
 
 
-def from_bits(bits, fmt: str | Format) -> np.ndarray:
+def from_bits(bits: npt.ArrayLike, fmt: str | Format) -> np.ndarray:
     """The value of a bit pattern of ``fmt``, as ``fmt.dtype`` (exact).
 
     The all-ones exponent decodes as inf/NaN even for formats that never produce them.

@@ -100,7 +100,7 @@ class HardwareProfile:
     varying_inf_to_nan: bool = False
     rcp_zero_signed: bool = True
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for fld, allowed in _CHOICES.items():
             if getattr(self, fld) not in allowed:
                 raise UsageError(fld, f"must be one of {', '.join(allowed)}, "
@@ -126,8 +126,10 @@ class HardwareProfile:
         return self.stage_format(stage).max_finite
 
 
-def _profile(name, description, full, partial, honour, vertex, *, rcp, rsq, log, nrm, pow,
-             mul, cmp="src2", minmax="d3d9", color=None, interp_nan=False, rcp_signed=True):
+def _profile(name: str, description: str, full: Format, partial: Format, honour: bool,
+             vertex: Format, *, rcp: str, rsq: str, log: str, nrm: str, pow: str, mul: str,
+             cmp: str = "src2", minmax: str = "d3d9", color: int | None = None,
+             interp_nan: bool = False, rcp_signed: bool = True) -> HardwareProfile:
     return HardwareProfile(name, description, full, partial, honour, vertex, rcp, rsq, log,
                            nrm, pow, mul, cmp, minmax, color, full.max_finite,
                            interp_nan, rcp_signed)

@@ -9,8 +9,10 @@ as ordered integers of the format's own bit patterns: adjacent values are 1 apar
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import UsageError
 from .formats import Format, bits_of, get_format
@@ -18,7 +20,7 @@ from .formats import Format, bits_of, get_format
 NAN_DISTANCE = np.iinfo(np.uint64).max   # NaN against a number
 
 
-def _encoding(precision) -> Format:
+def _encoding(precision: str | Format) -> Format:
     fmt = get_format(precision)
     if fmt.overflow == "inf" and fmt.nan:
         return fmt
@@ -35,7 +37,7 @@ def _ordered(bits: np.ndarray, fmt: Format) -> np.ndarray:
         return np.where((b & sign) != 0, ~mag + np.uint64(1), mag)
 
 
-def _pair(a, b):
+def _pair(a: npt.ArrayLike, b: npt.ArrayLike) -> tuple[np.ndarray, ...]:
     a = np.asarray(a)
     b = np.asarray(b)
     try:
@@ -44,7 +46,8 @@ def _pair(a, b):
         raise AssertionError(f"shapes {a.shape} and {b.shape} do not broadcast") from None
 
 
-def ulp_distance(a, b, precision="fp32") -> np.ndarray:
+def ulp_distance(a: npt.ArrayLike, b: npt.ArrayLike,
+                 precision: str | Format = "fp32") -> np.ndarray:
     """|a - b| in units in the last place of ``precision``, as uint64 (elementwise).
 
     NaN vs NaN is 0; NaN vs a number is ``NAN_DISTANCE`` (the largest uint64).
@@ -65,7 +68,7 @@ def _signed_ge(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return x.view(np.int64) >= y.view(np.int64)
 
 
-def ulp_of(x, precision) -> np.ndarray:
+def ulp_of(x: npt.ArrayLike, precision: str | Format) -> np.ndarray:
     """The spacing of ``precision`` at x (float64): 2**(exponent(x) - mantissa_bits).
 
     Subnormals and zero get min_subnormal (even if the format flushes them); |x| beyond the
@@ -86,7 +89,9 @@ def _hex(v: float, fmt: Format) -> str:
     return f"0x{int(bits_of(np.float64(v), fmt)):0{width}x}"
 
 
-def assert_close(actual, expected, ulps=0, precision="fp32", *, nan_equal=True, err_msg=""):
+def assert_close(actual: npt.ArrayLike, expected: npt.ArrayLike, ulps: int = 0,
+                 precision: str | Format = "fp32", *, nan_equal: bool = True,
+                 err_msg: str = "") -> None:
     """Raise AssertionError unless every lane of ``actual`` is within ``ulps`` of ``expected``.
 
     The message gives the count of failing lanes and the worst ones (index, both values with
@@ -117,5 +122,5 @@ def assert_close(actual, expected, ulps=0, precision="fp32", *, nan_equal=True, 
     raise AssertionError("\n".join(lines))
 
 
-def _dist(v) -> str:
+def _dist(v: np.unsignedinteger[Any] | int) -> str:
     return "NaN mismatch" if v == NAN_DISTANCE else f"{int(v)} ulp"
