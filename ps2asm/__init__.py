@@ -5,6 +5,8 @@
     res = sh.run(inputs={"t0": uv, "t1": dp}, constants={"c0": (3, 0, 0, 0)},
                  textures={"s0": ps2asm.Texture(atlas)}, precision="fp24")
 """
+from typing import Any
+
 from .diagnostics import Diagnostic, ShaderError, UsageError
 
 # the one place the version is written (pyproject's version is dynamic: read from here)
@@ -16,19 +18,20 @@ _FRONT_DOOR = ("Shader", "from_program", "load", "parse")
 _TEXTURES = ("Texture", "SamplerState")
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _FRONT_DOOR:
-        from . import shader as module
+        from . import shader
+        value = getattr(shader, name)
     elif name in _TEXTURES:
-        from .interp import textures as module
+        from .interp import textures
+        value = getattr(textures, name)
     else:
         raise AttributeError(f"module 'ps2asm' has no attribute {name!r}")
-    value = getattr(module, name)
     globals()[name] = value  # later look-ups skip __getattr__
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_FRONT_DOOR) | set(_TEXTURES))
 
 

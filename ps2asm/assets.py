@@ -24,10 +24,14 @@ import math
 import re
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .diagnostics import UsageError
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 MAX_FRAMES_PER_SIDE = 16
 LABEL_REGION = (0.0, 0.0, 0.5, 0.4)  # fractions (x0, y0, x1, y1) of a frame holding the label
@@ -54,7 +58,8 @@ def frame_colour(k: int, n: int) -> tuple[int, int, int]:
 def frame_box(k: int, n: int, size: int) -> tuple[int, int, int, int]:
     """Pixel box (x0, y0, x1, y1), end-exclusive, of frame k in an atlas of ``size`` pixels."""
     col, row = k % n, k // n
-    edge = lambda i: (i * size) // n  # noqa: E731 - cells tile the image exactly
+    def edge(i: int) -> int:  # cells tile the image exactly
+        return (i * size) // n
     return edge(col), edge(row), edge(col + 1), edge(row + 1)
 
 
@@ -64,10 +69,11 @@ def _rotation(angle: float) -> np.ndarray:
     spin = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
     t = math.radians(-28)  # seen from above
     tilt = np.array([[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]])
-    return tilt @ spin
+    turn: np.ndarray = tilt @ spin
+    return turn
 
 
-def _draw_frame(k: int, n: int, width: int, height: int):
+def _draw_frame(k: int, n: int, width: int, height: int) -> Image.Image:
     from PIL import Image, ImageDraw, ImageFont
 
     img = Image.new("RGB", (width, height), frame_colour(k, n))

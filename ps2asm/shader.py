@@ -6,14 +6,21 @@ shaders never pays for numpy kernels or moderngl.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .diagnostics import Diagnostic, ShaderError, SourceFile
 from .ir import Profile, Program, print_program
 from .parser import parse_program
 from .validate import validate as validate_program
 from .validate.info import ProgramInfo
+
+if TYPE_CHECKING:
+    from .interp import RunInputs, RunResult, RunTextures, RunTrace
+    from .numerics.formats import Format
+    from .numerics.profiles import HardwareProfile
 
 
 @dataclass(frozen=True)
@@ -41,8 +48,10 @@ class Shader:
         return Shader(self.program, validate_program(self.program, lenient=lenient),
                       self.source)
 
-    def run(self, inputs=None, constants=None, textures=None, *, precision=None, profile=None,
-            trace=None, target_format=None, **options):
+    def run(self, inputs: RunInputs | None = None, constants: RunInputs | None = None,
+            textures: RunTextures | None = None, *, precision: str | Format | None = None,
+            profile: str | HardwareProfile | None = None, trace: RunTrace | None = None,
+            target_format: str | None = None, **options: Any) -> RunResult:
         """Run on the interpreter; see ``ps2asm.interp.run`` for the arguments."""
         from .interp import run  # numpy: only when a shader runs
         return run(self.validated(), inputs=inputs, constants=constants, textures=textures,
@@ -65,7 +74,8 @@ def from_program(program: Program, *, validate: bool = True, lenient: bool = Fal
     return shader.validated(lenient=lenient) if validate else shader
 
 
-def load(path, *, validate: bool = True, lenient: bool = False) -> Shader:
+def load(path: str | os.PathLike[str], *, validate: bool = True,
+         lenient: bool = False) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
     UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
     parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""

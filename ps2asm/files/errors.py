@@ -6,8 +6,10 @@ diagnostic, so the CLI prints it like every other bad input and exits 1.
 from __future__ import annotations
 
 import errno
+import os
 import sys
 import zipfile
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 from ..diagnostics import Diagnostic, ShaderError, UsageError
@@ -32,7 +34,7 @@ _REASONS = {
 class FileError(ShaderError):
     """A file could not be read, decoded or written (exit 1, like any other bad input)."""
 
-    def __init__(self, path, message: str):
+    def __init__(self, path: str | os.PathLike[str], message: str) -> None:
         self.path = str(path)
         super().__init__(Diagnostic(message, filename=self.path, rule="io"))
 
@@ -70,13 +72,13 @@ def reason(exc: BaseException) -> str:
     return str(exc) or type(exc).__name__
 
 
-def file_error(path, action: str, exc: BaseException) -> FileError:
+def file_error(path: str | os.PathLike[str], action: str, exc: BaseException) -> FileError:
     """``FILE: error: ACTION: REASON [io]`` for an exception met on ``path``."""
     return FileError(path, f"{action}: {reason(exc)}")
 
 
 @contextmanager
-def reporting(path, action: str):
+def reporting(path: str | os.PathLike[str], action: str) -> Iterator[None]:
     """Re-raise file problems met inside the block as a ``FileError`` naming ``path``."""
     try:
         yield

@@ -16,8 +16,10 @@ import signal
 import stat
 import sys
 import tempfile
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import IO, Any
 
 from .errors import FileError, file_error
 
@@ -38,7 +40,7 @@ def _existing(path: Path) -> os.stat_result | None:
         raise file_error(path, "cannot write", exc) from None
 
 
-def check_output_path(path) -> None:
+def check_output_path(path: str | os.PathLike[str]) -> None:
     """Fail early (before any work) when ``path`` can never be written as a file."""
     path = Path(path)
     st = _existing(path)
@@ -53,7 +55,7 @@ def check_output_path(path) -> None:
 
 
 @contextmanager
-def _termination_held():
+def _termination_held() -> Iterator[None]:
     """Hold SIGTERM and SIGINT for the block (delivered when it ends)."""
     held = {signal.SIGTERM, signal.SIGINT}
     try:
@@ -77,7 +79,7 @@ def _is_special(path: Path, st: os.stat_result | None) -> bool:
 
 
 @contextmanager
-def output_path(path):
+def output_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield the path a writer should write ``path``'s content to (see the module docstring).
 
     Writers that want a file name (Pillow, matplotlib, numpy) write to the yielded path; the
@@ -122,20 +124,21 @@ def output_path(path):
 
 
 @contextmanager
-def open_output(path, mode: str = "wb", **kw):
+def open_output(path: str | os.PathLike[str], mode: str = "wb",
+                **kw: Any) -> Iterator[IO[Any]]:
     """``open()`` for an output: yields a file object; see ``output_path``."""
     # closing flushes: a failed flush (a full disk) raises inside output_path's error handling
     with output_path(path) as target, open(target, mode, **kw) as fh:
         yield fh
 
 
-def write_bytes(path, data: bytes) -> Path:
+def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     with open_output(path, "wb") as fh:
         fh.write(data)
     return Path(path)
 
 
-def write_text(path, text: str) -> Path:
+def write_text(path: str | os.PathLike[str], text: str) -> Path:
     with open_output(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(text)
     return Path(path)

@@ -9,12 +9,17 @@ file from becoming a traceback or an allocation of whatever its header claims.
 """
 from __future__ import annotations
 
+import os
 import warnings
 import zipfile
 from pathlib import Path
+from typing import IO, TYPE_CHECKING
 
 from ..diagnostics import UsageError
 from .errors import FileError, reporting
+
+if TYPE_CHECKING:
+    import numpy as np
 
 MAX_IMAGE_PIXELS = 8192 * 8192  # the largest D3D9 texture (and render) side, squared
 SCENE_TEXT_LIMIT = 16 * 2**20  # a scene file is a page of TOML
@@ -22,7 +27,7 @@ MESH_TEXT_LIMIT = 512 * 2**20  # a JSON mesh of a few million vertices
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tga", ".gif", ".tif", ".tiff")
 
 
-def read_text(path, *, limit: int | None = None) -> str:
+def read_text(path: str | os.PathLike[str], *, limit: int | None = None) -> str:
     """A UTF-8 text file (optionally at most ``limit`` bytes)."""
     path = Path(path)
     with reporting(path, "cannot read"):
@@ -33,7 +38,7 @@ def read_text(path, *, limit: int | None = None) -> str:
         return data.decode("utf-8")
 
 
-def _checked_npy(fh, available: int, path: Path, name: str = ""):
+def _checked_npy(fh: IO[bytes], available: int, path: Path, name: str = "") -> np.ndarray:
     """Read one .npy stream after checking its header against ``available`` bytes."""
     import numpy as np
     fmt = np.lib.format
@@ -59,14 +64,15 @@ def _checked_npy(fh, available: int, path: Path, name: str = ""):
     target = (arr.T if fortran else arr).reshape(-1).view(np.uint8)  # a view, C-contiguous
     got = 0
     while got < claimed:
-        n = fh.readinto(target[got:])
+        # typeshed's IO has no readinto; both streams here (open(), ZipFile.open) do
+        n = fh.readinto(target[got:])  # type: ignore[attr-defined]
         if not n:
             raise FileError(path, f"cannot read{where}: the file ends early (truncated?)")
         got += n
     return arr
 
 
-def read_npy(path):
+def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
     path = Path(path)
     with reporting(path, "cannot read"):
         size = path.stat().st_size
@@ -74,7 +80,7 @@ def read_npy(path):
             return _checked_npy(fh, size, path)
 
 
-def read_npz(path) -> dict:
+def read_npz(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     """Every array of a .npz by name (at least one: an empty archive is an error)."""
     path = Path(path)
     with reporting(path, "cannot read"):
@@ -91,7 +97,7 @@ def read_npz(path) -> dict:
         return out
 
 
-def read_image(path):
+def read_image(path: str | os.PathLike[str]) -> np.ndarray:
     """An image as an array: uint8 (H, W, 4) RGBA, or float32 (H, W, 4) in [0, 1] for 16-bit
     greyscale, whose levels 8 bits would lose (grey k → (k, k, k, 65535) / 65535)."""
     import numpy as np
@@ -121,7 +127,8 @@ def read_image(path):
             return np.asarray(im.convert("RGBA"))
 
 
-def load_array(path, what: str):
+def load_array(path: str | os.PathLike[str],
+               what: str) -> np.ndarray | dict[str, np.ndarray]:
     """A .npy array, a dict of a .npz's arrays, or an image array, by the file's suffix."""
     p = Path(path)
     suffix = p.suffix.lower()

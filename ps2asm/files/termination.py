@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import signal
 import threading
+from types import FrameType
 
 SIGTERM_STATUS = 128 + signal.SIGTERM
 
 
-def _terminate(signum, frame):
+def _terminate(signum: int, frame: FrameType | None) -> None:
     raise SystemExit(SIGTERM_STATUS)
 
 

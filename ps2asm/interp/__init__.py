@@ -9,24 +9,35 @@ profile rules, ``engine.py`` for precision and tiling, ``trace.py`` for trace re
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import UsageError
 from ..ir import Program, RegisterFile
-from ..numerics.formats import get_format
-from ..numerics.profiles import get_profile
+from ..numerics.formats import Format, get_format
+from ..numerics.profiles import HardwareProfile, get_profile
 from .engine import Plan
-from .inputs import check_arguments
+from .inputs import Shader, check_arguments
 from .lanes import quantise_target
 from .result import RunResult
+from .textures import Texture
 from .trace import Tracer, TraceRecord, format_trace
 
 __all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
 
+# run's arguments (inputs.py checks every value and says what is wrong with it)
+RunInputs = dict[str, npt.ArrayLike]                      # "t0" / "c0" / "b0" -> values
+RunTextures = dict[str, Texture | np.ndarray | None]      # "s0" -> texture; None: unbound
+RunTrace = int | tuple[int, int] | list[Any]              # lane index, (x, y), or a list of them
+
 _SCALAR_OUTPUTS = (RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT)
 
 
-def resolve_profile(profile=None, precision=None):
+def resolve_profile(profile: str | HardwareProfile | None = None,
+                    precision: str | Format | None = None
+                    ) -> tuple[HardwareProfile, tuple[Format, Format, Format]]:
     """(HardwareProfile, (full, partial, vertex) formats) for ``run``'s two arguments."""
     try:
         prof = get_profile(profile=profile, precision=precision)
@@ -37,8 +48,11 @@ def resolve_profile(profile=None, precision=None):
     return prof, (get_format(prof.full), get_format(prof.partial), get_format(prof.vertex))
 
 
-def run(shader, inputs=None, constants=None, textures=None, *, precision=None, profile=None,
-        trace=None, target_format=None, shape=None) -> RunResult:
+def run(shader: Shader, inputs: RunInputs | None = None, constants: RunInputs | None = None,
+        textures: RunTextures | None = None, *, precision: str | Format | None = None,
+        profile: str | HardwareProfile | None = None, trace: RunTrace | None = None,
+        target_format: str | None = None, shape: int | tuple[int, ...] | None = None
+        ) -> RunResult:
     """Run a validated shader over every lane of ``inputs`` at once.
 
     ``shape``: the lane shape when no input gives one (e.g. a shader that reads only

@@ -42,9 +42,12 @@ if TYPE_CHECKING:
 class Shader(Protocol):
     """What the engine reads from a ``ps2asm.Shader`` (which sits above the engines)."""
 
-    program: Program
-    info: ProgramInfo | None
-    profile: Profile
+    @property
+    def program(self) -> Program: ...
+    @property
+    def info(self) -> ProgramInfo | None: ...
+    @property
+    def profile(self) -> Profile: ...
 
 _NAME = re.compile(r"^(v|t|c|i|b|s)(\d+)$")
 _FILES = {"v": RegisterFile.INPUT, "t": RegisterFile.TEXCOORD, "c": RegisterFile.CONST,

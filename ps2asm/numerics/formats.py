@@ -98,8 +98,8 @@ class Format:
     overflow: str
     rounding: str = "nearest_even"
     nan: bool = True
-    _cache: dict[str, dict[str, Any]] = field(default_factory=dict, init=False, repr=False, compare=False,
-                         hash=False)
+    _cache: dict[str, dict[str, Any]] = field(default_factory=dict, init=False, repr=False,
+                                              compare=False, hash=False)
 
     def __post_init__(self) -> None:
         m, e = self.mantissa_bits, self.exponent_bits
