@@ -529,7 +529,7 @@ def to_float32(value: float) -> float:
         # struct refuses values beyond FLT_MAX; IEEE round-to-nearest overflows to inf
         # past FLT_MAX + half an ulp.
         limit = 3.4028235677973366e38  # FLT_MAX + ulp/2 rounds to inf
-        return math.copysign(math.inf, value) if abs(value) >= limit else math.copysign(3.4028234663852886e38, value)
+        return math.copysign(math.inf if abs(value) >= limit else 3.4028234663852886e38, value)
 
 
 def format_float32(value: float) -> str:

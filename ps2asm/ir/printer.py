@@ -9,9 +9,22 @@ The program's comments are written as they were, each before the statement it pr
 blank line kept in front of it where there was one) or after the statement it trailed."""
 from __future__ import annotations
 
-from .nodes import (SHIFT_SUFFIXES, Comment, Declaration, Definition, DefinitionKind, Dst,
-                    Instruction, Predicate, Program, RegisterFile, SourceModifier, Src,
-                    Statement, format_float32)
+from .nodes import (
+    SHIFT_SUFFIXES,
+    Comment,
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Dst,
+    Instruction,
+    Predicate,
+    Program,
+    RegisterFile,
+    SourceModifier,
+    Src,
+    Statement,
+    format_float32,
+)
 from .opcodes import COMPARISON_STEMS
 
 _NOT_SIGN = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)  # negated with '!'
