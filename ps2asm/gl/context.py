@@ -8,12 +8,20 @@ from __future__ import annotations
 
 import ctypes
 import functools
+from collections.abc import Sequence
+from types import ModuleType
+from typing import Any
+
+# moderngl loads lazily inside this package (never at module level, see tests/test_layers.py),
+# so its classes cannot be named in hints: a context and its objects are typed Any.
+GLContext = Any
+GLObject = Any
 
 
 class GlUnavailable(RuntimeError):
     """No headless GL context could be made (no EGL, no Mesa, or too old a GL)."""
 
-    def __init__(self, reason: str):
+    def __init__(self, reason: str) -> None:
         super().__init__(
             "cannot create a headless OpenGL context through EGL (Mesa llvmpipe): "
             f"{reason}. Install Debian's libegl1, libgl1 and libgl1-mesa-dri, and the "
@@ -27,24 +35,26 @@ _REQUIRED = 450
 
 
 @functools.cache
-def _create():
+def _create() -> GLContext:
     try:
         import moderngl
     except ImportError as exc:  # the package itself is missing
         raise GlUnavailable(f"moderngl is not importable ({exc})") from None
     try:
-        ctx = moderngl.create_context(standalone=True, backend="egl", require=_REQUIRED)
+        # moderngl's signature lists only its named parameters; backend goes to glcontext
+        ctx = moderngl.create_context(standalone=True, backend="egl",  # type: ignore[arg-type]
+                                      require=_REQUIRED)
     except Exception as exc:  # glcontext raises plain Exceptions with a short text
         raise GlUnavailable(str(exc).strip() or type(exc).__name__) from None
     return ctx
 
 
-def context():
+def context() -> GLContext:
     """The process's moderngl context (raises GlUnavailable with the reason)."""
     return _create()
 
 
-def moderngl_module():
+def moderngl_module() -> ModuleType:
     context()
     import moderngl
     return moderngl
@@ -91,13 +101,13 @@ class RawGL:
     MIRRORED_REPEAT = 0x8370
     MIRROR_CLAMP_TO_EDGE = 0x8743
 
-    def __init__(self):
+    def __init__(self) -> None:
         egl = ctypes.CDLL("libEGL.so.1")
         egl.eglGetProcAddress.restype = ctypes.c_void_p
         egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
         u, i, f = ctypes.c_uint, ctypes.c_int, ctypes.c_float
 
-        def fn(name, *args):
+        def fn(name: str, *args: Any) -> Any:
             ptr = egl.eglGetProcAddress(name.encode())
             if not ptr:
                 raise GlUnavailable(f"the GL entry point {name} is missing")
@@ -113,7 +123,7 @@ class RawGL:
         self.bind_framebuffer = fn("glBindFramebuffer", u, u)
         self.framebuffer_texture_2d = fn("glFramebufferTexture2D", u, u, u, u, i)
 
-    def float_depth_texture(self, fbo, size) -> int:
+    def float_depth_texture(self, fbo: GLObject, size: Sequence[int]) -> int:
         """Attach a DEPTH_COMPONENT32F texture to ``fbo`` (moderngl only makes 24-bit
         depth, which would round oDepth); returns its GL name for ``delete_texture``."""
         name = ctypes.c_uint(0)
@@ -129,7 +139,7 @@ class RawGL:
     def delete_texture(self, name: int) -> None:
         self.delete_textures(1, ctypes.byref(ctypes.c_uint(name)))
 
-    def border_color(self, target: int, rgba) -> None:
+    def border_color(self, target: int, rgba: Sequence[float]) -> None:
         arr = (ctypes.c_float * 4)(*[float(v) for v in rgba])
         self.tex_parameterfv(target, self.TEXTURE_BORDER_COLOR, arr)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..diagnostics import UsageError
 
@@ -97,8 +98,9 @@ def _register_of(name: str, stage: str, storage: str) -> str | None:
     return m.group(1) if m else None
 
 
-def interface_names(interface) -> tuple[dict[str, str], set[str]]:
-    """(GLSL name -> register, baked registers) from an emitter interface, read leniently.
+def interface_names(interface: Any) -> tuple[dict[str, str], set[str]]:
+    """(GLSL name -> register, baked registers) from an emitter interface, read leniently
+    (so ``interface`` is any object: an Interface, its JSON text, a mapping).
 
     Any mapping in ``interface.to_json()`` (or the object's ``__dict__``) that carries a
     GLSL name and a register counts; lists named like ``baked``/``defined`` give the baked
@@ -106,8 +108,8 @@ def interface_names(interface) -> tuple[dict[str, str], set[str]]:
     """
     if interface is None:
         return {}, set()
+    names: dict[str, str] = {}
     if hasattr(interface, "register_of") and hasattr(interface, "baked"):  # ps2asm.glsl's
-        names = {}
         for group in ("constants", "samplers", "inputs", "outputs"):
             for item in getattr(interface, group, ()):
                 names[item.name] = getattr(item, "register", None) or item.file
@@ -116,10 +118,9 @@ def interface_names(interface) -> tuple[dict[str, str], set[str]]:
     if isinstance(data, str):
         import json
         data = json.loads(data)
-    names: dict[str, str] = {}
     baked: set[str] = set()
 
-    def walk(node, key=""):
+    def walk(node: Any, key: str = "") -> None:
         if isinstance(node, dict):
             glsl = next((node[k] for k in ("glsl", "glsl_name", "name", "variable")
                          if isinstance(node.get(k), str)), None)
@@ -151,7 +152,7 @@ def _is_glsl_name(key: str) -> bool:
     return bool(re.fullmatch(r"(?:ps|vs|gl)_\w+|\w+_(?:c|i|b|s\d+)", key))
 
 
-def bind(source: str, stage: str, interface=None) -> Bindings:
+def bind(source: str, stage: str, interface: Any = None) -> Bindings:
     """Match the shader's declarations with DX9 registers."""
     names, baked = interface_names(interface)
     out = Bindings(stage, glsl_version(source), baked=frozenset(baked))

@@ -9,12 +9,15 @@ depths, and a pixel that kept both is killed (a shader cannot write two differen
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 from .context import context, moderngl_module, raw_gl
 from .interface import Bindings
 from .textures import make_texture
-from .uniforms import bind_samplers, upload_constants
+from .uniforms import ConstantTable, bind_samplers, upload_constants
 
 MAX_WIDTH = 1024
 MAX_ROWS = 1024
@@ -52,7 +55,8 @@ def harness_vertex_shader(bindings: Bindings) -> str:
 
 
 def run_pixel(source: str, bindings: Bindings, inputs: dict[str, np.ndarray], lanes: int,
-              table, textures) -> tuple[dict[str, np.ndarray], np.ndarray]:
+              table: ConstantTable, textures: Mapping[str, Any] | None
+              ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """Outputs (register -> (lanes, 4) float32) and the killed mask (lanes,)."""
     ctx = context()
     mgl = moderngl_module()

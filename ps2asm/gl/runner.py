@@ -2,12 +2,16 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol, cast
 
 import numpy as np
 
 from ..diagnostics import UsageError
 from ..glsl import emit
 from ..interp.result import RunResult
+from ..numerics import HardwareProfile
+from ..shader import Shader
 from .context import renderer
 from .interface import bind
 from .pixel import run_pixel
@@ -17,21 +21,34 @@ from .vertex import run_vertex
 _INPUT = re.compile(r"^[vt]\d+$")
 
 
-def _module(shader, target, emulate, profile):
+class GlslSource(Protocol):
+    """What the runner reads of a GlslModule (one built by hand may carry just these; an
+    ``interface`` and a ``target`` are read when present)."""
+
+    @property
+    def source(self) -> str: ...
+
+    @property
+    def stage(self) -> str: ...
+
+
+def _module(shader: Shader | GlslSource, target: str, emulate: str | None,
+            profile: str | HardwareProfile | None) -> GlslSource:
     """A GlslModule-like object: the emitter's, or one the caller built by hand."""
     if hasattr(shader, "source") and hasattr(shader, "stage") and isinstance(shader.source, str):
         return shader
-    return emit(shader, target, emulate=emulate, profile=profile)
+    return emit(cast(Shader, shader), target, emulate=emulate, profile=profile)
 
 
-def lane_inputs(inputs, stage: str, shape=None):
+def lane_inputs(inputs: Mapping[str, Any] | None, stage: str, shape: Sequence[int] | None = None
+                ) -> tuple[dict[str, np.ndarray], tuple[int, ...], int]:
     """Inputs as (lanes, 4) float32, the lead shape and the lane count.
 
     The interpreter's conventions: the last axis holds 1-4 components (missing ones read
     0, 0, 0, 1); a 1-D array or a number is one vector shared by all lanes; lead shapes
     broadcast (with ``shape`` too).
     """
-    full = {}
+    full: dict[str, np.ndarray] = {}
     for key, value in (inputs or {}).items():
         key = str(key)
         if not _INPUT.match(key) or (stage == "vertex" and key[0] != "v"):
@@ -60,8 +77,11 @@ def lane_inputs(inputs, stage: str, shape=None):
     return arrays, lead, lanes
 
 
-def run_glsl(shader, inputs=None, constants=None, textures=None, *, target="glsl330",
-             emulate=None, profile=None, shape=None) -> RunResult:
+def run_glsl(shader: Shader | GlslSource, inputs: Mapping[str, Any] | None = None,
+             constants: Mapping[str, Any] | None = None,
+             textures: Mapping[str, Any] | None = None, *, target: str = "glsl330",
+             emulate: str | None = None, profile: str | HardwareProfile | None = None,
+             shape: Sequence[int] | None = None) -> RunResult:
     """Run ``shader`` (a Shader, or a GlslModule-like with .source/.stage/.interface) on GL.
 
     Arguments mean what they mean for ``Shader.run``; inputs a shader declares but the

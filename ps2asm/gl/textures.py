@@ -7,21 +7,24 @@ t = 0 (the first row uploaded), so images go up unflipped; cube faces go up in D
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 from ..diagnostics import UsageError
-from .context import context, raw_gl
+from .context import GLObject, context, raw_gl
 
 _DTYPES = {"rgba8": ("f1", np.uint8), "rgba16f": ("f2", np.float16), "rgba32f": ("f4", np.float32)}
 
 
-def _name(value, default: str) -> str:
+def _name(value: object, default: str) -> str:
     if value is None:
         return default
     return str(getattr(value, "value", value)).lower()
 
 
-def _pixels(array, fmt: str, argument: str) -> np.ndarray:
+def _pixels(array: Any, fmt: str, argument: str) -> np.ndarray:
     arr = np.asarray(array)
     if arr.ndim < 3 or arr.shape[-1] not in (1, 2, 3, 4):
         raise UsageError(argument, f"texture data must be (..., H, W, 1-4), not {arr.shape}")
@@ -36,8 +39,9 @@ def _pixels(array, fmt: str, argument: str) -> np.ndarray:
     return np.ascontiguousarray(arr.astype(dtype))
 
 
-def describe(texture, argument: str) -> dict:
-    """Normalise a Texture (or a bare array, taken as a 2D RGBA8/float image)."""
+def describe(texture: Any, argument: str) -> dict[str, Any]:
+    """Normalise a Texture (or a bare array, taken as a 2D RGBA8/float image; or any object
+    with ``data`` and optional ``format``/``levels``/``kind``/``state``)."""
     if isinstance(texture, np.ndarray):
         fmt = "rgba8" if texture.dtype == np.uint8 else "rgba32f"
         return {"kind": "2d", "format": fmt, "levels": [_pixels(texture, fmt, argument)],
@@ -61,7 +65,7 @@ def describe(texture, argument: str) -> dict:
             "levels": levels, "state": getattr(texture, "state", None)}
 
 
-def make_texture(texture, argument: str):
+def make_texture(texture: Any, argument: str) -> GLObject:
     """A GL texture object with the texture's image, mip levels and sampler state."""
     ctx = context()
     desc = describe(texture, argument)
@@ -96,7 +100,9 @@ _WRAP = {"wrap": "REPEAT", "clamp": "CLAMP_TO_EDGE", "mirror": "MIRRORED_REPEAT"
          "mirror_once": "MIRROR_CLAMP_TO_EDGE"}
 
 
-def apply_state(tex, target: int, state, level_count: int) -> None:
+def apply_state(tex: GLObject, target: int, state: Any, level_count: int) -> None:
+    """Set the texture's filters, address modes, border, LOD bias and mip range from
+    ``state`` (a SamplerState or anything with its attribute names; None: the defaults)."""
     gl = raw_gl()
     filt = _name(getattr(state, "filter", None), "point")
     mip = _name(getattr(state, "mip_filter", None), "none") if level_count > 1 else "none"
@@ -127,7 +133,7 @@ def apply_state(tex, target: int, state, level_count: int) -> None:
         gl.tex_parameterf(target, 0x813A, float(top))  # GL_TEXTURE_MIN_LOD
 
 
-def _border(value) -> tuple[float, float, float, float]:
+def _border(value: int | Sequence[float]) -> tuple[float, float, float, float]:
     if isinstance(value, int):  # D3DCOLOR 0xAARRGGBB
         a, r, g, b = ((value >> s) & 0xFF for s in (24, 16, 8, 0))
         return (r / 255.0, g / 255.0, b / 255.0, a / 255.0)

@@ -7,19 +7,25 @@ the code and are not uploaded.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
 from ..diagnostics import UsageError
+from .context import GLObject
 from .interface import Bindings
 
 _KEY = re.compile(r"^([cib])(\d+)$")
 _LIMITS = {"c": 256, "i": 16, "b": 16}
 
+# file letter -> register index -> its row: four numbers (c#, i#) or one bool (b#)
+ConstantTable = dict[str, dict[int, tuple[float, ...] | tuple[bool]]]
 
-def constant_table(constants, stage: str) -> dict[str, dict[int, tuple]]:
+
+def constant_table(constants: Mapping[str, Any] | None, stage: str) -> ConstantTable:
     """``{'c': {0: (x, y, z, w)}, 'i': {...}, 'b': {...}}`` from the user's mapping."""
-    table: dict[str, dict[int, tuple]] = {"c": {}, "i": {}, "b": {}}
+    table: ConstantTable = {"c": {}, "i": {}, "b": {}}
     for key, value in (constants or {}).items():
         m = _KEY.match(str(key))
         if not m:
@@ -34,12 +40,11 @@ def constant_table(constants, stage: str) -> dict[str, dict[int, tuple]]:
         vals = np.asarray(value, dtype=np.float64).reshape(-1)
         if vals.size > 4:
             raise UsageError("constants", f"{key} takes up to 4 values, not {vals.size}")
-        vals = list(vals) + [0.0] * (4 - vals.size)
-        table[file][index] = tuple(vals)
+        table[file][index] = tuple(float(v) for v in vals) + (0.0,) * (4 - vals.size)
     return table
 
 
-def upload_constants(prog, bindings: Bindings, table) -> None:
+def upload_constants(prog: GLObject, bindings: Bindings, table: ConstantTable) -> None:
     for reg, var in bindings.constants.items():
         if var.name not in prog:
             continue  # removed by the linker: nothing reads it
@@ -50,6 +55,7 @@ def upload_constants(prog, bindings: Bindings, table) -> None:
         else:
             file, rows = reg, list(range(max(1, uniform.array_length)))
         data = [_row(file, table[file].get(i), f"{file}{i}" in bindings.baked) for i in rows]
+        buf: np.ndarray
         if file == "b":
             buf = np.array([d[0] for d in data], dtype=np.int32)
         elif file == "i" or var.type.startswith("ivec") or var.type == "int":
@@ -59,7 +65,8 @@ def upload_constants(prog, bindings: Bindings, table) -> None:
         uniform.write(np.ascontiguousarray(buf).tobytes())
 
 
-def _row(file: str, value, baked: bool):
+def _row(file: str, value: tuple[float, ...] | tuple[bool] | None,
+         baked: bool) -> tuple[float, ...] | tuple[bool]:
     if value is None or baked:
         return (False,) if file == "b" else (0, 0, 0, 0)
     if file == "i":
@@ -67,7 +74,8 @@ def _row(file: str, value, baked: bool):
     return value
 
 
-def bind_samplers(prog, bindings: Bindings, textures, make_texture) -> list:
+def bind_samplers(prog: GLObject, bindings: Bindings, textures: Mapping[str, Any] | None,
+                  make_texture: Callable[[Any, str], GLObject]) -> list[GLObject]:
     """Upload each s# the shader samples; returns the GL textures (keep them alive)."""
     textures = dict(textures or {})
     for key in textures:

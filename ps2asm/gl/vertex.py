@@ -4,16 +4,19 @@ An FBO is bound first: without one, llvmpipe's transform feedback silently captu
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 from .context import context, moderngl_module
 from .interface import Bindings
 from .textures import make_texture
-from .uniforms import bind_samplers, upload_constants
+from .uniforms import ConstantTable, bind_samplers, upload_constants
 
 
 def run_vertex(source: str, bindings: Bindings, inputs: dict[str, np.ndarray], lanes: int,
-               table, textures) -> dict[str, np.ndarray]:
+               table: ConstantTable, textures: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
     ctx = context()
     mgl = moderngl_module()
     regs = sorted(bindings.outputs)
