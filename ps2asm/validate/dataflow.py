@@ -14,6 +14,8 @@ The state is the set of (register, component) pairs written on every path so far
 """
 from __future__ import annotations
 
+from typing import Any
+
 from ..ir import TEXTURE_LOOKUPS, Instruction, Opcode, Register, RegisterFile, Role, undefined_after
 from .flow import Block, Routine, Step, Structure
 from .operands import Context, comps_text, operand_span, source_components
@@ -72,7 +74,8 @@ class _Frame:
 
     def __init__(self, nodes: list, value, in_loop: bool):
         self.nodes, self.index, self.value, self.in_loop = nodes, 0, value, in_loop
-        self.pending = None  # (phase, then-result): phase 0 then/body, 1 else
+        # (phase, then-result): phase 0 then/body, 1 else
+        self.pending: tuple[int, Any] | None = None
 
 
 class DataFlow:
@@ -135,6 +138,7 @@ class DataFlow:
         if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > node.position:
+                assert target.label is not None  # only main has no label
                 return self.routine_summaries[target.label] if ins.opcode is Opcode.CALL \
                     else Summary()
         return _step_summary(ins)
@@ -169,6 +173,7 @@ class DataFlow:
                     return frame.value
                 parent = stack[-1]
                 block = parent.nodes[parent.index]
+                assert parent.pending is not None  # set when the frame above was pushed
                 phase, first = parent.pending
                 if block.ins.opcode is Opcode.IF:
                     if phase == 0 and block.orelse is not None:
@@ -205,6 +210,7 @@ class DataFlow:
         if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and routine is None and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > pos:
+                assert target.label is not None  # only main has no label
                 self.analysed.add(target.label)
                 after = self._walk(target.body, state, in_loop, target)
                 if ins.opcode is Opcode.CALL:

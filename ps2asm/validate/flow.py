@@ -55,7 +55,8 @@ def build_routines(steps: list[tuple[int, Instruction]], rep: Reporter) -> Struc
     main = Routine(None, steps[0][0] if steps else 0)
     subs: dict[int, Routine] = {}
     calls: list[Step] = []
-    current, stack = main, []  # stack of (Block, list being filled)
+    current = main
+    stack: list[tuple[Block, list]] = []  # stack of (Block, list being filled)
     target = main.body
     closed = False  # the current routine has seen its ret
     prev: Instruction | None = None

@@ -8,7 +8,9 @@ max(1, level(coordinate), level(destination)).  Orders above 3 are errors.
 """
 from __future__ import annotations
 
-from ..ir import TEXTURE_LOOKUPS, Kind, Profile, RegisterFile, Role
+from collections.abc import Iterable
+
+from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFile, Role
 from .operands import op_span, operand_span
 from .rules import Reporter
 
@@ -19,7 +21,8 @@ VS_SLOTS = 256
 MAX_DEPENDENT_ORDER = 3
 
 
-def count_slots(steps, profile: Profile, rep: Reporter) -> tuple[int, int]:
+def count_slots(steps: Iterable[tuple[int, Instruction]], profile: Profile,
+                rep: Reporter) -> tuple[int, int]:
     """(arithmetic, texture) slots; vs counts everything as arithmetic."""
     arith = tex = 0
     for pos, ins in steps:
@@ -39,7 +42,7 @@ def count_slots(steps, profile: Profile, rep: Reporter) -> tuple[int, int]:
     return arith, tex
 
 
-def dependent_read_depth(steps, rep: Reporter) -> int:
+def dependent_read_depth(steps: Iterable[tuple[int, Instruction]], rep: Reporter) -> int:
     level: dict[int, int] = {}
     written: set[int] = set()
     deepest = 0

@@ -13,11 +13,12 @@ Decisions on points the reference marks unconfirmed:
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from ..diagnostics import plural
-from ..ir import (TEXTURE_LOOKUPS, Declaration, Instruction, Opcode, Profile,
-                  Register, RegisterFile, Result, Role, SamplerType, components_read)
+from ..diagnostics import Span, plural
+from ..ir import (TEXTURE_LOOKUPS, Declaration, Dst, Instruction, Opcode, Profile,
+                  Register, RegisterFile, Result, Role, SamplerType, Src, components_read)
 from . import registers as regs
 from .rules import Reporter
 
@@ -43,11 +44,11 @@ class Context:
         return SamplerType.TWO_D.coordinate_count
 
 
-def op_span(ins: Instruction):
+def op_span(ins: Instruction) -> Span | None:
     return ins.opcode_span or ins.span
 
 
-def operand_span(operand, ins: Instruction):
+def operand_span(operand: Src | Dst, ins: Instruction | Declaration) -> Span | None:
     return operand.span or ins.span
 
 
@@ -66,7 +67,7 @@ def is_scalar_op(ins: Instruction) -> bool:
         all(r is Role.SCALAR for r in info.roles)
 
 
-def comps_text(comps) -> str:
+def comps_text(comps: Iterable[int]) -> str:
     return "".join("xyzw"[c] for c in comps)
 
 
@@ -105,12 +106,13 @@ def _check_modifiers(ins: Instruction, pos: int, ctx: Context) -> None:
         rep.report("centroid", f"_centroid is allowed only on dcl t# and texture lookups, "
                    f"not on '{ins.opcode}'", span, ins, pos)
     if ins.saturate:
-        dst = ins.dst.register.file if ins.dst is not None else None
+        dst_reg = ins.dst.register if ins.dst is not None else None
+        dst = dst_reg.file if dst_reg is not None else None
         if not info.saturate_ok or dst is None:
             rep.report("saturate", f"'{ins.opcode}' does not take _sat", span, ins, pos)
         elif profile.is_pixel and dst in (R.RENDER_TARGET, R.DEPTH_OUT):
             rep.report("output-saturate", f"_sat is not allowed on a write to "
-                       f"{ins.dst.register}", span, ins, pos)
+                       f"{dst_reg}", span, ins, pos)
         elif profile.is_vertex:
             rep.report("vs-saturate", "_sat is not a vs_2_0 modifier (vs_3_0 and later)",
                        span, ins, pos)
@@ -135,6 +137,7 @@ def _check_register(reg: Register, span, ins, pos, ctx: Context, rows: int = 1) 
 
 def _check_destination(ins: Instruction, pos: int, ctx: Context) -> None:
     rep, profile, info, dst = ctx.reporter, ctx.profile, ins.info, ins.dst
+    assert dst is not None  # called only for an instruction with a destination
     span, reg = operand_span(dst, ins), dst.register
     if reg.file not in regs.DESTINATIONS[profile]:
         kind = "read-only" if not reg.file.is_output and regs.count(profile, reg.file) else \
@@ -175,6 +178,7 @@ def _check_destination(ins: Instruction, pos: int, ctx: Context) -> None:
 def _check_output_move(ins: Instruction, pos: int, ctx: Context, rule: str,
                        replicate: bool) -> None:
     """oC#/oDepth: mov only, no mask, no source modifier (§2.4)."""
+    assert ins.dst is not None  # called from _check_destination
     rep, reg = ctx.reporter, ins.dst.register
     if ins.opcode is not Opcode.MOV:
         rep.report(rule, f"{reg} can only be written by mov, not '{ins.opcode}'",
@@ -254,6 +258,7 @@ def _role_name(role: Role, ins: Instruction) -> str:
 def _check_relative(ins: Instruction, i: int, role: Role, pos: int, ctx: Context) -> None:
     rep, src = ctx.reporter, ins.srcs[i]
     span, rel = operand_span(src, ins), src.relative
+    assert rel is not None  # called only for a relatively addressed source
     if ctx.profile.is_pixel:
         rep.report("relative-addressing", "ps_2_0 has no relative addressing", span, ins, pos)
     elif src.register.file is not R.CONST:
@@ -331,6 +336,8 @@ def _check_special(ins: Instruction, pos: int, ctx: Context) -> None:
         src = ins.srcs[j]
         rows = info.matrix_rows if info.roles[j] is Role.MATRIX else 1
         aliased = {Register(src.register.file, src.register.index + k) for k in range(rows)}
+        # the table gives dst_not_src only to instructions with a destination
+        assert ins.dst is not None
         if ins.dst.register in aliased:
             rep.report("destination-aliases-source", f"the destination of '{ins.opcode}' must "
                        f"not be its source {src.register}", operand_span(ins.dst, ins), ins, pos)

@@ -4,18 +4,25 @@ masks written to each output.  The per-instruction forms (mov only, masks, swizz
 written in order / combined masks."""
 from __future__ import annotations
 
-from ..ir import FULL_MASK, Profile, Register, RegisterFile, WriteMask
+from collections.abc import Iterable
+
+from ..diagnostics import Span
+from ..ir import FULL_MASK, Instruction, Profile, Register, RegisterFile, WriteMask
 from .operands import operand_span
 from .rules import Reporter
 
 R = RegisterFile
 _TEXCOORD_MASKS = (0b0001, 0b0011, 0b0111, 0b1111)
 
+# output register -> the (position, instruction) writing it, in program order
+Writes = dict[Register, list[tuple[int, Instruction]]]
 
-def collect_outputs(steps) -> tuple[dict[Register, WriteMask], dict[Register, list]]:
+
+def collect_outputs(steps: Iterable[tuple[int, Instruction]]
+                    ) -> tuple[dict[Register, WriteMask], Writes]:
     """Union mask per output register, and the (position, instruction) writing each."""
     masks: dict[Register, WriteMask] = {}
-    writes: dict[Register, list] = {}
+    writes: Writes = {}
     for pos, ins in steps:
         if ins.dst is None or not ins.dst.register.file.is_output:
             continue
@@ -25,8 +32,8 @@ def collect_outputs(steps) -> tuple[dict[Register, WriteMask], dict[Register, li
     return masks, writes
 
 
-def check_outputs(profile: Profile, masks, writes, program_span, end: int,
-                  rep: Reporter) -> None:
+def check_outputs(profile: Profile, masks: dict[Register, WriteMask], writes: Writes,
+                  program_span: Span | None, end: int, rep: Reporter) -> None:
     if profile.is_pixel:
         _check_ps(masks, writes, program_span, end, rep)
     else:
@@ -75,7 +82,7 @@ def _check_vs(masks, writes, program_span, end, rep: Reporter) -> None:
         if masks[reg].bits not in _TEXCOORD_MASKS:
             rep.report("texcoord-output-mask", f"the combined mask of {reg} is {reg}"
                        f"{masks[reg]}; it must be .x, .xy, .xyz or .xyzw", span, ins, pos)
-        missing = [k for k in range(n) if k not in coords]
-        if missing:
-            rep.report("texcoord-output-order", f"{reg} is written but oT{missing[0]} is not "
+        unwritten = [k for k in range(n) if k not in coords]
+        if unwritten:
+            rep.report("texcoord-output-order", f"{reg} is written but oT{unwritten[0]} is not "
                        f"(oT0..oT{n - 1} must be written too)", span, ins, pos)

@@ -8,7 +8,7 @@ become warnings in ``ProgramInfo.warnings`` instead of errors.
 from __future__ import annotations
 
 from ..diagnostics import Diagnostic, Severity, Span
-from ..ir import format_statement
+from ..ir import Statement, format_statement
 
 RULES: dict[str, str] = {
     # statements and declarations
@@ -97,12 +97,13 @@ assert set(LENIENT_RULES) <= set(RULES)
 class Reporter:
     """Collects every diagnostic of one validation run, in source order, without repeats."""
 
-    def __init__(self, lenient: bool):
+    def __init__(self, lenient: bool) -> None:
         self.lenient = lenient
         self._diags: list[tuple[int, int, Diagnostic]] = []
         self._seen: set = set()
 
-    def report(self, rule: str, message: str, span: Span | None, statement=None,
+    def report(self, rule: str, message: str, span: Span | None,
+               statement: Statement | None = None,
                position: int = 0) -> None:
         assert rule in RULES, rule
         if span is None and statement is not None:

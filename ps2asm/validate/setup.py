@@ -7,9 +7,10 @@ is an error for every register, not only samplers.
 from __future__ import annotations
 
 import numbers
+from collections.abc import Sequence
 
 from ..ir import (Declaration, Definition, DefinitionKind, Instruction, Profile, Register,
-                  RegisterFile)
+                  RegisterFile, Statement)
 from . import registers as regs
 from .operands import operand_span
 from .rules import Reporter
@@ -19,7 +20,7 @@ _DEF_FILE = {DefinitionKind.FLOAT: R.CONST, DefinitionKind.INT: R.CONST_INT,
              DefinitionKind.BOOL: R.CONST_BOOL}
 
 
-def check_order(statements, rep: Reporter) -> None:
+def check_order(statements: Sequence[Statement], rep: Reporter) -> None:
     seen_instruction = False
     for pos, stmt in enumerate(statements):
         if isinstance(stmt, Instruction):
