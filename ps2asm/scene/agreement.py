@@ -7,6 +7,7 @@ render target (the quantised colours of an RGBA8 target differ by whole steps).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -49,7 +50,17 @@ class Agreement:
                 "coverage_differing": self.coverage_differing}
 
 
-def compare_views(a, b) -> Agreement:
+class View(Protocol):
+    """What a comparison reads of a ViewImage or a GlViewImage."""
+
+    @property
+    def color(self) -> np.ndarray: ...
+
+    @property
+    def covered(self) -> np.ndarray: ...
+
+
+def compare_views(a: View, b: View) -> Agreement:
     """Compare two ViewImage-like objects (``.color`` (H, W, 4), ``.covered`` (H, W))."""
     inner = interior_mask(a.covered) & interior_mask(b.covered)
     steps = np.abs(np.round(a.color.astype(np.float64) * 255)

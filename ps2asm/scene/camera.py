@@ -4,20 +4,23 @@ fix-up maps between them)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
+from .config import Camera
 
-def look_at(eye, target, up) -> np.ndarray:
-    eye, target, up = (np.asarray(v, np.float64) for v in (eye, target, up))
-    f = target - eye
+
+def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float]) -> np.ndarray:
+    e, t, upv = (np.asarray(v, np.float64) for v in (eye, target, up))
+    f = t - e
     f /= np.linalg.norm(f)
-    s = np.cross(f, up)
+    s = np.cross(f, upv)
     s /= np.linalg.norm(s)
     u = np.cross(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ eye
+    m[:3, 3] = -m[:3, :3] @ e
     return m
 
 
@@ -33,7 +36,8 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
     return m
 
 
-def world_view_projection(camera, eye, width: int, height: int) -> np.ndarray:
+def world_view_projection(camera: Camera, eye: Sequence[float], width: int,
+                          height: int) -> np.ndarray:
     """Rows of the matrix M with clip = M @ (x, y, z, 1): the layout hologram.vsh reads
     (oPos.i = dot(v0, c_i)), for a mesh whose object space is world space."""
     view = look_at(eye, camera.target, camera.up)

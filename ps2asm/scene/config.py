@@ -325,8 +325,9 @@ def _check_views(r: _Reader, camera: Camera, sweep: Sweep | None, cam: dict,
                  sw: dict) -> None:
     """Every view needs an eye away from the target and an up vector off the view axis
     (look_at divides by both)."""
-    probe = Scene(Path("."), "", 1, 1, "rgba8", (0, 0, 0, 1), (), None, None, 0, None, {},
-                  camera, sweep)
+    # a Scene only for its eyes(): the stages are placeholders
+    probe = Scene(Path("."), "", 1, 1, "rgba8", (0, 0, 0, 1), (), StageSpec(Path(".")),
+                  StageSpec(Path(".")), 0, None, {}, camera, sweep)
     eye_key = "camera.eye" if "eye" in cam else "camera.distance"
     up_key = "camera.up"
     views = [("of the camera", camera.eye, eye_key, up_key)]
@@ -445,10 +446,12 @@ def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) 
                       r.number(sw, "sweep.from", -60.0, low=-3600, high=3600),
                       r.number(sw, "sweep.to", 60.0, low=-3600, high=3600), steps)
     if not r.errors:
-        _check_views(r, camera, sweep, cam, doc.get("sweep") if sweep is not None else {})
+        _check_views(r, camera, sweep, cam, doc["sweep"] if sweep is not None else {})
     clear = r.vector(s, "scene.clear", 4, (0.0, 0.0, 0.0, 1.0), lo=4, finite=True)
     scene = None
     if not r.errors:
+        # _stage returns None only after reporting an error
+        assert vertex is not None and pixel is not None
         scene = Scene(
             Path(filename), r.get(s, "scene.name", str, Path(filename).stem), width, height,
             r.get(s, "scene.target_format", str, "rgba8", choices=TARGET_FORMATS), clear,
@@ -460,10 +463,11 @@ def parse_scene(text: str, filename: str = "<scene>", base: Path | None = None) 
                   choices=("perspective", "linear")))
     if r.errors:
         raise ShaderError(r.errors)
+    assert scene is not None  # made above when there was no error
     return scene
 
 
-def load_scene(path) -> Scene:
+def load_scene(path: Path | str) -> Scene:
     path = Path(path)
     text = read_text(path, limit=SCENE_TEXT_LIMIT)  # FILE: error: cannot read: … (exit 1)
     return parse_scene(text, str(path), path.resolve().parent)

@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import re
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -39,6 +41,10 @@ from ..gl.interface import bind
 from ..gl.textures import make_texture
 from ..gl.uniforms import constant_table, upload_constants
 from ..glsl import emit
+from ..interp.textures import Texture
+from ..shader import Shader
+from .config import Scene
+from .mesh import Mesh
 from .pipeline import quantize, stage_constants
 
 _CLEAR_DEPTH = 1.0
@@ -101,7 +107,7 @@ class FloatTexels:
 
     format = "rgba32f"
 
-    def __init__(self, texture):
+    def __init__(self, texture: Texture) -> None:
         self._texture = texture
         self.kind = texture.kind
         self.levels = texture.levels
@@ -113,6 +119,17 @@ class FloatTexels:
 
 # --- the pipeline ---------------------------------------------------------------------------
 
+class SceneStages(Protocol):
+    """What the pipeline reads of a ``ps2asm.scene.render.PreparedScene`` (named by its
+    shape: render imports this module)."""
+
+    scene: Scene
+    vs: Shader
+    ps: Shader
+    textures: dict[str, Texture]
+    mesh: Mesh
+
+
 class GlScenePipeline:
     """Render views of a ``PreparedScene`` on llvmpipe; ``render(eye)`` -> GlViewImage.
 
@@ -120,7 +137,8 @@ class GlScenePipeline:
     ``float_textures``: upload RGBA8 textures as float texels (see FloatTexels).
     """
 
-    def __init__(self, prepared, *, target: str = "glsl450", float_textures: bool = False):
+    def __init__(self, prepared: SceneStages, *, target: str = "glsl450",
+                 float_textures: bool = False) -> None:
         if target not in ("glsl330", "glsl450"):
             raise UsageError("target", f"the scene pipeline runs glsl330 or glsl450, "
                              f"not {target!r}")
@@ -182,7 +200,7 @@ class GlScenePipeline:
         self._fbo = ctx.framebuffer([self._colour], depth_attachment=self._placeholder)
         self._depth = raw_gl().float_depth_texture(self._fbo, size)
 
-    def render(self, eye) -> GlViewImage:
+    def render(self, eye: Sequence[float]) -> GlViewImage:
         t0 = time.perf_counter()
         ctx = context()
         mgl = moderngl_module()
@@ -216,7 +234,7 @@ class GlScenePipeline:
         return GlViewImage(quantize(colour, scene.target_format), covered,
                            time.perf_counter() - t0)
 
-    def _bind_samplers(self) -> list:
+    def _bind_samplers(self) -> list[tuple[int, Any]]:
         """(texture unit, GL texture) of every s# the pixel shader samples and the scene
         binds; an unbound sampler reads (0, 0, 0, 1) on llvmpipe, as in D3D9."""
         textures = self.prepared.textures or {}
@@ -227,9 +245,10 @@ class GlScenePipeline:
             self._prog[var.name].value = unit
             tex = textures.get(f"s{index}")
             if tex is not None:
+                upload: Texture | FloatTexels = tex
                 if self.float_textures and getattr(tex, "format", None) == "rgba8":
-                    tex = FloatTexels(tex)
-                units.append((unit, make_texture(tex, f"s{index}")))
+                    upload = FloatTexels(tex)
+                units.append((unit, make_texture(upload, f"s{index}")))
         return units
 
     def release(self) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
@@ -49,10 +50,10 @@ def _pad4(rows) -> np.ndarray:
         return out.astype(np.float32)
 
 
-def load_mesh_file(path) -> Mesh:
+def load_mesh_file(path: Path | str) -> Mesh:
     path = Path(path)
 
-    def fail(msg, offset=None):
+    def fail(msg: str, offset: int | None = None) -> NoReturn:
         span = None if offset is None else Span(SourceFile(str(path), text), offset, offset + 1)
         raise ShaderError(Diagnostic(msg, span, filename=str(path), rule="mesh"))
 

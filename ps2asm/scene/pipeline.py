@@ -8,13 +8,20 @@ from __future__ import annotations
 
 import re
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..diagnostics import UsageError
+from ..interp.result import RunResult
+from ..interp.textures import Texture
+from ..shader import Shader
 from .camera import world_view_projection
-from .raster import rasterize
+from .config import Scene
+from .mesh import Mesh
+from .raster import Fragments, rasterize
 
 
 @dataclass
@@ -36,7 +43,8 @@ def quantize(color: np.ndarray, target_format: str) -> np.ndarray:
     return color
 
 
-def stage_constants(scene, eye, width, height) -> dict:
+def stage_constants(scene: Scene, eye: Sequence[float], width: int, height: int
+                    ) -> dict[str, Any]:
     """The vertex stage's constants: the scene's, plus the camera's matrix rows and eye."""
     consts = dict(scene.vertex.constants)
     m = world_view_projection(scene.camera, eye, width, height)
@@ -47,16 +55,19 @@ def stage_constants(scene, eye, width, height) -> dict:
     return consts
 
 
-def declared_inputs(shader) -> set[str]:
+def declared_inputs(shader: Shader) -> set[str]:
+    assert shader.info is not None  # the scene's shaders are loaded validated
     return {str(r) for r in shader.info.inputs}
 
 
-def run_vertex_stage(vs, mesh, constants, *, precision, profile):
+def run_vertex_stage(vs: Shader, mesh: Mesh, constants: Mapping[str, Any], *,
+                     precision: str | None, profile: str | None) -> RunResult:
     inputs = {k: v for k, v in mesh.vertices.items() if k in declared_inputs(vs)}
     return vs.run(inputs=inputs, constants=constants, precision=precision, profile=profile)
 
 
-def rasterize_view(scene, vs, mesh, eye, *, precision=None, profile=None):
+def rasterize_view(scene: Scene, vs: Shader, mesh: Mesh, eye: Sequence[float], *,
+                   precision: str | None = None, profile: str | None = None) -> Fragments:
     """Run the vertex shader for one eye position and rasterise its outputs (Fragments).
 
     oD# reach the rasteriser saturated to [0, 1] (SM2 clamps vertex colours).
@@ -76,7 +87,8 @@ def rasterize_view(scene, vs, mesh, eye, *, precision=None, profile=None):
                      color_mode=scene.color_interpolation)
 
 
-def pixel_inputs(ps, frags, *, image: bool):
+def pixel_inputs(ps: Shader, frags: Fragments, *, image: bool
+                 ) -> tuple[dict[str, np.ndarray], np.ndarray | tuple[slice, slice]]:
     """The pixel shader's declared inputs over the covered pixels, and where they came from.
 
     ``image=False``: covered pixels as flat lanes (the selection is the coverage mask);
@@ -92,7 +104,7 @@ def pixel_inputs(ps, frags, *, image: bool):
     return _band_inputs(ps, frags, *where), where
 
 
-def needs_derivatives(textures) -> bool:
+def needs_derivatives(textures: Mapping[str, Texture | None]) -> bool:
     """Whether any texture is mip-mapped, so the pixel shader must run on an image of lanes."""
     return any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
 
@@ -110,12 +122,13 @@ def _bands(start: int, stop: int, rows: int, even: bool):
     return list(zip(bounds, bounds[1:] + [stop]))
 
 
-def _band_inputs(ps, frags, rows: slice, cols: slice | None):
+def _band_inputs(ps: Shader, frags: Fragments, rows: slice, cols: slice | None
+                 ) -> dict[str, np.ndarray]:
     """The pixel shader's inputs over one band: the covered pixels of ``rows`` as flat lanes
     (``cols`` None), or the image ``rows`` x ``cols`` (derivatives)."""
     covered = frags.covered[rows]
     where = covered if cols is None else (slice(None), cols)
-    inputs = {}
+    inputs: dict[str, np.ndarray] = {}
     for reg in sorted(declared_inputs(ps)):
         src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
         if src in frags.varyings:
@@ -127,7 +140,9 @@ def _band_inputs(ps, frags, rows: slice, cols: slice | None):
     return inputs
 
 
-def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, profile=None):
+def render_view_interp(scene: Scene, vs: Shader, ps: Shader, mesh: Mesh, eye: Sequence[float],
+                       textures: Mapping[str, Texture | None], *, precision: str | None = None,
+                       profile: str | None = None) -> ViewImage:
     """Render one view on the interpreter; returns a ViewImage.
 
     The pixel shader runs over bands of rows of at most ``PIXEL_BAND`` pixels (with
@@ -146,7 +161,7 @@ def render_view_interp(scene, vs, ps, mesh, eye, textures, *, precision=None, pr
         y0, y1 = int(rows_hit[0]), int(rows_hit[-1]) + 1
         cols_hit = np.flatnonzero(covered.any(axis=0))
         cols = slice(int(cols_hit[0]), int(cols_hit[-1]) + 1) if image else None
-        width = (cols.stop - cols.start) if image else scene.width
+        width = (cols.stop - cols.start) if cols is not None else scene.width  # cols: image
         rows = max(1, PIXEL_BAND // width)
         if image:
             rows = max(2, rows // 2 * 2)

@@ -106,14 +106,14 @@ def _clip_and_project(positions, triangles, attr, width, height, first: int) -> 
     finite = np.isfinite(pos).all(axis=(1, 2))
     dropped = int(np.count_nonzero(~finite))
     with np.errstate(invalid="ignore"):
-        inside = _plane_distances(pos) >= 0          # (T, 3 vertices, 3 planes)
+        inside: np.ndarray = _plane_distances(pos) >= 0   # (T, 3 vertices, 3 planes)
     whole = finite & inside.all(axis=(1, 2))
     # a plane all three vertices are outside: clipping leaves nothing
-    partial = finite & ~whole & ~(~inside).all(axis=1).any(axis=1)
+    partial = finite & ~whole & ~np.all(~inside, axis=1).any(axis=1)
     polys = [pos[whole]]
     attrs = [att[whole]]
     order = [np.flatnonzero(whole) * 2.0]  # drawing order: (triangle, fan piece)
-    index = [np.flatnonzero(whole)]
+    index_parts = [np.flatnonzero(whole)]
     for t in np.flatnonzero(partial):
         poly, pattr = clip_polygon(pos[t], att[t])
         if len(poly) < 3:
@@ -122,10 +122,10 @@ def _clip_and_project(positions, triangles, attr, width, height, first: int) -> 
         polys.append(poly[fan])
         attrs.append(pattr[fan])
         order.append(t * 2.0 + np.linspace(0, 1, len(fan), endpoint=False))
-        index.append(np.full(len(fan), t))
+        index_parts.append(np.full(len(fan), t))
     pos = np.concatenate(polys)
     att = np.concatenate(attrs)
-    index = np.concatenate(index)
+    index = np.concatenate(index_parts)
     sort = np.argsort(np.concatenate(order), kind="stable")
     pos, att, index = pos[sort], att[sort], index[sort] + first
     w = pos[..., 3]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,27 +20,31 @@ from ..files import file_error, write_text
 from ..files.reading import read_image
 from ..gl import GlUnavailable
 from ..interp.textures import Texture
+from ..passes import SpecializeResult
 from ..passes import specialize as run_specialize
-from ..shader import from_program, load
+from ..shader import Shader, from_program, load
 from .agreement import Agreement, compare_views
 from .config import Scene
 from .gl_pipeline import GlScenePipeline
-from .mesh import mesh_for
+from .mesh import Mesh, mesh_for
 from .pipeline import render_view_interp
 from .sheets import ContactSheet, difference_image, save_gif, save_png
+
+if TYPE_CHECKING:  # rich loads when a scene renders
+    from rich.console import Console
 
 
 @dataclass
 class PreparedScene:
     scene: Scene
-    vs: object  # Shader (specialised unless --no-specialize)
-    ps: object
-    textures: dict
-    mesh: object
-    specialization: list = field(default_factory=list)  # (stage, SpecializeResult)
+    vs: Shader  # specialised unless --no-specialize
+    ps: Shader
+    textures: dict[str, Texture]
+    mesh: Mesh
+    specialization: list[tuple[str, SpecializeResult]] = field(default_factory=list)
 
 
-def build_textures(scene: Scene) -> dict:
+def build_textures(scene: Scene) -> dict[str, Texture]:
     out = {}
     for name, spec in scene.pixel.textures.items():
         if spec.image.startswith("builtin:"):
@@ -51,8 +56,9 @@ def build_textures(scene: Scene) -> dict:
     return out
 
 
-def consumed_pixel_inputs(ps) -> list[str]:
+def consumed_pixel_inputs(ps: Shader) -> list[str]:
     """What the (specialised) pixel shader reads, as vertex outputs: t#.mask -> oT#.mask."""
+    assert ps.info is not None  # loaded (or specialised) validated
     out = []
     for reg, dcl in ps.info.inputs.items():
         name = str(reg)
@@ -76,6 +82,7 @@ def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
     # The vertex stage's camera constants change per view, so only the scene's fixed
     # constants are propagated; the consumed outputs are oPos and what the pixel shader reads.
     # (Pixel inputs the vertex shader never writes read (0, 0, 0, 1): nothing to keep.)
+    assert vs.info is not None  # load validates
     written = {str(reg): str(mask).lstrip(".") or "xyzw"  # a full mask prints as ""
                for reg, mask in vs.info.outputs_written.items()}
     consume_vs = {"oPos"}
@@ -93,8 +100,9 @@ def prepare(scene: Scene, *, specialize: bool = True) -> PreparedScene:
     return prepared
 
 
-def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool = True,
-                 progress: bool = True, console=None) -> dict:
+def render_scene(scene: Scene, out_dir: Path | str, *, specialize: bool = True,
+                 use_gl: bool = True, progress: bool = True,
+                 console: Console | None = None) -> dict[str, Any]:
     """Render every view on both engines and write the files; returns the summary dict."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -135,6 +143,7 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
             interp_seconds.append(iv.seconds)
             dropped += iv.dropped
             if gl_render is not None:
+                assert gl_sheet is not None and diff_sheet is not None  # made with gl_render
                 gv = gl_render.render(eye)
                 gl_sheet.add(index, label, gv.color)
                 diff_sheet.add(index, label, difference_image(iv.color, gv.color))
@@ -147,9 +156,10 @@ def render_scene(scene: Scene, out_dir, *, specialize: bool = True, use_gl: bool
     files["interp_sheet"] = save_png(interp_sheet.array(), out_dir / "interp_sheet.png")
     files["sweep_gif"] = save_gif(interp_sheet, out_dir / "sweep.gif")
     if gl_sheet is not None:
+        assert diff_sheet is not None  # made with gl_sheet
         files["gl_sheet"] = save_png(gl_sheet.array(), out_dir / "gl_sheet.png")
         files["diff_sheet"] = save_png(diff_sheet.array(), out_dir / "diff_sheet.png")
-    summary = {
+    summary: dict[str, Any] = {
         "scene": scene.name,
         "size": [scene.width, scene.height],
         "views": [lbl for lbl, _ in views],
@@ -206,7 +216,7 @@ def remove_stale(out_dir: Path, written: set[str]) -> list[str]:
     return removed
 
 
-def format_summary(summary: dict) -> str:
+def format_summary(summary: dict[str, Any]) -> str:
     lines = [f"scene: {summary['scene']} ({summary['size'][0]}x{summary['size'][1]}, "
              f"{len(summary['views'])} views: {', '.join(summary['views'])})"]
     for stage, table in summary["specialization"].items():

@@ -2,11 +2,17 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..files import output_path
+
+# Pillow loads when a sheet is made, never at module level (tests/test_layers.py), so its
+# image class cannot be named in hints
+PILImage = Any
 
 
 def to_rgb8(color: np.ndarray) -> np.ndarray:
@@ -56,7 +62,7 @@ class ContactSheet:
         self.image.paste(Image.fromarray(rgb, "RGB"), (x, y + self.LABEL_H))
         self._draw.text((x + 2, y + 3), label, fill=(230, 230, 230), font=self._font)
 
-    def cell(self, index: int):
+    def cell(self, index: int) -> PILImage:
         """The view in cell ``index`` as a PIL image (a copy)."""
         x, y = self._corner(index)
         return self.image.crop((x, y + self.LABEL_H, x + self.w, y + self.LABEL_H + self.h))
@@ -80,7 +86,7 @@ def difference_image(a: np.ndarray, b: np.ndarray, gain: float = 16.0) -> np.nda
     return np.clip(d[..., :3] * gain, 0, 1)
 
 
-def save_png(rgb: np.ndarray, path) -> Path:
+def save_png(rgb: np.ndarray, path: Path | str) -> Path:
     from PIL import Image
     path = Path(path)
     with output_path(path) as target:
@@ -88,12 +94,14 @@ def save_png(rgb: np.ndarray, path) -> Path:
     return path
 
 
-def save_gif(frames, path, *, ms_per_frame: int = 250) -> Path:
+def save_gif(frames: ContactSheet | Iterable[np.ndarray | PILImage], path: Path | str, *,
+             ms_per_frame: int = 250) -> Path:
     """An animated GIF of the frames (float arrays, or PIL images) played forwards then
     backwards.  ``frames`` may be a ContactSheet: its cells are the frames, cropped one at a
     time as the GIF is written."""
     from PIL import Image
     path = Path(path)
+    frame: Callable[[int], PILImage]
     if isinstance(frames, ContactSheet):
         sheet, count = frames, frames.count
         frame = sheet.cell
