@@ -2,7 +2,11 @@
 the interface description that goes with them."""
 from __future__ import annotations
 
+from collections.abc import Iterable
+
+from ..diagnostics import Span
 from ..ir import Register, RegisterFile, SamplerType
+from .emitter_view import EmitterView
 from .interface import (BakedConstant, ConstantArray, ExtraUniform, Interface, SamplerBinding,
                         StageInput, StageOutput)
 from .glsl_module import GlslModule
@@ -15,25 +19,29 @@ _SAMPLER_TYPES = {SamplerType.TWO_D: "sampler2D", SamplerType.CUBE: "samplerCube
 _LETTERS = "xyzw"
 
 
-def _letters(comps) -> str:
+# one line of GLSL text, the asm line and the span it comes from (None: no asm statement)
+Row = tuple[str, int | None, Span | None]
+
+
+def _letters(comps: Iterable[int]) -> str:
     return "".join(_LETTERS[c] for c in sorted(comps))
 
 
 class _Text:
     """Lines with the asm line / span each one came from."""
 
-    def __init__(self):
-        self.rows: list[tuple[str, int | None, object]] = []
+    def __init__(self) -> None:
+        self.rows: list[Row] = []
 
-    def add(self, text: str, asm_line=None, span=None):
+    def add(self, text: str, asm_line: int | None = None, span: Span | None = None) -> None:
         for ln in text.split("\n"):
             self.rows.append((ln, asm_line, span))
 
-    def extend(self, rows):
+    def extend(self, rows: Iterable[Row]) -> None:
         self.rows.extend(rows)
 
 
-def assemble(em, main_rows):
+def assemble(em: EmitterView, main_rows: list[Row]) -> GlslModule:
     t = em.target
     prog = em.program
     res = em.res
@@ -90,6 +98,7 @@ def assemble(em, main_rows):
     for reg, comps in sorted(res.inputs.items()):
         name = em.input_variable(reg)
         dcl = em.info.inputs.get(reg)
+        loc: int | None
         if vertex:
             loc = reg.index
             decl = f"layout(location = {loc}) in" if t.modern_io else "attribute"

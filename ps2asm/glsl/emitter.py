@@ -7,10 +7,12 @@ line that comes from an instruction ends with ``// asm line N: <asm text>``.
 """
 from __future__ import annotations
 
-from ..diagnostics import Diagnostic, ShaderError, UsageError
+from typing import NoReturn
+
+from ..diagnostics import Diagnostic, ShaderError, Span, UsageError
 from ..ir import (Definition, Instruction, Opcode, Program, Register,
-                  RegisterFile, SamplerType, format_instruction)
-from ..numerics import get_profile
+                  RegisterFile, SamplerType, Src, format_instruction)
+from ..numerics import Format, HardwareProfile, get_profile
 from ..shader import Shader, from_program
 from . import declarations
 from .glsl_module import GlslModule
@@ -26,8 +28,9 @@ from .targets import Target, get_target
 EMULATIONS = ("fp16", "fp24")
 
 
-def emit(shader, target: str = "glsl330", *, emulate: str | None = None,
-         profile: str | None = None, d3d9_position_fixup: bool = False) -> GlslModule:
+def emit(shader: Shader | Program, target: str | Target = "glsl330", *,
+         emulate: str | None = None, profile: str | HardwareProfile | None = None,
+         d3d9_position_fixup: bool = False) -> GlslModule:
     """Translate a validated ``Shader`` (or an IR ``Program``) to GLSL for ``target``.
 
     ``emulate`` ('fp16' | 'fp24') rounds like the interpreter at that precision (targets with
@@ -38,7 +41,7 @@ def emit(shader, target: str = "glsl330", *, emulate: str | None = None,
     return Emitter(shader, target, emulate, profile, d3d9_position_fixup).run()
 
 
-def _validated(shader):
+def _validated(shader: object) -> Shader:
     if isinstance(shader, Program):
         return from_program(shader)
     if isinstance(shader, Shader):
@@ -48,9 +51,11 @@ def _validated(shader):
 
 
 class Emitter:
-    def __init__(self, shader, target, emulate, profile, fixup):
+    def __init__(self, shader: Shader | Program, target: str | Target, emulate: str | None,
+                 profile: str | HardwareProfile | None, fixup: bool) -> None:
         self.shader = _validated(shader)
         self.program: Program = self.shader.program
+        assert self.shader.info is not None  # _validated validates
         self.info = self.shader.info
         self.filename = self.shader.filename
         self.target: Target = get_target(target)
@@ -68,10 +73,10 @@ class Emitter:
         self._helpers: dict[str, str] = {}
         self.indent = 1
         self._flow_counter = 0
-        self._span = None  # span of the instruction being emitted (for diagnostics)
+        self._span: Span | None = None  # span of the instruction being emitted (diagnostics)
 
     # --- numerics -------------------------------------------------------------------------
-    def _formats(self):
+    def _formats(self) -> tuple[HardwareProfile, Format | None, Format | None]:
         # the same resolution as the interpreter's run(profile=, precision=)
         prof = get_profile(self.profile_name, self.emulate)
         if self.is_vertex:
@@ -79,22 +84,21 @@ class Emitter:
         else:
             full = prof.full
             partial = prof.partial if prof.honour_partial else prof.full
-        full = full if needs_rounding(full) else None
-        partial = partial if needs_rounding(partial) else None
-        return prof, full, partial
+        return (prof, full if needs_rounding(full) else None,
+                partial if needs_rounding(partial) else None)
 
-    def instruction_format(self, ins: Instruction):
+    def instruction_format(self, ins: Instruction) -> Format | None:
         return self.partial_format if ins.partial else self.full_format
 
     @property
     def numerics_name(self) -> str:
         return getattr(self.numerics, "name", "ieee")
 
-    def fail_target(self, message: str):
+    def fail_target(self, message: str) -> NoReturn:
         raise ShaderError(Diagnostic(message, self._span, "glsl-target",
                                      filename=self.filename))
 
-    def rounding(self, fmt) -> str:
+    def rounding(self, fmt: Format) -> str:
         if not self.target.bit_casts:
             self.fail_target(f"target {self.target.name} cannot emulate {fmt.name} rounding "
                              "(it has no floatBitsToUint/uintBitsToFloat); use glsl330, "
@@ -104,10 +108,10 @@ class Emitter:
             self._helpers[name] = rounding_helper(fmt, self.target)
         return name
 
-    def exact_steps_for(self, fmt) -> bool:
+    def exact_steps_for(self, fmt: Format | None) -> bool:
         return fmt is not None and needs_exact_steps(fmt)
 
-    def exact_steps(self, fmt) -> str:
+    def exact_steps(self, fmt: Format) -> str:
         """Request the exact-step helpers of ``fmt``; returns the name prefix ``d3d_``."""
         name = f"d3d_exact_{format_key(fmt)}"
         if name not in self._helpers:
@@ -147,7 +151,7 @@ class Emitter:
     def constant_array(self, file: str) -> str:
         return constant_array_name(self.program.profile, file)
 
-    def baked_constant(self, reg: Register):
+    def baked_constant(self, reg: Register) -> tuple[float, ...] | None:
         d = self.definitions.get(reg)
         return None if d is None else d.values
 
@@ -172,7 +176,7 @@ class Emitter:
             return "ivec4(" + ", ".join(str(int(v)) for v in d.values) + ")"
         return f"{self.constant_array('i')}[{index}]"
 
-    def bool_constant(self, src) -> str:
+    def bool_constant(self, src: Src) -> str:
         d = self.definitions.get(Register(RegisterFile.CONST_BOOL, src.register.index))
         text = ("true" if d.values[0] else "false") if d is not None else \
             f"{self.constant_array('b')}[{src.register.index}]"
@@ -209,11 +213,12 @@ class Emitter:
         return [f"for (int {var} = 0; {var} < {count}; ++{var}) {{"]
 
     # --- the body -------------------------------------------------------------------------
-    def _routines(self):
+    def _routines(self) -> tuple[list[tuple[int, Instruction]],
+                                 list[tuple[int | None, list[tuple[int, Instruction]]]]]:
         """(main's (asm line, instruction) pairs, [(label, pairs)]): split at the top-level
         rets.  An instruction without a span (one a pass made) gets its line in the canonical
         printout, counted from its position: identical instructions have different lines."""
-        routines: list[tuple[int | None, list]] = [(None, [])]
+        routines: list[tuple[int | None, list[tuple[int, Instruction]]]] = [(None, [])]
         for position, ins in enumerate(self.program.statements):
             if not isinstance(ins, Instruction):
                 continue

@@ -19,9 +19,11 @@ import os
 import re
 import shutil
 import tempfile
+from collections.abc import Iterable
 
 from ..diagnostics import Diagnostic, Severity, UsageError
 from ..files import ToolError, run_tool
+from .glsl_module import GlslModule
 
 GLSLANG = "glslangValidator"
 SPIRV_VAL = "spirv-val"
@@ -54,8 +56,8 @@ def _parse_output(text: str, module) -> list[Diagnostic]:
     return out
 
 
-def validate_glsl(module_or_source, stage: str | None = None, target: str | None = None, *,
-                  spirv: bool | None = None) -> list[Diagnostic]:
+def validate_glsl(module_or_source: GlslModule | str, stage: str | None = None,
+                  target: str | None = None, *, spirv: bool | None = None) -> list[Diagnostic]:
     """glslang diagnostics for one shader (empty list: accepted).
 
     ``module_or_source`` is a ``GlslModule`` (stage and target taken from it) or GLSL text
@@ -65,7 +67,8 @@ def validate_glsl(module_or_source, stage: str | None = None, target: str | None
     return validate_many([(module_or_source, stage, target)], spirv=spirv)[0]
 
 
-def validate_many(items, *, spirv: bool | None = None) -> list[list[Diagnostic]]:
+def validate_many(items: Iterable[GlslModule | tuple[GlslModule | str, str | None, str | None]],
+                  *, spirv: bool | None = None) -> list[list[Diagnostic]]:
     """Validate many shaders with one glslang process per (stage, mode) group.
 
     ``items``: ``GlslModule`` objects or ``(module_or_source, stage, target)`` tuples.

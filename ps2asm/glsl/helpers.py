@@ -23,7 +23,7 @@ def _isnan(x: str, target: Target) -> str:
     return f"isnan({x})" if target.modern_io else f"({x} != {x})"
 
 
-def _componentwise(name: str, ret: str, params: list[str], body: str) -> str:
+def _componentwise(name: str, ret: tuple[str, str], params: list[str], body: str) -> str:
     """A scalar function ``name1`` and its vec4 overload ``name`` applying it per component."""
     sig1 = ", ".join(f"float {p}" for p in params)
     sig4 = ", ".join(f"vec4 {p}" for p in params)

@@ -95,7 +95,9 @@ class Interface:
 
     def name_of(self, register: str) -> str | None:
         """GLSL expression for a register: 'ps_c[3]' for c3 (None when baked or unused)."""
-        for item in (*self.samplers, *self.inputs, *self.outputs):
+        bound: tuple[SamplerBinding | StageInput | StageOutput, ...] = (
+            *self.samplers, *self.inputs, *self.outputs)
+        for item in bound:
             if item.register == register:
                 return item.name
         for arr in self.constants:

@@ -8,6 +8,7 @@ fall back on IEEE constant folding, ``(0.0/0.0)`` and ``(1.0/0.0)``.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 from ..ir import float32_bits, format_float32, to_float32
 from .targets import Target
@@ -34,5 +35,5 @@ def float_literal(value: float, target: Target) -> str:
     return text
 
 
-def vec4_literal(values, target: Target) -> str:
+def vec4_literal(values: Iterable[float], target: Target) -> str:
     return "vec4(" + ", ".join(float_literal(v, target) for v in values) + ")"

@@ -8,14 +8,18 @@ engine does the same, ``ps2asm.interp.kernels``).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import NoReturn
+
 from ..diagnostics import Diagnostic, ShaderError
-from ..ir import COMPONENTS, Instruction, Register, RegisterFile, Src
+from ..ir import COMPONENTS, Dst, Instruction, Register, RegisterFile, Src
+from .emitter_view import EmitterView
 from .literals import FLT_MAX, float_literal, vec4_literal
 from .precision import format_key
 
 
 class InstructionContext:
-    def __init__(self, emitter, ins: Instruction):
+    def __init__(self, emitter: EmitterView, ins: Instruction) -> None:
         self.em = emitter
         self.ins = ins
         self.target = emitter.target
@@ -25,13 +29,13 @@ class InstructionContext:
         self.lines: list[str] = []
         self._rounded: set[str] = set()  # expressions already rounded to self.fmt
         self.exact = emitter.exact_steps_for(self.fmt)
-        self._key = format_key(self.fmt) if self.exact else ""
+        self._key = format_key(self.fmt) if self.exact and self.fmt is not None else ""
         self._locals = 0
         self._materialized: dict[int, str] = {}
         self.p = "precise " if self.target.precise else ""
 
     # --- errors -----------------------------------------------------------------------
-    def fail(self, message: str, rule: str = "glsl-target"):
+    def fail(self, message: str, rule: str = "glsl-target") -> NoReturn:
         raise ShaderError(Diagnostic(message, self.ins.span, rule,
                                      filename=self.em.filename))
 
@@ -65,6 +69,7 @@ class InstructionContext:
     # helpers that round the exact result (``precision.exact_step_helpers``)
     def _step(self, op: str, a: str, b: str, symbol: str) -> str:
         if self.exact:
+            assert self.fmt is not None  # exact steps exist only for a rounded format
             expr = f"{self.em.exact_steps(self.fmt)}{op}_{self._key}({a}, {b})"
             self._rounded.add(expr)
             return expr
@@ -162,7 +167,7 @@ class InstructionContext:
             expr = f"{self.em.rounding(self.read_fmt)}({expr})"
         return self.local(expr, "vec4")
 
-    def dot(self, a: str, b: str, comps) -> str:
+    def dot(self, a: str, b: str, comps: Sequence[int]) -> str:
         """((a0*b0 + a1*b1) + a2*b2) + a3*b3, written out (llvmpipe's dot() sums in
         reverse), every product and partial sum rounded but the last."""
         acc = self.mul(f"{a}.{COMPONENTS[comps[0]]}", f"{b}.{COMPONENTS[comps[0]]}")
@@ -172,9 +177,15 @@ class InstructionContext:
         return acc
 
     # --- the write --------------------------------------------------------------------
+    @property
+    def dst(self) -> Dst:
+        """The destination (only the rules of instructions that have one read it)."""
+        assert self.ins.dst is not None, self.ins.opcode
+        return self.ins.dst
+
     def write(self, value: str, scalar: bool = False) -> None:
         """Assign value (vec4, or a float replicated) through the destination mask."""
-        dst = self.ins.dst
+        dst = self.dst
         mask = dst.mask.components
         if scalar:
             value = self.local(value)

@@ -33,30 +33,33 @@ GLSL 1.10 and ES 1.00 have no bit casts: emulation there is an error diagnostic.
 """
 from __future__ import annotations
 
+from typing import Any
+
+from ..numerics import Format
 from .targets import Target
 
 
-def format_key(fmt) -> str:
+def format_key(fmt: Format) -> str:
     """Identifier-safe name of a format, for the helper's name."""
     name = str(getattr(fmt, "name", "") or f"m{fmt.mantissa_bits}e{fmt.exponent_bits}")
     return "".join(ch if ch.isalnum() else "_" for ch in name)
 
 
-def needs_rounding(fmt) -> bool:
+def needs_rounding(fmt: Format | None) -> bool:
     """False for float32 itself (or anything at least as wide): no helper, no calls."""
     return fmt is not None and not (fmt.mantissa_bits >= 23 and fmt.exponent_bits >= 8)
 
 
-def _is_ieee_half(fmt) -> bool:
+def _is_ieee_half(fmt: Format) -> bool:
     return (fmt.mantissa_bits == 10 and fmt.exponent_bits == 5 and bool(fmt.denormals)
             and str(fmt.overflow) == "inf" and _nearest_even(fmt) and _keeps_nan(fmt))
 
 
-def _nearest_even(fmt) -> bool:
+def _nearest_even(fmt: Format) -> bool:
     return str(getattr(fmt, "rounding", "nearest_even")) == "nearest_even"
 
 
-def _keeps_nan(fmt) -> bool:
+def _keeps_nan(fmt: Format) -> bool:
     return bool(getattr(fmt, "nan", True))
 
 
@@ -65,7 +68,7 @@ def _bits(value_exponent: int) -> str:
     return f"uintBitsToFloat(0x{(value_exponent + 127) << 23:08x}u)"
 
 
-def format_limits(fmt) -> dict:
+def format_limits(fmt: Format) -> dict[str, Any]:
     """The float32 bit patterns and constants that describe a format's range."""
     m, e = int(fmt.mantissa_bits), int(fmt.exponent_bits)
     bias = (1 << (e - 1)) - 1
@@ -78,7 +81,7 @@ def format_limits(fmt) -> dict:
             "min_subnormal_exponent": emin - m}
 
 
-def rounding_helper(fmt, target: Target) -> str:
+def rounding_helper(fmt: Format, target: Target) -> str:
     """GLSL source of ``d3d_round_<key>`` (float and vec4 overloads) for ``fmt``.
 
     Mirrors ``ps2asm.numerics.Format.round`` step by step: round the magnitude bits (to
@@ -138,19 +141,19 @@ def rounding_helper(fmt, target: Target) -> str:
             "}\n" + vec4_overload)
 
 
-def rounding_function_name(fmt) -> str:
+def rounding_function_name(fmt: Format) -> str:
     return f"d3d_round_{format_key(fmt)}"
 
 
 # --- correctly rounded elementary steps for formats float32 cannot double-round --------------
 
-def needs_exact_steps(fmt) -> bool:
+def needs_exact_steps(fmt: Format) -> bool:
     """True when rounding a float32 result to ``fmt`` can differ from rounding the exact
     result (p' = 24 < 2p + 2, Figueroa): fp24 (p = 17) yes, fp16 (p = 11) no."""
     return needs_rounding(fmt) and 2 * (int(fmt.mantissa_bits) + 1) + 2 > 24
 
 
-def exact_step_helpers(fmt, target: Target) -> str:
+def exact_step_helpers(fmt: Format, target: Target) -> str:
     """``d3d_{add,sub,mul,lmul,div}_<key>``: one step rounded from the *exact* result.
 
     The float32 result ``hi`` plus its exact error ``lo`` (Knuth's TwoSum, Dekker's product

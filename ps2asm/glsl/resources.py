@@ -92,11 +92,11 @@ def _note_read(res: Resources, reg: Register, relative: bool, comps: set[int]) -
 
 # --- the naming table -----------------------------------------------------------------------
 
-def stage_prefix(profile) -> str:
+def stage_prefix(profile: Profile | str) -> str:
     return "vs" if str(profile) == "vs_2_0" else "ps"
 
 
-def constant_array_name(profile, file: str) -> str:
+def constant_array_name(profile: Profile | str, file: str) -> str:
     return f"{stage_prefix(profile)}_{file}"
 
 
@@ -142,7 +142,7 @@ def register_variable(reg: Register) -> str:
     return f"{prefix}{reg.index}"
 
 
-def input_name(profile, reg: Register) -> str:
+def input_name(profile: Profile | str, reg: Register) -> str:
     if str(profile) == "vs_2_0":
         return f"vs_v{reg.index}"
     if reg.file is RegisterFile.INPUT:

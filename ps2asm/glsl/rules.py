@@ -13,11 +13,12 @@ from typing import Callable
 from ..ir import COMPONENTS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode, SamplerType
 from .operands import InstructionContext
 
-RULES: dict[Opcode, Callable[[InstructionContext], None]] = {}
+Rule = Callable[[InstructionContext], None]
+RULES: dict[Opcode, Rule] = {}
 
 
-def rule(*opcodes: Opcode):
-    def register(fn):
+def rule(*opcodes: Opcode) -> Callable[[Rule], Rule]:
+    def register(fn: Rule) -> Rule:
         for op in opcodes:
             RULES[op] = fn
         return fn
@@ -25,18 +26,18 @@ def rule(*opcodes: Opcode):
 
 
 @rule(Opcode.NOP)
-def g_nop(ctx):
+def g_nop(ctx: InstructionContext) -> None:
     ctx.lines.append("/* nop */")
 
 
 @rule(Opcode.MOV)
-def g_mov(ctx):
+def g_mov(ctx: InstructionContext) -> None:
     ctx.write(ctx.src(0))
 
 
 @rule(Opcode.MOVA)
-def g_mova(ctx):
-    dst = ctx.ins.dst
+def g_mova(ctx: InstructionContext) -> None:
+    dst = ctx.dst
     value = ctx.call("d3d_mova", ctx.src(0))
     if dst.mask.is_full:
         ctx.lines.append(f"a0 = {value};")
@@ -46,105 +47,105 @@ def g_mova(ctx):
 
 
 @rule(Opcode.ADD)
-def g_add(ctx):
+def g_add(ctx: InstructionContext) -> None:
     ctx.write(ctx.add(ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.SUB)
-def g_sub(ctx):
+def g_sub(ctx: InstructionContext) -> None:
     ctx.write(ctx.sub(ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.MUL)
-def g_mul(ctx):
+def g_mul(ctx: InstructionContext) -> None:
     ctx.write(ctx.mul(ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.MAD)
-def g_mad(ctx):
+def g_mad(ctx: InstructionContext) -> None:
     ctx.write(ctx.add(ctx.r(ctx.mul(ctx.src(0), ctx.src(1))), ctx.src(2)))
 
 
 @rule(Opcode.ABS)
-def g_abs(ctx):
+def g_abs(ctx: InstructionContext) -> None:
     ctx.write(f"abs({ctx.src(0)})")
 
 
 @rule(Opcode.MIN)
-def g_min(ctx):
+def g_min(ctx: InstructionContext) -> None:
     name = "d3d_minnum" if ctx.rule("minmax", "ieee") == "ieee" else "d3d_min"
     ctx.write(ctx.call(name, ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.MAX)
-def g_max(ctx):
+def g_max(ctx: InstructionContext) -> None:
     name = "d3d_maxnum" if ctx.rule("minmax", "ieee") == "ieee" else "d3d_max"
     ctx.write(ctx.call(name, ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.SLT)
-def g_slt(ctx):
+def g_slt(ctx: InstructionContext) -> None:
     ctx.write(ctx.call("d3d_slt", ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.SGE)
-def g_sge(ctx):
+def g_sge(ctx: InstructionContext) -> None:
     ctx.write(ctx.call("d3d_sge", ctx.src(0), ctx.src(1)))
 
 
 @rule(Opcode.SGN)
-def g_sgn(ctx):
+def g_sgn(ctx: InstructionContext) -> None:
     ctx.write(ctx.call("d3d_sgn", ctx.src(0)))  # the scratch operands are never read
 
 
 @rule(Opcode.CMP)
-def g_cmp(ctx):
+def g_cmp(ctx: InstructionContext) -> None:
     name = "d3d_cmp1" if ctx.rule("cmp_nan", "src2") == "src1" else "d3d_cmp"
     ctx.write(ctx.call(name, ctx.src(0), ctx.src(1), ctx.src(2)))
 
 
 @rule(Opcode.FRC)
-def g_frc(ctx):
+def g_frc(ctx: InstructionContext) -> None:
     s = ctx.vec(0)
     ctx.write(f"({s} - floor({s}))")
 
 
 @rule(Opcode.LRP)
-def g_lrp(ctx):
+def g_lrp(ctx: InstructionContext) -> None:
     f, x, y = ctx.src(0), ctx.src(1), ctx.vec(2)
     ctx.write(ctx.add(y, ctx.r(ctx.mul(f, ctx.r(ctx.sub(x, y))))))
 
 
 @rule(Opcode.DP3)
-def g_dp3(ctx):
+def g_dp3(ctx: InstructionContext) -> None:
     ctx.write(ctx.dot(ctx.vec(0), ctx.vec(1), (0, 1, 2)), scalar=True)
 
 
 @rule(Opcode.DP4)
-def g_dp4(ctx):
+def g_dp4(ctx: InstructionContext) -> None:
     ctx.write(ctx.dot(ctx.vec(0), ctx.vec(1), (0, 1, 2, 3)), scalar=True)
 
 
 @rule(Opcode.DP2ADD)
-def g_dp2add(ctx):
+def g_dp2add(ctx: InstructionContext) -> None:
     d = ctx.r(ctx.dot(ctx.vec(0), ctx.vec(1), (0, 1)))
     ctx.write(ctx.add(d, ctx.scalar(2)), scalar=True)
 
 
 @rule(*sorted(MACROS))
-def g_matrix(ctx):
+def g_matrix(ctx: InstructionContext) -> None:
     info = INSTRUCTIONS[ctx.ins.opcode]
     comps = tuple(range(info.matrix_width))
     v = ctx.vec(0)
     values = {}
-    for c in ctx.ins.dst.mask.components:
+    for c in ctx.dst.mask.components:
         if c < info.matrix_rows:
             values[c] = ctx.dot(v, ctx.matrix_row(c), comps)
     ctx.write(ctx.per_component(values))
 
 
 @rule(Opcode.RCP)
-def g_rcp(ctx):
+def g_rcp(ctx: InstructionContext) -> None:
     x = ctx.scalar(0)
     q = ctx.local(ctx.div("1.0", x))
     if ctx.rule("rcp_zero", "inf") == "flt_max":
@@ -153,7 +154,7 @@ def g_rcp(ctx):
 
 
 @rule(Opcode.RSQ)
-def g_rsq(ctx):
+def g_rsq(ctx: InstructionContext) -> None:
     x = ctx.scalar(0)
     q = f"(1.0 / sqrt(abs({x})))"
     if ctx.rule("rsq_zero", "inf") == "flt_max":
@@ -162,7 +163,7 @@ def g_rsq(ctx):
 
 
 @rule(Opcode.EXP, Opcode.EXPP)
-def g_exp(ctx):
+def g_exp(ctx: InstructionContext) -> None:
     ctx.write(f"exp2({ctx.scalar(0)})", scalar=True)
 
 
@@ -173,12 +174,12 @@ def _log(ctx, x: str) -> str:
 
 
 @rule(Opcode.LOG, Opcode.LOGP)
-def g_log(ctx):
+def g_log(ctx: InstructionContext) -> None:
     ctx.write(_log(ctx, ctx.scalar(0)), scalar=True)
 
 
 @rule(Opcode.POW)
-def g_pow(ctx):
+def g_pow(ctx: InstructionContext) -> None:
     base, e = ctx.scalar(0), ctx.scalar(1)
     if ctx.rule("pow_mode", "direct") == "exp_log":
         lg = ctx.local(ctx.r(_log(ctx, base)))
@@ -193,7 +194,7 @@ def g_pow(ctx):
 
 
 @rule(Opcode.NRM)
-def g_nrm(ctx):
+def g_nrm(ctx: InstructionContext) -> None:
     v = ctx.vec(0)
     f = ctx.local(ctx.r(ctx.dot(v, v, (0, 1, 2))))
     k = ctx.local(ctx.r(f"1.0 / sqrt(abs({f}))"))  # IEEE: inf for 0, then the zero rule
@@ -207,9 +208,9 @@ def g_nrm(ctx):
 
 
 @rule(Opcode.SINCOS)
-def g_sincos(ctx):
+def g_sincos(ctx: InstructionContext) -> None:
     x = ctx.scalar(0)  # src1/src2 (the Taylor constants) are ignored, as by the interpreter
-    mask = ctx.ins.dst.mask.components
+    mask = ctx.dst.mask.components
     values = {}
     if 0 in mask:
         values[0] = f"cos({x})"
@@ -219,10 +220,10 @@ def g_sincos(ctx):
 
 
 @rule(Opcode.CRS)
-def g_crs(ctx):
+def g_crs(ctx: InstructionContext) -> None:
     x, y = ctx.vec(0), ctx.vec(1)
     values = {}
-    for c in ctx.ins.dst.mask.components:
+    for c in ctx.dst.mask.components:
         if c < 3:
             i, j = COMPONENTS[(c + 1) % 3], COMPONENTS[(c + 2) % 3]
             values[c] = ctx.sub(ctx.r(ctx.mul(f"{x}.{i}", f"{y}.{j}")),
@@ -231,14 +232,14 @@ def g_crs(ctx):
 
 
 @rule(Opcode.DST)
-def g_dst(ctx):
+def g_dst(ctx: InstructionContext) -> None:
     x, y = ctx.vec(0), ctx.vec(1)
     ctx.write(ctx.per_component({0: "1.0", 1: ctx.mul(f"{x}.y", f"{y}.y"), 2: f"{x}.z",
                                  3: f"{y}.w"}))
 
 
 @rule(Opcode.LIT)
-def g_lit(ctx):
+def g_lit(ctx: InstructionContext) -> None:
     v = ctx.vec(0)
     lim = ctx.lit(LIT_POWER_LIMIT)
     # written out rather than clamp(): NaN stays NaN, as numpy's clip leaves it
@@ -273,12 +274,12 @@ def _sample(ctx, coord: str, bias: str | None = None) -> str:
 
 
 @rule(Opcode.TEXLD)
-def g_texld(ctx):
+def g_texld(ctx: InstructionContext) -> None:
     ctx.write(_sample(ctx, f"{ctx.vec(0)}.{_coord_swizzle(ctx)}"))
 
 
 @rule(Opcode.TEXLDP)
-def g_texldp(ctx):
+def g_texldp(ctx: InstructionContext) -> None:
     # the divide is written out (not textureProj) so that it rounds like the interpreter's
     c = ctx.vec(0)
     swz = _coord_swizzle(ctx)
@@ -288,19 +289,19 @@ def g_texldp(ctx):
 
 
 @rule(Opcode.TEXLDB)
-def g_texldb(ctx):
+def g_texldb(ctx: InstructionContext) -> None:
     c = ctx.vec(0)
     ctx.write(_sample(ctx, f"{c}.{_coord_swizzle(ctx)}", bias=f"{c}.w"))
 
 
 @rule(Opcode.TEXKILL)
-def g_texkill(ctx):
+def g_texkill(ctx: InstructionContext) -> None:
     v = ctx.vec(0)  # all four components are tested (Wine's rule for SM >= 2)
     ctx.lines.append(f"if ({v}.x < 0.0 || {v}.y < 0.0 || {v}.z < 0.0 || {v}.w < 0.0) discard;")
 
 
 @rule(Opcode.IF, Opcode.ELSE, Opcode.ENDIF, Opcode.REP, Opcode.ENDREP, Opcode.LOOP,
       Opcode.ENDLOOP, Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL, Opcode.RET)
-def g_flow(ctx):
+def g_flow(ctx: InstructionContext) -> None:
     # static flow control shapes the GLSL blocks and functions: the emitter's job
     ctx.lines.extend(ctx.em.flow_statement(ctx.ins))

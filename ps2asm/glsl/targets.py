@@ -62,7 +62,7 @@ TARGETS: dict[str, Target] = {t.name: t for t in [
 ]}
 
 
-def get_target(name) -> Target:
+def get_target(name: str | Target) -> Target:
     if isinstance(name, Target):
         return name
     try:

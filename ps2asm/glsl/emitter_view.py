@@ -1,0 +1,66 @@
+"""``EmitterView``: the emitter as the modules it drives see it.
+
+``operands``, ``rules`` and ``declarations`` work on the one ``Emitter`` of a run, but
+``emitter`` imports them, so they name it by its shape (a Protocol) instead of importing it.
+"""
+from __future__ import annotations
+
+from typing import NoReturn, Protocol
+
+from ..ir import Definition, Instruction, Program, Register, SamplerType
+from ..numerics import Format, HardwareProfile
+from ..validate.info import ProgramInfo
+from .resources import Resources
+from .targets import Target
+
+
+class EmitterView(Protocol):
+    target: Target
+    numerics: HardwareProfile
+    full_format: Format | None  # None: float32, no rounding
+    filename: str
+    program: Program
+    info: ProgramInfo
+    res: Resources
+    definitions: dict[Register, Definition]
+    emulate: str | None
+    fixup: bool
+    is_vertex: bool
+    _helpers: dict[str, str]  # helper name -> its GLSL source, in the order requested
+
+    @property
+    def numerics_name(self) -> str: ...
+
+    def fail_target(self, message: str) -> NoReturn: ...
+
+    def instruction_format(self, ins: Instruction) -> Format | None: ...
+
+    def rounding(self, fmt: Format) -> str: ...
+
+    def exact_steps_for(self, fmt: Format | None) -> bool: ...
+
+    def exact_steps(self, fmt: Format) -> str: ...
+
+    def full_read(self, expr: str) -> str: ...
+
+    def input_read(self, reg: Register) -> str: ...
+
+    def write_rounding(self, ins: Instruction, value: str) -> str: ...
+
+    def helper(self, name: str) -> str: ...
+
+    def constant_array(self, file: str) -> str: ...
+
+    def baked_constant(self, reg: Register) -> tuple[float, ...] | None: ...
+
+    def relative_fetch(self) -> str: ...
+
+    def input_variable(self, reg: Register) -> str: ...
+
+    def register_variable(self, reg: Register) -> str: ...
+
+    def sampler(self, index: int) -> str: ...
+
+    def sampler_type(self, index: int) -> SamplerType: ...
+
+    def flow_statement(self, ins: Instruction) -> list[str]: ...
