@@ -41,6 +41,7 @@ from ..gl.interface import bind
 from ..gl.textures import make_texture
 from ..gl.uniforms import constant_table, upload_constants
 from ..glsl import emit
+from ..interp import RunTextures
 from ..interp.textures import Texture
 from ..shader import Shader
 from .config import Scene
@@ -126,7 +127,7 @@ class SceneStages(Protocol):
     scene: Scene
     vs: Shader
     ps: Shader
-    textures: dict[str, Texture]
+    textures: RunTextures
     mesh: Mesh
 
 
@@ -245,8 +246,9 @@ class GlScenePipeline:
             self._prog[var.name].value = unit
             tex = textures.get(f"s{index}")
             if tex is not None:
-                upload: Texture | FloatTexels = tex
-                if self.float_textures and getattr(tex, "format", None) == "rgba8":
+                upload: Texture | FloatTexels | np.ndarray = tex
+                if self.float_textures and isinstance(tex, Texture) and \
+                        getattr(tex, "format", None) == "rgba8":
                     upload = FloatTexels(tex)
                 units.append((unit, make_texture(upload, f"s{index}")))
         return units

@@ -8,15 +8,15 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..diagnostics import UsageError
+from ..interp import RunInputs, RunTextures
 from ..interp.result import RunResult
-from ..interp.textures import Texture
 from ..shader import Shader
 from .camera import world_view_projection
 from .config import Scene
@@ -60,9 +60,9 @@ def declared_inputs(shader: Shader) -> set[str]:
     return {str(r) for r in shader.info.inputs}
 
 
-def run_vertex_stage(vs: Shader, mesh: Mesh, constants: Mapping[str, Any], *,
+def run_vertex_stage(vs: Shader, mesh: Mesh, constants: RunInputs, *,
                      precision: str | None, profile: str | None) -> RunResult:
-    inputs = {k: v for k, v in mesh.vertices.items() if k in declared_inputs(vs)}
+    inputs: RunInputs = {k: v for k, v in mesh.vertices.items() if k in declared_inputs(vs)}
     return vs.run(inputs=inputs, constants=constants, precision=precision, profile=profile)
 
 
@@ -88,7 +88,7 @@ def rasterize_view(scene: Scene, vs: Shader, mesh: Mesh, eye: Sequence[float], *
 
 
 def pixel_inputs(ps: Shader, frags: Fragments, *, image: bool
-                 ) -> tuple[dict[str, np.ndarray], np.ndarray | tuple[slice, slice]]:
+                 ) -> tuple[RunInputs, np.ndarray | tuple[slice, slice]]:
     """The pixel shader's declared inputs over the covered pixels, and where they came from.
 
     ``image=False``: covered pixels as flat lanes (the selection is the coverage mask);
@@ -104,7 +104,7 @@ def pixel_inputs(ps: Shader, frags: Fragments, *, image: bool
     return _band_inputs(ps, frags, *where), where
 
 
-def needs_derivatives(textures: Mapping[str, Texture | None]) -> bool:
+def needs_derivatives(textures: RunTextures) -> bool:
     """Whether any texture is mip-mapped, so the pixel shader must run on an image of lanes."""
     return any(getattr(t, "levels", 1) > 1 for t in textures.values() if t is not None)
 
@@ -123,12 +123,12 @@ def _bands(start: int, stop: int, rows: int, even: bool):
 
 
 def _band_inputs(ps: Shader, frags: Fragments, rows: slice, cols: slice | None
-                 ) -> dict[str, np.ndarray]:
+                 ) -> RunInputs:
     """The pixel shader's inputs over one band: the covered pixels of ``rows`` as flat lanes
     (``cols`` None), or the image ``rows`` x ``cols`` (derivatives)."""
     covered = frags.covered[rows]
     where = covered if cols is None else (slice(None), cols)
-    inputs: dict[str, np.ndarray] = {}
+    inputs: RunInputs = {}
     for reg in sorted(declared_inputs(ps)):
         src = ("oT" if reg[0] == "t" else "oD") + reg[1:]
         if src in frags.varyings:
@@ -141,7 +141,7 @@ def _band_inputs(ps: Shader, frags: Fragments, rows: slice, cols: slice | None
 
 
 def render_view_interp(scene: Scene, vs: Shader, ps: Shader, mesh: Mesh, eye: Sequence[float],
-                       textures: Mapping[str, Texture | None], *, precision: str | None = None,
+                       textures: RunTextures, *, precision: str | None = None,
                        profile: str | None = None) -> ViewImage:
     """Render one view on the interpreter; returns a ViewImage.
 
@@ -167,7 +167,8 @@ def render_view_interp(scene: Scene, vs: Shader, ps: Shader, mesh: Mesh, eye: Se
             rows = max(2, rows // 2 * 2)
         for a, b in _bands(y0, y1, rows, image):
             band = slice(a, b)
-            res = ps.run(inputs=_band_inputs(ps, frags, band, cols), constants=scene.pixel.constants,
+            res = ps.run(inputs=_band_inputs(ps, frags, band, cols),
+                         constants=scene.pixel.constants,
                          textures=textures, precision=precision, profile=profile)
             out = res["oC0"]
             if image:

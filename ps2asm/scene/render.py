@@ -19,6 +19,7 @@ from ..diagnostics import UsageError
 from ..files import file_error, write_text
 from ..files.reading import read_image
 from ..gl import GlUnavailable
+from ..interp import RunTextures
 from ..interp.textures import Texture
 from ..passes import SpecializeResult
 from ..passes import specialize as run_specialize
@@ -39,13 +40,13 @@ class PreparedScene:
     scene: Scene
     vs: Shader  # specialised unless --no-specialize
     ps: Shader
-    textures: dict[str, Texture]
+    textures: RunTextures
     mesh: Mesh
     specialization: list[tuple[str, SpecializeResult]] = field(default_factory=list)
 
 
-def build_textures(scene: Scene) -> dict[str, Texture]:
-    out = {}
+def build_textures(scene: Scene) -> RunTextures:
+    out: RunTextures = {}
     for name, spec in scene.pixel.textures.items():
         if spec.image.startswith("builtin:"):
             data = builtin_texture(spec.image[len("builtin:"):])

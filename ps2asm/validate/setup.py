@@ -9,8 +9,16 @@ from __future__ import annotations
 import numbers
 from collections.abc import Sequence
 
-from ..ir import (Declaration, Definition, DefinitionKind, Instruction, Profile, Register,
-                  RegisterFile, Statement)
+from ..ir import (
+    Declaration,
+    Definition,
+    DefinitionKind,
+    Instruction,
+    Profile,
+    Register,
+    RegisterFile,
+    Statement,
+)
 from . import registers as regs
 from .operands import operand_span
 from .rules import Reporter
