@@ -108,7 +108,7 @@ class Swizzle:
 
     @classmethod
     def replicate(cls, component: int) -> Swizzle:
-        return cls((component,) * 4)  # type: ignore[arg-type]
+        return cls((component,) * 4)
 
     @property
     def is_identity(self) -> bool:
@@ -317,15 +317,15 @@ class Definition:
 
     kind: DefinitionKind
     register: Register
-    values: tuple
+    values: tuple[float, ...]  # int and bool values for defi / defb
     span: Span | None = field(default=None, compare=False, repr=False)
 
-    def _key(self):
+    def _key(self) -> tuple[DefinitionKind, Register, tuple[float, ...]]:
         if self.kind is DefinitionKind.FLOAT:
             return (self.kind, self.register, tuple(float32_bits(v) for v in self.values))
         return (self.kind, self.register, tuple(self.values))
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, Definition) and self._key() == other._key()
 
     def __hash__(self) -> int:
@@ -369,11 +369,13 @@ class Program:
 
 
 def float32_bits(value: float) -> int:
-    return struct.unpack("<I", struct.pack("<f", value))[0]
+    bits: int = struct.unpack("<I", struct.pack("<f", value))[0]
+    return bits
 
 
 def float32_from_bits(bits: int) -> float:
-    return struct.unpack("<f", struct.pack("<I", bits & 0xFFFFFFFF))[0]
+    value: float = struct.unpack("<f", struct.pack("<I", bits & 0xFFFFFFFF))[0]
+    return value
 
 
 def to_float32(value: float) -> float:
@@ -381,7 +383,8 @@ def to_float32(value: float) -> float:
     if math.isnan(value) or math.isinf(value):
         return value
     try:
-        return struct.unpack("<f", struct.pack("<f", value))[0]
+        rounded: float = struct.unpack("<f", struct.pack("<f", value))[0]
+        return rounded
     except OverflowError:
         # struct refuses values beyond FLT_MAX; IEEE round-to-nearest overflows to inf
         # past FLT_MAX + half an ulp.

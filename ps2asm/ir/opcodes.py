@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Any
 
 
 class Opcode(StrEnum):
@@ -332,9 +333,11 @@ def components_read(info: InstructionInfo, src_index: int, dst_mask_components,
     return tuple("xyzw".index(ch) for ch in spec)
 
 
-def undefined_after(ins) -> tuple:
+def undefined_after(ins: Any) -> tuple[tuple[Any, int], ...]:
     """(register, component) pairs ``ins`` leaves undefined, beyond what it writes: the
-    ``clobbers_srcs`` registers whole, and ``undefined_dst`` components outside its mask."""
+    ``clobbers_srcs`` registers whole, and ``undefined_dst`` components outside its mask.
+    ``ins`` is an ``Instruction`` and the registers ``Register``s (``nodes`` imports this
+    module, so they are not named here)."""
     info = INSTRUCTIONS[ins.opcode]
     out = [(ins.srcs[i].register, c) for i in info.clobbers_srcs if i < len(ins.srcs)
            for c in range(4)]
