@@ -81,13 +81,21 @@ def import_graph(package_dir: Path) -> dict[str, list[tuple[str, int, bool]]]:
             for name, path in modules.items()}
 
 
+def _type_checking_block(node: ast.AST) -> bool:
+    """``if TYPE_CHECKING:``: imports there never run, so they load nothing heavy."""
+    return isinstance(node, ast.If) and isinstance(node.test, ast.Name) \
+        and node.test.id == "TYPE_CHECKING"
+
+
 def outside_imports(source: str) -> list[tuple[str, int, bool]]:
-    """(top-level name, line, inside a function) of each absolute import: stdlib and
-    third-party packages (the package's own modules included; callers filter)."""
+    """(top-level name, line, inside a function) of each absolute import that runs: stdlib
+    and third-party packages (the package's own modules included; callers filter)."""
     found = []
 
     def visit(node, in_function):
         for child in ast.iter_child_nodes(node):
+            if _type_checking_block(child):
+                continue
             inner = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef,
                                                       ast.Lambda))
             if isinstance(child, ast.Import):
@@ -351,6 +359,8 @@ def test_dependency_checker_flags_planted_imports(tmp_path):
         "gl/ok.py": "def f():\n    import moderngl\n",
         "scene.py": "def f():\n    from lark import Lark\n",  # planted: lark outside parser
         "parser.py": "from lark import Lark\nimport os.path\n",
+        # type-only: never runs, so it loads nothing
+        "gl/typed.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import moderngl\n",
     })
     assert dependency_violations(pkg) == [
         "fake.gl:1: moderngl at module level",
