@@ -14,7 +14,7 @@ __version__ = "0.1.0"
 
 # Public names loaded on first use, so that importing any part of the package (the CLI, the
 # parser) does not load the validator, or the engines' numpy.
-_FRONT_DOOR = ("Shader", "from_program", "load", "parse")
+_FRONT_DOOR = ("Shader", "from_bytecode", "from_program", "load", "parse")
 _TEXTURES = ("Texture", "SamplerState")
 
 
@@ -36,4 +36,4 @@ def __dir__() -> list[str]:
 
 
 __all__ = ["Diagnostic", "SamplerState", "Shader", "ShaderError", "Texture", "UsageError",
-           "from_program", "load", "parse"]
+           "from_bytecode", "from_program", "load", "parse"]

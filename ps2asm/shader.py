@@ -7,12 +7,16 @@ shaders never pays for numpy kernels or moderngl.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .bytecode import containers, decode, dwords_from_bytes, encode_program, to_bytes
+from .bytecode.ctab import ConstantTable, ctab_block, find_constant_table
 from .diagnostics import Diagnostic, ShaderError, SourceFile
 from .ir import Profile, Program, print_program
+from .ir.profiles import require
 from .parser import parse_program
 from .validate import validate as validate_program
 from .validate.info import ProgramInfo
@@ -28,6 +32,10 @@ class Shader:
     program: Program
     info: ProgramInfo | None = None
     source: SourceFile | None = field(default=None, repr=False, compare=False)
+    # from bytecode: its comment blocks (statement index, DWORDs) and its CTAB, if any
+    comment_blocks: tuple[tuple[int, tuple[int, ...]], ...] = field(
+        default=(), repr=False, compare=False)
+    constant_table: ConstantTable | None = field(default=None, repr=False, compare=False)
 
     @property
     def profile(self) -> Profile:
@@ -46,7 +54,22 @@ class Shader:
         if self.info is not None:
             return self
         return Shader(self.program, validate_program(self.program, lenient=lenient),
-                      self.source)
+                      self.source, self.comment_blocks, self.constant_table)
+
+    def to_bytecode(self, *, ctab: ConstantTable | None = None) -> bytes:
+        """Little-endian DWORDs as the D3D9 assemblers write them (version token,
+        statements, end token).  The comment blocks read from bytecode are written where
+        they were; ``ctab`` writes a CTAB comment block first (replacing one read in)."""
+        require("bytecode", self.program)
+        blocks = list(self.comment_blocks)
+        if ctab is not None:
+            blocks = [b for b in blocks if find_constant_table((b,)) is None]
+            blocks.insert(0, (0, ctab_block(ctab, self.program.profile)))
+        try:
+            return to_bytes(encode_program(self.program, blocks))
+        except ValueError as exc:
+            raise ShaderError(Diagnostic(f"cannot write bytecode: {exc}", self.program.span,
+                                         "bytecode", filename=self.filename)) from None
 
     def run(self, inputs: RunInputs | None = None, constants: RunInputs | None = None,
             textures: RunTextures | None = None, *, precision: str | Format | None = None,
@@ -74,6 +97,21 @@ def from_program(program: Program, *, validate: bool = True, lenient: bool = Fal
     return shader.validated(lenient=lenient) if validate else shader
 
 
+def from_bytecode(data: bytes | bytearray | Sequence[int], filename: str = "<bytecode>", *,
+                  validate: bool = True, lenient: bool = False) -> Shader:
+    """A shader from D3D9 bytecode: bytes (little-endian DWORDs) or a sequence of DWORDs.
+    Comment blocks are kept, a CTAB is read into ``constant_table``.  Bad bytecode raises
+    ShaderError located at the DWORD."""
+    if isinstance(data, (bytes, bytearray)):
+        words = dwords_from_bytes(bytes(data), filename)
+    else:
+        words = [int(w) & 0xFFFFFFFF for w in data]
+    decoded = decode(words, filename)
+    table = find_constant_table(decoded.comments, filename)
+    shader = Shader(decoded.program, None, None, decoded.comments, table)
+    return shader.validated(lenient=lenient) if validate else shader
+
+
 def load(path: str | os.PathLike[str], *, validate: bool = True,
          lenient: bool = False) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
@@ -85,5 +123,26 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
     except OSError as exc:
         raise ShaderError(Diagnostic(f"cannot read file: {exc.strerror or exc}",
                                      filename=str(path), rule="io")) from None
-    text = data.removeprefix(b"\xef\xbb\xbf").decode("utf-8", errors="surrogateescape")
-    return parse(text, str(path), validate=validate, lenient=lenient)
+    contents = containers.read_contents(data, str(path))
+    if contents.dwords is None:
+        assert contents.text is not None
+        return parse(contents.text, str(path), validate=validate, lenient=lenient)
+    shader = from_bytecode(contents.dwords, str(path), validate=False)
+    if contents.listing is not None:
+        _cross_check(shader, contents.listing, str(path))
+    return shader.validated(lenient=lenient) if validate else shader
+
+
+def _cross_check(shader: Shader, listing: str, filename: str) -> None:
+    """An /Fh header's listing must be the program its array holds (a listing in a model
+    the front end does not read yet is skipped)."""
+    try:
+        program = parse(listing, f"{filename} (listing)", validate=False).program
+    except ShaderError as exc:
+        if any(d.rule == "unsupported-profile" for d in exc.diagnostics):
+            return
+        raise
+    if program != shader.program:
+        raise ShaderError(Diagnostic(
+            "the listing inside '#if 0' is not the program the array holds (an edited "
+            "header?)", None, "bytecode-listing", filename=filename, echo=False))

@@ -71,7 +71,8 @@ class Decoded:
 def dwords_from_bytes(data: bytes, filename: str = "<bytecode>") -> list[int]:
     if len(data) % 4:
         raise ShaderError(_diag(len(data) // 4, f"{len(data)} bytes is not a whole number of "
-                                "DWORDs (the last one is cut short)", filename, "bytecode-truncated"))
+                                "DWORDs (the last one is cut short)", filename,
+                                "bytecode-truncated"))
     return [int.from_bytes(data[i:i + 4], "little") for i in range(0, len(data), 4)]
 
 
@@ -147,8 +148,7 @@ class _Reader:
             raise self.fail(f"the instruction's length ({end - start - 1} DWORDs) overruns "
                             f"the bytecode ({len(self.words) - start - 1} left)",
                             "bytecode-length", start)
-        if token & ~(T.OPCODE_MASK | T.CONTROLS_MASK << T.CONTROLS_SHIFT | T.LENGTH_MASK << T.LENGTH_SHIFT
-                     | T.PREDICATED_BIT | T.COISSUE_BIT):
+        if token & ~T.INSTRUCTION_BITS:
             raise self.fail(f"instruction token 0x{token:08X} sets reserved bits", "bytecode",
                             start)
         if not sized and token >> T.LENGTH_SHIFT & T.LENGTH_MASK:

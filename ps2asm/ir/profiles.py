@@ -142,7 +142,7 @@ ENGINE_SUPPORT: dict[str, frozenset[Profile]] = {
     "validator": SM2,
     "interpreter": SM2,
     "glsl": SM2,
-    "bytecode": frozenset(),
+    "bytecode": frozenset(P),  # the writer and reader handle every model
 }
 _ENGINES = {"parser": ("the parser", "read"), "validator": ("the validator", "check"),
             "interpreter": ("the interpreter", "run"), "glsl": ("the GLSL back end", "translate"),

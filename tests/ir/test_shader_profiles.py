@@ -214,12 +214,11 @@ def test_caps_widen_the_2_x_limits_only():
 def test_engine_support_today():
     sm2 = {Profile.VS_2_0, Profile.PS_2_0}
     assert {e: set(ps) for e, ps in ENGINE_SUPPORT.items()} == {
-        "parser": sm2, "validator": sm2, "interpreter": sm2, "glsl": sm2, "bytecode": set()}
+        "parser": sm2, "validator": sm2, "interpreter": sm2, "glsl": sm2, "bytecode": set(Profile)}
     assert supports("interpreter", "vs_2_0") and not supports("interpreter", Profile.PS_3_0)
     assert unsupported_message("interpreter", "ps_3_0") == \
         "the interpreter does not run ps_3_0 yet (it runs vs_2_0, ps_2_0)"
-    assert unsupported_message("bytecode", "vs_1_1") == \
-        "the bytecode writer does not write vs_1_1 yet (it writes no profile yet)"
+    assert supports("bytecode", "vs_1_1") and supports("bytecode", Profile.PS_3_0)
 
 
 def test_engines_refuse_a_model_they_cannot_handle_by_name():
