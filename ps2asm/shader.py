@@ -108,7 +108,8 @@ def from_bytecode(data: bytes | bytearray | Sequence[int], filename: str = "<byt
         words = [int(w) & 0xFFFFFFFF for w in data]
     decoded = decode(words, filename)
     table = find_constant_table(decoded.comments, filename)
-    shader = Shader(decoded.program, None, None, decoded.comments, table)
+    # an empty source: the shader's name is the file's, and no span points into it
+    shader = Shader(decoded.program, None, SourceFile(filename, ""), decoded.comments, table)
     return shader.validated(lenient=lenient) if validate else shader
 
 

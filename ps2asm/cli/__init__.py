@@ -31,6 +31,8 @@ class Command(NamedTuple):
 COMMANDS = (
     Command("check", "parse and validate shaders", "ps2asm.cli.check"),
     Command("fmt", "print a shader as canonical assembly", "ps2asm.cli.check"),
+    Command("asm", "assemble a shader to Direct3D 9 bytecode (.cso)", "ps2asm.cli.asm"),
+    Command("disasm", "disassemble Direct3D 9 bytecode to assembly", "ps2asm.cli.disasm"),
     Command("run", "run a shader on the interpreter", "ps2asm.cli.run"),
     Command("glsl", "translate a shader to GLSL", "ps2asm.cli.glsl"),
     Command("specialize", "specialise a shader for known constants", "ps2asm.cli.specialize"),
