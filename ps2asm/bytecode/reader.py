@@ -38,6 +38,7 @@ from ..ir import (
 from ..ir.nodes import SRCMOD_NOT
 from ..ir.opcodes import INSTRUCTIONS, STATEMENT_TOKENS, opcode_for_token
 from . import tokens as T
+from .writer import encode_statement
 
 R = RegisterFile
 
@@ -169,7 +170,26 @@ class _Reader:
         if end is not None and self.at != end:
             raise self.fail(f"the instruction's length says {end - start - 1} DWORDs, its "
                             f"operands take {self.at - start - 1}", "bytecode-length", start)
+        self.check_canonical(stmt, start)
         return stmt
+
+    def check_canonical(self, stmt: Statement, start: int) -> None:
+        """The statement's DWORDs must be what it re-encodes to: any other bit (reserved
+        fields, a usage on a pixel-shader t#, swizzle bits on a label) is not assembly."""
+        got = self.words[start:self.at]
+        try:
+            expected = encode_statement(stmt, self.profile)
+        except ValueError as exc:
+            raise self.fail(f"this statement cannot be written back: {exc}", "bytecode",
+                            start) from None
+        for offset, (word, want) in enumerate(zip(got, expected)):
+            if word != want:
+                raise self.fail(f"0x{word:08X} sets bits that mean nothing here (the "
+                                f"statement it decodes to writes 0x{want:08X})", "bytecode",
+                                start + offset)
+        if len(got) != len(expected):
+            raise self.fail("the statement's DWORDs do not match its operands", "bytecode",
+                            start)
 
     def declaration(self, end: int | None) -> Declaration:
         usage_at = self.at
@@ -257,7 +277,7 @@ class _Reader:
         srcs = []
         for role in roles:
             if role is Role.KILL:
-                kill, *_ = self.dst(end)
+                kill, saturate, partial, centroid, shift = self.dst(end)
                 if not kill.mask.is_full:
                     raise self.fail("texkill with a write mask other than xyzw cannot be "
                                     "written as assembly", "bytecode", self.at - 1)

@@ -100,7 +100,9 @@ def _instruction(ins: Instruction, profile: Profile) -> list[int]:
             # texkill's operand is written as a destination parameter (all four components)
             if not src.swizzle.is_identity or src.negate or src.relative is not None:
                 raise ValueError("texkill's operand takes no swizzle or modifier in bytecode")
-            params += _dst(Dst(src.register), False, False, False, 0, profile)
+            # (texkill_pp: the instruction's modifiers are that parameter's)
+            params += _dst(Dst(src.register), ins.saturate, ins.partial, ins.centroid,
+                           ins.shift, profile)
         else:
             params += _src(src, profile)
     flags = (T.PREDICATED_BIT if ins.predicate is not None else 0) | (
