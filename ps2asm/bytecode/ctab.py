@@ -64,6 +64,10 @@ class ConstantTable:
                 return constant
         return None
 
+    def register_names(self) -> dict[str, str]:
+        """CTAB name → its first register (``{'g_fTime': 'c2', 'g_tex': 's0'}``)."""
+        return {c.name: c.register for c in self.constants}
+
 
 def find_constant_table(blocks: Sequence[tuple[int, Sequence[int]]],
                         filename: str = "<bytecode>") -> ConstantTable | None:

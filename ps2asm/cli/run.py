@@ -100,7 +100,8 @@ def configure_run(p: argparse.ArgumentParser) -> None:
                    help="input register from a .npy file (NAME=FILE.npy), or every array of a "
                         ".npz whose keys are register names (FILE.npz)")
     p.add_argument("-c", "--constant", action="append", default=[], metavar="cN=x,y,z,w",
-                   help="a constant register (c#, i#, b#): up to four numbers, or true/false")
+                   help="a constant register (c#, i#, b#) or its CTAB name (g_fTime=1.5): up "
+                        "to four numbers, or true/false")
     p.add_argument("-t", "--texture", action="append", default=[],
                    metavar="sN=FILE[:filter[:address]]",
                    help="a sampler's texture: IMAGE.png, FILE.npy (2D, cube or volume, as "
@@ -321,7 +322,11 @@ def gather_inputs(args: argparse.Namespace, shader: Shader) -> RunSetup:
             if not isinstance(arrs, dict):
                 raise UsageError("-i", f"{item}: a .npy input needs a register name (t0=FILE.npy)")
             inputs.update(arrs)
+    names = shader.constant_table.register_names() if shader.constant_table else {}
     for item in args.constant:
+        given, sep, rest = item.partition("=")
+        if given.strip() in names:  # a CTAB name: -c g_fTime=1.5
+            item = f"{names[given.strip()]}{sep}{rest}"
         name, value = parse_constant(item)
         constants[name] = value
     for item in args.texture:

@@ -86,3 +86,21 @@ def test_asm_without_output_or_with_a_bad_name_is_a_usage_error(psh, capsys):
     assert "give -o" in capsys.readouterr().err
     assert main(["asm", str(psh), "--format", "header", "--name", "1x"]) == 1
     assert "not a C identifier" in capsys.readouterr().err
+
+
+def test_run_takes_ctab_names(tmp_path, capsys):
+    import ps2asm
+    from ps2asm.bytecode.ctab import Constant, ConstantTable
+
+    shader = ps2asm.parse("ps_2_0\nmov oC0, c2\n")
+    table = ConstantTable((Constant("g_fTime", "float4", 2, 1, "scalar", "float", 1, 1),))
+    cso = tmp_path / "time.pso"
+    cso.write_bytes(shader.to_bytecode(ctab=table))
+    assert main(["disasm", str(cso)]) == 0
+    listing = capsys.readouterr().out
+    assert "//   float g_fTime;" in listing and "//   g_fTime      c2" in listing
+    assert main(["run", str(cso), "-c", "g_fTime=1.5,0.25"]) == 0
+    by_name = capsys.readouterr().out.splitlines()[1:]  # the first line has the run time
+    assert main(["run", str(cso), "-c", "c2=1.5,0.25"]) == 0
+    assert capsys.readouterr().out.splitlines()[1:] == by_name
+    assert "1.5" in "\n".join(by_name) and "0.25" in "\n".join(by_name)
