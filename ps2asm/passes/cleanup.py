@@ -7,23 +7,27 @@ it was specialised for; running it with the scene's constants gives the same val
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import replace
+from typing import Any
 
 from ..ir import (
     INSTRUCTIONS,
     Declaration,
     Definition,
     DefinitionKind,
+    Instruction,
     Register,
     RegisterFile,
     Role,
     to_float32,
 )
+from .options import Bools, Floats, Ints
 from .pool import ConstantPool
 from .structure import Structure, instructions_in
 
 
-def registers_read(instructions) -> tuple[set[Register], bool]:
+def registers_read(instructions: Iterable[Instruction]) -> tuple[set[Register], bool]:
     """Every register an instruction list reads, and whether some c# is relatively read."""
     regs: set[Register] = set()
     relative = False
@@ -42,16 +46,17 @@ def registers_read(instructions) -> tuple[set[Register], bool]:
     return regs, relative
 
 
-def _float32_exact(values) -> bool:
+def _float32_exact(values: Iterable[float]) -> bool:
     return all(not math.isnan(v) and to_float32(v) == v for v in values)
 
 
-def cleanup(st: Structure, pool: ConstantPool, floats: dict, ints: dict, bools: dict) -> Structure:
+def cleanup(st: Structure, pool: ConstantPool, floats: Floats, ints: Ints,
+            bools: Bools) -> Structure:
     code = instructions_in(st.main) + [i for s in st.subs for i in instructions_in(s.body)]
     read, relative = registers_read(code)
     consts = {r.index for r in read if r.file is RegisterFile.CONST}
     defined = {d.register for d in st.setup if isinstance(d, Definition)}
-    setup = []
+    setup: list[Declaration | Definition] = []
     for stmt in st.setup:
         if isinstance(stmt, Declaration):
             if stmt.register in read:
@@ -68,8 +73,10 @@ def cleanup(st: Structure, pool: ConstantPool, floats: dict, ints: dict, bools: 
         if reg not in defined and idx not in pool.fresh and idx in floats and \
                 _float32_exact(floats[idx]):
             setup.append(Definition(DefinitionKind.FLOAT, reg, tuple(floats[idx])))
-    for table, file, kind in ((ints, RegisterFile.CONST_INT, DefinitionKind.INT),
-                              (bools, RegisterFile.CONST_BOOL, DefinitionKind.BOOL)):
+    tables: tuple[tuple[dict[int, Any], RegisterFile, DefinitionKind], ...] = (  # i#, b#
+        (ints, RegisterFile.CONST_INT, DefinitionKind.INT),
+        (bools, RegisterFile.CONST_BOOL, DefinitionKind.BOOL))
+    for table, file, kind in tables:
         for idx in sorted(table):
             reg = Register(file, idx)
             if reg in read and reg not in defined:

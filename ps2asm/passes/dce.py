@@ -13,6 +13,7 @@ its subroutine reads.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import replace
 
 from ..ir import (
@@ -27,7 +28,7 @@ from ..ir import (
     WriteMask,
     components_read,
 )
-from .structure import IfBlock, LoopBlock, Structure, instructions_in
+from .structure import IfBlock, LoopBlock, Node, Structure, instructions_in
 from .transfer import SCALAR_OUTPUTS, written_components
 
 INIT, VALUE = 1, 2
@@ -39,20 +40,20 @@ _ZERO_OK = (RegisterFile.TEMP, RegisterFile.TEXCOORD_OUT, RegisterFile.COLOR_OUT
 class Live:
     """Levels per (register, component); missing means dead."""
 
-    def __init__(self, levels=None):
-        self.levels: dict = dict(levels or {})
+    def __init__(self, levels: dict[tuple[Register, int], int] | None = None) -> None:
+        self.levels: dict[tuple[Register, int], int] = dict(levels or {})
 
     def copy(self) -> Live:
         return Live(self.levels)
 
-    def get(self, reg, comp) -> int:
+    def get(self, reg: Register, comp: int) -> int:
         return self.levels.get((reg, comp), 0)
 
-    def raise_(self, reg, comp, level) -> None:
+    def raise_(self, reg: Register, comp: int, level: int) -> None:
         if level > self.levels.get((reg, comp), 0):
             self.levels[(reg, comp)] = level
 
-    def kill(self, reg, comps) -> None:
+    def kill(self, reg: Register, comps: Iterable[int]) -> None:
         for c in comps:
             self.levels.pop((reg, c), None)
 
@@ -62,11 +63,12 @@ class Live:
             out.raise_(reg, c, lv)
         return out
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, Live) and self.levels == other.levels
 
 
-def source_reads(ins: Instruction, mask_comps, coord_counts: dict):
+def source_reads(ins: Instruction, mask_comps: Sequence[int], coord_counts: dict[int, int]
+                 ) -> Iterator[tuple[int, Register, int, int | None]]:
     """(source index, register, register component, result position) for every read."""
     info = INSTRUCTIONS[ins.opcode]
     for i, src in enumerate(ins.srcs):
@@ -89,7 +91,8 @@ def source_reads(ins: Instruction, mask_comps, coord_counts: dict):
             yield i, src.register, src.swizzle[p], p
 
 
-def _narrow(ins: Instruction, need: set) -> WriteMask:
+def _narrow(ins: Instruction, need: set[int]) -> WriteMask:
+    assert ins.dst is not None  # only instructions that write are narrowed
     old = ins.dst.mask
     info = INSTRUCTIONS[ins.opcode]
     if info.dst_masks is None:
@@ -102,20 +105,22 @@ def _narrow(ins: Instruction, need: set) -> WriteMask:
 
 def _self_move(ins: Instruction) -> bool:
     """``mov r0, r0`` (no modifier): the register already holds its value, rounded."""
-    return (ins.opcode is Opcode.MOV and not ins.saturate and not ins.partial and
+    return (ins.opcode is Opcode.MOV and ins.dst is not None and not ins.saturate and
+            not ins.partial and
             ins.srcs[0].register == ins.dst.register and ins.srcs[0].relative is None and
             not ins.srcs[0].negate and
             all(ins.srcs[0].swizzle[c] == c for c in ins.dst.mask.components))
 
 
 class Eliminator:
-    def __init__(self, st: Structure, zero: Register | None, coord_counts: dict):
+    def __init__(self, st: Structure, zero: Register | None, coord_counts: dict[int, int]
+                 ) -> None:
         self.st = st
         self.zero = zero  # a constant register holding (0, 0, 0, 0), if one could be had
         self.coord_counts = coord_counts
-        self.sub_reads = {}
+        self.sub_reads: dict[int, set[tuple[Register, int]]] = {}
         for sub in st.subs:
-            reads = set()
+            reads: set[tuple[Register, int]] = set()
             for ins in instructions_in(sub.body):
                 if ins.dst is not None or ins.opcode is Opcode.TEXKILL:
                     mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
@@ -129,8 +134,8 @@ class Eliminator:
         subs = [s for s in self.st.subs if s.index in called]
         return replace(self.st, main=main, subs=subs)
 
-    def block(self, nodes: list, live: Live) -> list:
-        out: list = []
+    def block(self, nodes: list[Node], live: Live) -> list[Node]:
+        out: list[Node] = []
         for node in reversed(nodes):
             if isinstance(node, IfBlock):
                 lt, le = live.copy(), live.copy()
@@ -197,7 +202,7 @@ class Eliminator:
         top = max(lv.values())
         live.kill(reg, kept)
         info = INSTRUCTIONS[ins.opcode]
-        for i, r, c, p in source_reads(new, new.dst.mask.components, self.coord_counts):
+        for i, r, c, p in source_reads(new, mask.components, self.coord_counts):  # new's mask
             if p is None:  # the a0 component of a relative address
                 level = VALUE
             elif info.reads[i] == "mask" and reg.file not in SCALAR_OUTPUTS:

@@ -16,6 +16,7 @@ interpreter may round (products, partial sums in any order) are safe too.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
@@ -26,7 +27,7 @@ _REL = 2.0 ** -8
 _ABS = 2.0 ** -13
 
 
-def is_safe(v) -> bool:
+def is_safe(v: float) -> bool:
     """+0, or a normal fp16 number with |v| <= 2^15: every format stores it exactly."""
     v = float(v)
     if math.isnan(v) or math.isinf(v):
@@ -152,7 +153,8 @@ def mul(a: Fact, b: Fact, legacy: bool = False) -> Fact:
     if legacy and (a.exact == 0 or b.exact == 0):
         return exact(0.0)
     ex = exact_binary(a, b, lambda x, y: x * y)
-    if ex is not None and not (ex == 0 and (a.exact < 0 or b.exact < 0)):
+    # (an exact product has exact factors)
+    if ex is not None and not (ex == 0 and ((a.exact or 0.0) < 0 or (b.exact or 0.0) < 0)):
         return exact(ex)  # (0 * negative is -0 in IEEE but +0 in legacy mul: not exact)
     nan = a.nan or b.nan or (_contains_zero(a) and _has_inf(b)) or \
         (_contains_zero(b) and _has_inf(a))
@@ -241,11 +243,12 @@ def exact_sum(terms: list[Fraction]) -> float | None:
     return float(sum(terms, Fraction(0)))
 
 
-def dot(pairs: list[tuple[Fact, Fact]], extra: Fact | None = None, legacy=False) -> Fact:
+def dot(pairs: list[tuple[Fact, Fact]], extra: Fact | None = None,
+        legacy: bool = False) -> Fact:
     """Sum of products (+ extra), as dp3/dp4/dp2add/mad/m*x* compute it."""
     terms = [mul(a, b, legacy) for a, b in pairs] + ([extra] if extra is not None else [])
     if all(t.exact is not None for t in terms):
-        ex = exact_sum([Fraction(t.exact) for t in terms])
+        ex = exact_sum([Fraction(t.exact) for t in terms if t.exact is not None])
         if ex is not None:
             return exact(ex)
     acc = _strip(terms[0])
@@ -258,7 +261,8 @@ def _strip(f: Fact) -> Fact:
     return Fact(f.lo, f.hi, f.nan, f.negzero) if f.exact is not None else f
 
 
-def exact_binary(a: Fact, b: Fact, op) -> float | None:
+def exact_binary(a: Fact, b: Fact,
+                 op: Callable[[Fraction, Fraction], Fraction]) -> float | None:
     if a.exact is None or b.exact is None:
         return None
     q = op(Fraction(a.exact), Fraction(b.exact))

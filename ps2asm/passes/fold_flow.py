@@ -10,19 +10,20 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..ir import Instruction, Opcode
-from .structure import IfBlock, LoopBlock, Structure
+from ..ir import Instruction, Opcode, Src
+from .options import Bools, Ints
+from .structure import IfBlock, LoopBlock, Node, Structure
 
 
-def _bool(src, bools) -> bool | None:
+def _bool(src: Src, bools: Bools) -> bool | None:
     value = bools.get(src.register.index)
     if value is None:
         return None
     return (not value) if src.negate else bool(value)
 
 
-def fold_block(nodes: list, bools: dict, ints: dict) -> list:
-    out = []
+def fold_block(nodes: list[Node], bools: Bools, ints: Ints) -> list[Node]:
+    out: list[Node] = []
     for node in nodes:
         if isinstance(node, IfBlock):
             taken = _bool(node.opener.srcs[0], bools)
@@ -55,7 +56,7 @@ def fold_block(nodes: list, bools: dict, ints: dict) -> list:
     return out
 
 
-def fold_flow(st: Structure, bools: dict, ints: dict) -> Structure:
+def fold_flow(st: Structure, bools: Bools, ints: Ints) -> Structure:
     main = fold_block(st.main, bools, ints)
     subs = [replace(s, body=fold_block(s.body, bools, ints)) for s in st.subs]
     return replace(st, main=main, subs=subs)

@@ -9,9 +9,12 @@ from __future__ import annotations
 import math
 import numbers
 import re
+from collections.abc import Iterable
+from typing import Any
 
 from ..diagnostics import UsageError
-from ..ir import COMPONENTS, Register, RegisterFile, WriteMask, register_count
+from ..ir import COMPONENTS, Profile, Register, RegisterFile, WriteMask, register_count
+from ..validate.info import ProgramInfo
 from . import facts as F
 from .transfer import SCALAR_OUTPUTS
 
@@ -24,15 +27,23 @@ _OUT_FILES = {"oc": RegisterFile.RENDER_TARGET, "od": RegisterFile.COLOR_OUT,
               "opts": RegisterFile.POINT_SIZE_OUT}
 UNORM = F.Fact(0.0, 1.0, False, False)
 
+# known scene constants by register index: c# (4 floats), i# (4 ints), b#
+Floats = dict[int, tuple[float, ...]]
+Ints = dict[int, tuple[int, ...]]
+Bools = dict[int, bool]
 
-def _number(v, arg):
+
+def _number(v: object, arg: str) -> float:
     if isinstance(v, bool) or not isinstance(v, numbers.Real):
         raise UsageError(arg, f"expected a number, got {v!r}")
     return float(v)
 
 
-def scene_constants(constants, profile) -> tuple[dict, dict, dict]:
-    floats, ints, bools = {}, {}, {}
+def scene_constants(constants: dict[str, Any] | None,
+                    profile: Profile) -> tuple[Floats, Ints, Bools]:
+    floats: Floats = {}
+    ints: Ints = {}
+    bools: Bools = {}
     if constants is None:
         return floats, ints, bools
     if not isinstance(constants, dict):
@@ -84,14 +95,15 @@ def parse_output(text: str, arg: str = "consume") -> tuple[Register, tuple[int, 
     return reg, comps
 
 
-def consumed(consume, info) -> dict[Register, set]:
+def consumed(consume: str | Iterable[str] | None,
+             info: ProgramInfo) -> dict[Register, set[int]]:
     """{output register: consumed components}; None = everything the program writes."""
     written = {reg: set((0,) if reg.file in SCALAR_OUTPUTS else mask.components)
                for reg, mask in info.outputs_written.items()}
     if consume is None:
         return written
     items = consume.split(",") if isinstance(consume, str) else list(consume)
-    out: dict[Register, set] = {}
+    out: dict[Register, set[int]] = {}
     for item in items:
         if not isinstance(item, str):
             raise UsageError("consume", f"expected output names like 'oC0.rgb', got {item!r}")
@@ -111,9 +123,9 @@ def consumed(consume, info) -> dict[Register, set]:
     return out
 
 
-def required(profile, consume: dict[Register, set]) -> dict[Register, set]:
+def required(profile: Profile, consume: dict[Register, set[int]]) -> dict[Register, set[int]]:
     """Output components a valid program must still write whatever is consumed."""
-    out: dict[Register, set] = {}
+    out: dict[Register, set[int]] = {}
     if str(profile) == "ps_2_0":
         top = max((r.index for r in consume if r.file is RegisterFile.RENDER_TARGET), default=0)
         for k in range(top + 1):
@@ -126,7 +138,7 @@ def required(profile, consume: dict[Register, set]) -> dict[Register, set]:
     return out
 
 
-def texture_ranges(textures) -> dict[int, F.Fact]:
+def texture_ranges(textures: dict[str, Any] | None) -> dict[int, F.Fact]:
     """{s#: range of every fetched component} from 'unorm'/'rgba8', (lo, hi) or a Texture."""
     out: dict[int, F.Fact] = {}
     if textures is None:
@@ -144,7 +156,7 @@ def texture_ranges(textures) -> dict[int, F.Fact]:
     return out
 
 
-def _texture_fact(value, arg):
+def _texture_fact(value: Any, arg: str) -> F.Fact | None:
     if value is None:  # an unbound sampler reads (0, 0, 0, 1)
         return UNORM
     if isinstance(value, str):

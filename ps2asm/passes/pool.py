@@ -9,8 +9,16 @@ addressing reserves the whole file (any register may be read through it).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 
-from ..ir import REGISTER_COUNTS, Definition, DefinitionKind, Register, RegisterFile
+from ..ir import (
+    REGISTER_COUNTS,
+    Definition,
+    DefinitionKind,
+    Profile,
+    Register,
+    RegisterFile,
+)
 
 CONST_COUNT = {str(p): n[RegisterFile.CONST] for p, n in REGISTER_COUNTS.items()}
 
@@ -22,18 +30,18 @@ def _same(a: float, b: float) -> bool:
 
 
 class ConstantPool:
-    def __init__(self, profile, known: dict[int, tuple], reserved: set[int], relative: bool,
-                 read: set[int]):
+    def __init__(self, profile: Profile, known: dict[int, tuple[float, ...]],
+                 reserved: set[int], relative: bool, read: set[int]) -> None:
         self.size = CONST_COUNT[str(profile)]
         self.fixed = {i: v for i, v in known.items() if i in read or relative}
         self.free = [] if relative else [i for i in range(self.size)
                                          if i not in reserved and i not in self.fixed]
-        self.fresh: dict[int, list] = {}  # index -> 4 values or None (free component)
+        self.fresh: dict[int, list[float | None]] = {}  # index -> 4 values or None (free component)
 
-    def _fits(self, values, request) -> bool:
-        return all(values[c] is None or _same(values[c], v) for c, v in request.items())
+    def _fits(self, values: Sequence[float | None], request: dict[int, float]) -> bool:
+        return all((have := values[c]) is None or _same(have, v) for c, v in request.items())
 
-    def find(self, request: dict[int, float], prefer=()) -> int | None:
+    def find(self, request: dict[int, float], prefer: Iterable[int] = ()) -> int | None:
         """A register that can hold ``request`` ({component: value}); nothing is committed."""
         for i in prefer:
             if i in self.fixed and self._fits(self.fixed[i], request):
@@ -43,8 +51,8 @@ class ConstantPool:
         for i, vals in self.fresh.items():
             if self._fits(vals, request):
                 return i
-        for i, vals in self.fixed.items():
-            if self._fits(vals, request):
+        for i, known in self.fixed.items():
+            if self._fits(known, request):
                 return i
         for i in self.free:
             if i not in self.fresh:
@@ -58,7 +66,8 @@ class ConstantPool:
                 vals[c] = v
         return Register(RegisterFile.CONST, index)
 
-    def place(self, request: dict[int, float], prefer=()) -> Register | None:
+    def place(self, request: dict[int, float],
+              prefer: Iterable[int] = ()) -> Register | None:
         i = self.find(request, prefer)
         return None if i is None else self.commit(i, request)
 

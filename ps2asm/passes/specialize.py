@@ -7,12 +7,15 @@ then removal of unused declarations and definitions (``cleanup``).  The result i
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 from ..diagnostics import UsageError
 from ..ir import Program, RegisterFile, print_program
 from ..numerics.profiles import PROFILES
 from ..validate import validate
+from ..validate.info import ProgramInfo
 from . import options
 from .cleanup import cleanup
 from .dce import INIT, VALUE, Eliminator, Live
@@ -33,10 +36,17 @@ class Stats:
     inputs: int
 
     @classmethod
-    def of(cls, info) -> Stats:
+    def of(cls, info: ProgramInfo) -> Stats:
         return cls(info.instruction_count, info.arithmetic_slots, info.texture_slots,
                    len(info.temps), len(info.constants_read), len(info.samplers),
                    len(info.inputs))
+
+
+class HasProgram(Protocol):
+    """A ``ps2asm.Shader`` (which sits above the passes), as far as specialize reads it."""
+
+    @property
+    def program(self) -> Program: ...
 
 
 _ROWS = [("instructions", "instructions"), ("arithmetic slots", "arithmetic_slots"),
@@ -64,11 +74,11 @@ class SpecializeResult:
         return print_program(self.program)
 
 
-def _validate(program: Program, lenient: bool = False):
+def _validate(program: Program, lenient: bool = False) -> ProgramInfo:
     return validate(program, lenient=lenient)
 
 
-def _legacy_only(profile_rules) -> bool:
+def _legacy_only(profile_rules: str | Iterable[str] | None) -> bool:
     """True when every profile the result must agree under multiplies 0 * x = 0."""
     if profile_rules is None:
         return False
@@ -82,8 +92,11 @@ def _legacy_only(profile_rules) -> bool:
     return all(PROFILES[n].mul_zero == "legacy" for n in names)
 
 
-def specialize(program_or_shader, *, constants=None, consume=None, textures=None,
-               profile_rules=None) -> SpecializeResult:
+def specialize(program_or_shader: Program | HasProgram, *,
+               constants: dict[str, Any] | None = None,
+               consume: str | Iterable[str] | None = None,
+               textures: dict[str, Any] | None = None,
+               profile_rules: str | Iterable[str] | None = None) -> SpecializeResult:
     """Specialise a program for a scene.
 
     ``constants``: the scene's known c#/i#/b# (others stay run-time values).  ``consume``:
@@ -99,9 +112,10 @@ def specialize(program_or_shader, *, constants=None, consume=None, textures=None
                                               f"{type(program_or_shader).__name__}")
     info = getattr(program_or_shader, "info", None) or _validate(program)
     floats, ints, bools = options.scene_constants(constants, program.profile)
+    tables: dict[RegisterFile, dict[int, Any]] = {
+        RegisterFile.CONST: floats, RegisterFile.CONST_INT: ints, RegisterFile.CONST_BOOL: bools}
     for reg, d in info.definitions.items():  # def overrides the API value
-        target = {RegisterFile.CONST: floats, RegisterFile.CONST_INT: ints,
-                  RegisterFile.CONST_BOOL: bools}[reg.file]
+        target = tables[reg.file]
         target[reg.index] = d.values[0] if reg.file is RegisterFile.CONST_BOOL else \
             tuple(d.values)
     consume_map = options.consumed(consume, info)

@@ -9,14 +9,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..ir import Declaration, Definition, Instruction, Opcode, Profile, Program
+from ..diagnostics import Span
+from ..ir import Declaration, Definition, Instruction, Opcode, Profile, Program, Statement
 
 
 @dataclass
 class IfBlock:
     opener: Instruction  # the `if b#` instruction
-    then: list
-    otherwise: list | None  # None: no `else`
+    then: list[Node]
+    otherwise: list[Node] | None  # None: no `else`
     else_ins: Instruction | None
     endif: Instruction
 
@@ -24,14 +25,18 @@ class IfBlock:
 @dataclass
 class LoopBlock:
     opener: Instruction  # `rep i#` or `loop aL, i#`
-    body: list
+    body: list[Node]
     end: Instruction
+
+
+# what a block holds: instructions and the blocks nested in it
+Node = Instruction | IfBlock | LoopBlock
 
 
 @dataclass
 class Subroutine:
     label: Instruction
-    body: list
+    body: list[Node]
     ret: Instruction
 
     @property
@@ -42,8 +47,8 @@ class Subroutine:
 @dataclass
 class Structure:
     profile: Profile
-    setup: list  # Declaration | Definition, in source order
-    main: list
+    setup: list[Declaration | Definition]  # in source order
+    main: list[Node]
     main_ret: Instruction | None
     subs: list[Subroutine] = field(default_factory=list)
 
@@ -53,13 +58,14 @@ _CLOSERS = {Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP}
 
 def build(program: Program) -> Structure:
     """The tree of a program the validator accepted (balanced blocks, labels after ret)."""
-    setup = [s for s in program.statements if isinstance(s, (Declaration, Definition))]
+    setup: list[Declaration | Definition] = [
+        s for s in program.statements if isinstance(s, (Declaration, Definition))]
     code = list(program.instructions)
     pos = 0
 
-    def block(stop: set) -> list:
+    def block(stop: set[Opcode]) -> list[Node]:
         nonlocal pos
-        out = []
+        out: list[Node] = []
         while pos < len(code):
             ins = code[pos]
             if ins.opcode in stop or ins.opcode in _CLOSERS or ins.opcode in (Opcode.RET,
@@ -104,13 +110,14 @@ def build(program: Program) -> Structure:
     return Structure(program.profile, setup, main, main_ret, subs)
 
 
-def flatten_block(nodes: list) -> list[Instruction]:
+def flatten_block(nodes: list[Node]) -> list[Instruction]:
     out: list[Instruction] = []
     for node in nodes:
         if isinstance(node, IfBlock):
             out.append(node.opener)
             out += flatten_block(node.then)
             if node.otherwise is not None:
+                assert node.else_ins is not None  # an `else` block has its `else`
                 out.append(node.else_ins)
                 out += flatten_block(node.otherwise)
             out.append(node.endif)
@@ -123,8 +130,8 @@ def flatten_block(nodes: list) -> list[Instruction]:
     return out
 
 
-def flatten(st: Structure, span=None) -> Program:
-    stmts = list(st.setup) + flatten_block(st.main)
+def flatten(st: Structure, span: Span | None = None) -> Program:
+    stmts: list[Statement] = [*st.setup, *flatten_block(st.main)]
     if st.main_ret is not None:
         stmts.append(st.main_ret)
     for sub in st.subs:
@@ -132,6 +139,6 @@ def flatten(st: Structure, span=None) -> Program:
     return Program(st.profile, tuple(stmts), span)
 
 
-def instructions_in(nodes: list):
+def instructions_in(nodes: list[Node]) -> list[Instruction]:
     """Every instruction of a block, nested blocks included (openers and closers too)."""
     return flatten_block(nodes)
