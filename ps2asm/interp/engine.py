@@ -18,12 +18,17 @@ midpoint (``Repair``): the results are those of the float64 engine, bit for bit.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..ir import (
     INSTRUCTIONS,
     TEXTURE_LOOKUPS,
+    Instruction,
     Opcode,
+    Register,
     RegisterFile,
     Role,
     components_read,
@@ -34,6 +39,8 @@ from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
 from .lanes import load_input
 from .operands import (
     ConstantFile,
+    Reader,
+    Rows,
     TileState,
     make_reader,
     matrix_reader,
@@ -43,11 +50,21 @@ from .operands import (
 from .step import Step
 from .texturing import KillOp, TextureOp
 
+if TYPE_CHECKING:
+    from ..numerics.formats import Format
+    from ..numerics.profiles import HardwareProfile
+    from .inputs import RunArguments, Shader
+    from .trace import Tracer
+
+# kernel(arith, sources, write-mask components) -> 4 results (None where not computed)
+Kernel = Callable[[Arith, list[Rows], Sequence[int]], Rows]
+Write = Callable[[TileState, list[Rows]], None]
+
 TILE_BUDGET = 24 << 20  # bytes of register state per tile
 MIN_TILE, MAX_TILE = 1024, 1 << 16
 
 
-def _identity(x):
+def _identity(x: np.ndarray) -> np.ndarray:
     return x
 
 
@@ -61,14 +78,15 @@ class Repair:
 
     MANY = 1 / 32   # the fraction of a tile's lanes beyond which float64 is cheaper
 
-    def __init__(self, kern, wide_arith, mask, sat):
+    def __init__(self, kern: Kernel, wide_arith: Arith, mask: Sequence[int], sat: bool) -> None:
         self.kern = kern
         self.wide = wide_arith
         self.mask = mask
         self.sat = sat
         self.always = False
 
-    def __call__(self, arith, srcs, finals, n):
+    def __call__(self, arith: Arith, srcs: list[Rows], finals: list[tuple[int, Any]], n: int
+                 ) -> tuple[np.ndarray | None, dict[int, np.ndarray]] | None:
         """(lane indices or None for all lanes, {component: rounded values}), or None when
         no lane needs it."""
         hit = arith.hits
@@ -88,7 +106,7 @@ class Repair:
         with np.errstate(all="ignore"):
             vals = self.kern(self.wide, _lanes_of(srcs, idx, n), self.mask)
             fmt = arith.fmt
-            fixed = {}
+            fixed: dict[int, np.ndarray] = {}
             for c in self.mask:
                 v = vals[c]
                 if v is None:
@@ -98,7 +116,7 @@ class Repair:
         return idx, fixed
 
 
-def _lanes_of(srcs, idx, n):
+def _lanes_of(srcs: Any, idx: np.ndarray | None, n: int) -> Any:  # nested lists of rows
     """The sources at lanes ``idx`` (None: all), in float64 (uniform values stay (1,))."""
     if srcs is None:
         return None
@@ -111,20 +129,24 @@ def _lanes_of(srcs, idx, n):
 class CompiledOp(Step):
     """An arithmetic instruction: ``write(state, sources)`` computes and stores the result."""
 
-    def __init__(self, index, ins, fmt, arith, readers, write, dst_rows=None):
+    def __init__(self, index: int, ins: Instruction, fmt: Format, arith: Arith,
+                 readers: list[Reader], write: Write,
+                 dst_rows: Callable[[TileState], np.ndarray | None] | None = None) -> None:
         super().__init__(index, ins, fmt, arith)
         self.readers = readers
         self.write = write
         self.dst_rows = dst_rows  # state -> (4, n) of the destination register (trace)
 
-    def apply(self, st, srcs):
+    def apply(self, st: TileState, srcs: list[Rows]) -> None:
         self.write(st, srcs)
 
 
 class Plan:
     """Everything about one run that does not depend on the tile."""
 
-    def __init__(self, shader, prof, formats, args):
+    def __init__(self, shader: Shader, prof: HardwareProfile,
+                 formats: tuple[Format, Format, Format], args: RunArguments) -> None:
+        assert shader.info is not None  # run() checks that the shader was validated
         self.shader = shader
         self.info = shader.info
         self.prof = prof
@@ -149,14 +171,15 @@ class Plan:
             elif reg.file is RegisterFile.CONST_BOOL:
                 bools[reg.index] = bool(d.values[0])
         self.schedule = schedule(self.instructions, ints, bools)
-        self.ops = {}
-        self.input_reads = {}   # Register -> components some executed instruction reads
+        self.ops: dict[int, Step] = {}
+        # Register -> components some executed instruction reads
+        self.input_reads: dict[Register, set[int]] = {}
         for index in sorted({i for i, _ in self.schedule}):
             self.ops[index] = self._compile(index, self.instructions[index])
-        self._buffers = None
+        self._buffers: tuple[np.ndarray, dict[Register, np.ndarray]] | None = None
 
     # -- constants -------------------------------------------------------------------------
-    def _constant_table(self):
+    def _constant_table(self) -> np.ndarray:
         size = register_count(self.shader.profile, RegisterFile.CONST)
         table = np.zeros((size, 4), np.float64)
         for i, vals in self.args.floats.items():
@@ -170,12 +193,12 @@ class Plan:
             return np.asarray(self.reg_fmt.round(table), self.cdt)
 
     # -- compile ---------------------------------------------------------------------------
-    def _format_of(self, ins):
+    def _format_of(self, ins: Instruction) -> Format:
         if self.is_pixel and ins.partial and self.prof.honour_partial:
             return self.partial
         return self.reg_fmt
 
-    def _compile(self, index, ins):
+    def _compile(self, index: int, ins: Instruction) -> Step:
         info = INSTRUCTIONS[ins.opcode]
         fmt = self._format_of(ins)
         arith = Arith(fmt, self.prof, self.cdt)
@@ -185,7 +208,7 @@ class Plan:
         if ins.opcode is Opcode.TEXKILL:
             return KillOp(index, ins, self, fmt, arith)
         mask = ins.dst.mask.components if ins.dst is not None else ()
-        readers = []
+        readers: list[Reader] = []
         for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
             if role is Role.MATRIX:
                 readers.append(matrix_reader(src, info.matrix_rows, components_read(info, k, mask),
@@ -201,22 +224,25 @@ class Plan:
         write, rows = self._writer(ins, fmt, mask, kern, arith)
         return CompiledOp(index, ins, fmt, arith, readers, write, rows)
 
-    def _writer(self, ins, fmt, mask, kern, arith):
+    def _writer(self, ins: Instruction, fmt: Format, mask: tuple[int, ...], kern: Kernel,
+                arith: Arith) -> tuple[Write, Callable[[TileState], np.ndarray | None]]:
+        assert ins.dst is not None  # _compile gives only writing instructions a writer
         reg = ins.dst.register
         sat = ins.saturate
         aliased = any(s.register == reg for s in ins.srcs)
         selecting = INSTRUCTIONS[ins.opcode].exact_result and fmt is self.reg_fmt
         # the result is one of the (already rounded) source values, its negation or 0/1
         # (and _sat of such a value is too): rounding again would change nothing
-        rnd = _identity if selecting else fmt.round
-        store = plain_store if selecting else rounding_store(fmt, self.cdt)
+        rnd: Callable[[np.ndarray], np.ndarray] = _identity if selecting else fmt.round
+        store: Callable[[np.ndarray, np.ndarray], None] = \
+            plain_store if selecting else rounding_store(fmt, self.cdt)
         repair = None
         if arith.repair and not selecting:
             # mova ignores _sat (the address register is an integer)
             repair = Repair(kern, Arith(fmt, self.prof, np.float64), mask,
                             sat and reg.file is not RegisterFile.ADDR)
         if reg.file is RegisterFile.ADDR:
-            def write(st, srcs):
+            def write_a0(st: TileState, srcs: list[Rows]) -> None:
                 arith.hits = None
                 vals = kern(arith, srcs, mask)
                 if st.a0 is None:
@@ -229,10 +255,10 @@ class Plan:
                     idx = Ellipsis if fix[0] is None else fix[0]
                     for c, v in fix[1].items():
                         st.a0[c][idx] = mova_round(v)
-            return write, (lambda st: st.a0)
+            return write_a0, (lambda st: st.a0)
         rows_of = self._rows_of(reg)
 
-        def write(st, srcs):
+        def write(st: TileState, srcs: list[Rows]) -> None:
             a = arith
             if repair is not None and repair.always:
                 a, srcs = repair.wide, _lanes_of(srcs, None, st.n)
@@ -255,14 +281,14 @@ class Plan:
                         dst[c][idx] = v
         return write, rows_of
 
-    def _rows_of(self, reg):
+    def _rows_of(self, reg: Register) -> Callable[[TileState], np.ndarray]:
         if reg.file is RegisterFile.TEMP:
             i = reg.index
             return lambda st: st.temps[i]
         return lambda st: st.outputs[reg]
 
     # -- tiles -----------------------------------------------------------------------------
-    def tiles(self):
+    def tiles(self) -> Iterator[tuple[int, int, tuple[int, int] | None]]:
         """(first lane, lane count, quad shape or None) for each tile."""
         lead = self.args.lead
         n = self.args.lanes
@@ -282,8 +308,9 @@ class Plan:
         for s in range(0, n, size):
             yield s, min(size, n - s), None
 
-    def load_inputs(self, start, count, quad):
-        out = {}
+    def load_inputs(self, start: int, count: int,
+                    quad: tuple[int, int] | None) -> dict[Register, Rows]:
+        out: dict[Register, Rows] = {}
         for reg, comps in self.input_reads.items():
             dcl = self.info.inputs.get(reg)
             fmt = self.reg_fmt
@@ -295,7 +322,9 @@ class Plan:
                                   fmt, self.cdt, color, comps)
         return out
 
-    def new_state(self, start, count, quad, zero_temps=False, outputs=None):
+    def new_state(self, start: int, count: int, quad: tuple[int, int] | None,
+                  zero_temps: bool = False,
+                  outputs: dict[Register, np.ndarray] | None = None) -> TileState:
         """The register state of one tile.  One set of buffers serves every tile (fresh
         multi-megabyte arrays would cost a page fault per 4 KiB each time).  Temps are not
         cleared: validation guarantees that no temp component is read before it is written
@@ -315,12 +344,12 @@ class Plan:
                    for reg, b in self._buffers[1].items()}
         return TileState(count, temps, self.load_inputs(start, count, quad), outputs, quad)
 
-    def run_tile(self, st, tracer=None):
+    def run_tile(self, st: TileState, tracer: Tracer | None = None) -> None:
         # inf/NaN arithmetic is the subject matter here, not an error: no numpy warnings
         with np.errstate(all="ignore"):
             self._run_tile(st, tracer)
 
-    def _run_tile(self, st, tracer):
+    def _run_tile(self, st: TileState, tracer: Tracer | None) -> None:
         ops = self.ops
         if tracer is None:
             for index, aL in self.schedule:

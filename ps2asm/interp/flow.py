@@ -17,8 +17,10 @@ Exceeding it raises a ShaderError located at the outermost loop that was running
 """
 from __future__ import annotations
 
+from typing import NoReturn
+
 from ..diagnostics import Diagnostic, ShaderError
-from ..ir import Instruction, Opcode
+from ..ir import Instruction, Opcode, Src
 
 # D3D9 caps the executed instruction count (MaxVShaderInstructionsExecuted >= 65535);
 # here every visited instruction and every loop pass counts one
@@ -34,7 +36,8 @@ class _Return(Exception):
     """Unwinds a subroutine (or main) at its ``ret``."""
 
 
-def _match_blocks(instructions):
+def _match_blocks(instructions: tuple[Instruction, ...]
+                  ) -> tuple[dict[int, int], dict[int, int], dict[int, int]]:
     """For each opener, the index of its ``else`` (ifs only) and its closer."""
     closers: dict[int, int] = {}
     elses: dict[int, int] = {}
@@ -53,12 +56,13 @@ def _match_blocks(instructions):
     return closers, elses, labels
 
 
-def _bool(src, bools) -> bool:
+def _bool(src: Src, bools: dict[int, bool]) -> bool:
     value = bool(bools.get(src.register.index, False))
     return value != src.negate
 
 
-def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> list:
+def schedule(instructions: tuple[Instruction, ...], ints: dict[int, tuple[int, ...]],
+             bools: dict[int, bool]) -> list[tuple[int, int | None]]:
     """The executed sequence as ``(instruction index, aL or None)`` pairs.
 
     ``ints`` maps i# index -> 4 ints, ``bools`` b# index -> bool (missing ones are 0/False).
@@ -68,13 +72,13 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
     executed = 0
     loops: list[int] = []   # the rep/loop instructions being run, outermost first
 
-    def count(pc: int):
+    def count(pc: int) -> None:
         nonlocal executed
         executed += 1
         if executed > MAX_EXECUTED:
             _over_cap(instructions[loops[0] if loops else pc])
 
-    def run(pc: int, stop: int, aL):
+    def run(pc: int, stop: int, aL: int | None) -> None:
         while pc < stop:
             ins = instructions[pc]
             op = ins.opcode
@@ -130,7 +134,7 @@ def schedule(instructions: tuple[Instruction, ...], ints: dict, bools: dict) -> 
     return out
 
 
-def _over_cap(ins: Instruction):
+def _over_cap(ins: Instruction) -> NoReturn:
     raise ShaderError(Diagnostic(
         f"with these i#/b# values the program executes more than {MAX_EXECUTED} instructions "
         "(every instruction and every loop pass counts; the limit is "

@@ -59,10 +59,10 @@ TARGET_FORMATS = (None, "rgba8", "rgba16f", "rgba32f")
 class RunArguments:
     lead: tuple[int, ...]
     inputs: dict[Register, np.ndarray]   # broadcast to lead + (k,)
-    floats: dict[int, tuple]             # API float constants (before def)
-    ints: dict[int, tuple]
+    floats: dict[int, tuple[float, ...]]  # API float constants (before def)
+    ints: dict[int, tuple[int, ...]]
     bools: dict[int, bool]
-    textures: dict[int, object]          # s# -> Texture or None (unbound)
+    textures: dict[int, Texture | None]  # s# -> Texture or None (unbound)
     trace_lanes: list[int] | None
     target_format: str | None
 
@@ -71,7 +71,7 @@ class RunArguments:
         return int(np.prod(self.lead, dtype=np.int64))
 
 
-def _register(name, argument: str, profile: str, allowed: str) -> Register:
+def _register(name: object, argument: str, profile: str, allowed: str) -> Register:
     if not isinstance(name, str):
         raise UsageError(argument, f"register names are strings like 'c0', not {name!r}")
     m = _NAME.match(name)
@@ -88,7 +88,7 @@ def _register(name, argument: str, profile: str, allowed: str) -> Register:
     return Register(_FILES[letter], index)
 
 
-def _numeric_array(value, arg: str) -> np.ndarray:
+def _numeric_array(value: object, arg: str) -> np.ndarray:
     try:
         arr = np.asarray(value)
     except Exception:
@@ -158,7 +158,7 @@ def check_inputs_given(inputs: Any, shader: Shader) -> None:
                          f"to read (0, 0, 0, 1))")
 
 
-def lead_shape(inputs: dict, shape: Any) -> tuple[int, ...]:
+def lead_shape(inputs: dict[Register, np.ndarray], shape: Any) -> tuple[int, ...]:
     shapes = [a.shape[:-1] for a in inputs.values()]
     if shape is not None:
         try:
@@ -175,7 +175,7 @@ def lead_shape(inputs: dict, shape: Any) -> tuple[int, ...]:
         raise UsageError("inputs", f"the lane shapes do not broadcast together ({desc})") from None
 
 
-def _float_constant(value, arg: str) -> tuple:
+def _float_constant(value: object, arg: str) -> tuple[float, ...]:
     if isinstance(value, bool) or (isinstance(value, np.ndarray) and value.dtype == bool):
         raise UsageError(arg, "a float constant takes numbers, not booleans")
     arr = _numeric_array(value, arg)
@@ -186,7 +186,7 @@ def _float_constant(value, arg: str) -> tuple:
     return tuple(vals + [0.0] * (4 - len(vals)))
 
 
-def _int_constant(value, arg: str) -> tuple:
+def _int_constant(value: object, arg: str) -> tuple[int, ...]:
     seq = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
     vals: list[int] = []
     for v in seq:
@@ -207,9 +207,11 @@ def _int_constant(value, arg: str) -> tuple:
     return tuple(vals)
 
 
-def check_constants(constants: Any, profile: str) -> tuple[dict, dict, dict]:
-    floats: dict[int, tuple] = {}
-    ints: dict[int, tuple] = {}
+def check_constants(constants: Any, profile: str) -> tuple[dict[int, tuple[float, ...]],
+                                                            dict[int, tuple[int, ...]],
+                                                            dict[int, bool]]:
+    floats: dict[int, tuple[float, ...]] = {}
+    ints: dict[int, tuple[int, ...]] = {}
     bools: dict[int, bool] = {}
     if constants is None:
         return floats, ints, bools
@@ -231,8 +233,8 @@ def check_constants(constants: Any, profile: str) -> tuple[dict, dict, dict]:
     return floats, ints, bools
 
 
-def check_textures(textures: Any, info: ProgramInfo, profile: str) -> dict[int, object]:
-    given = {}
+def check_textures(textures: Any, info: ProgramInfo, profile: str) -> dict[int, Texture | None]:
+    given: dict[int, Texture | None] = {}
     if textures is not None:
         if not isinstance(textures, dict):
             raise UsageError("textures", f"expected a dict of sampler name -> Texture, got "
@@ -261,7 +263,7 @@ def check_textures(textures: Any, info: ProgramInfo, profile: str) -> dict[int, 
     return given
 
 
-def check_trace(trace: Any, lead: tuple) -> list[int] | None:
+def check_trace(trace: Any, lead: tuple[int, ...]) -> list[int] | None:
     if trace is None:
         return None
     entries = trace if isinstance(trace, list) else [trace]

@@ -7,9 +7,21 @@ broadcasts against the lanes (relative addressing through ``a0`` gives per-lane 
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..ir import Register, RegisterFile, Src
+
+if TYPE_CHECKING:
+    from ..numerics.formats import Format
+
+# A register's 4 components as read: an array each, or None where nothing reads it.
+Rows = list[Any]
+Reader = Callable[["TileState"], Rows]
+Store = Callable[[np.ndarray, np.ndarray], None]
+RoundFn = Callable[[np.ndarray], np.ndarray]
 
 
 class TileState:
@@ -17,29 +29,30 @@ class TileState:
 
     __slots__ = ("n", "temps", "inputs", "outputs", "a0", "aL", "killed", "quad")
 
-    def __init__(self, n, temps, inputs, outputs, quad):
+    def __init__(self, n: int, temps: np.ndarray, inputs: dict[Register, Rows],
+                 outputs: dict[Register, np.ndarray], quad: tuple[int, int] | None) -> None:
         self.n = n
         self.temps = temps          # (count, 4, n)
         self.inputs = inputs        # Register -> 4 rows: (n,) or (1,), None where unread
         self.outputs = outputs      # Register -> (4, n)
-        self.a0 = None              # (4, n) int32 once mova ran
-        self.aL = None              # the loop counter (uniform), set per executed step
-        self.killed = None          # (n,) bool once texkill ran
+        self.a0: np.ndarray | None = None      # (4, n) int32 once mova ran
+        self.aL: int | None = None             # the loop counter (uniform), set per step
+        self.killed: np.ndarray | None = None  # (n,) bool once texkill ran
         self.quad = quad            # (rows, width) when lanes are whole rows of an image
 
 
 class ConstantFile:
     """The float constant file of one run: API values overridden by ``def``, rounded."""
 
-    def __init__(self, table: np.ndarray):
+    def __init__(self, table: np.ndarray) -> None:
         self.table = table  # (size, 4) in the compute dtype
         self.size = table.shape[0]
         self.zero = np.zeros(1, table.dtype)
         # (1,)-shaped views, one per component, so reads never allocate
         self.rows = [[table[i, c:c + 1] for c in range(4)] for i in range(self.size)]
-        self.neg_rows: dict[int, list] = {}
+        self.neg_rows: dict[int, Rows] = {}
 
-    def row(self, index: int, negate: bool):
+    def row(self, index: int, negate: bool) -> Rows:
         if not 0 <= index < self.size:
             return [self.zero] * 4  # out-of-range reads give 0
         if not negate:
@@ -49,7 +62,9 @@ class ConstantFile:
         return self.neg_rows[index]
 
 
-def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None, reads=None):
+def make_reader(src: Src, positions: Iterable[int], consts: ConstantFile,
+                round_fn: RoundFn | None = None,
+                reads: dict[Register, set[int]] | None = None) -> Reader:
     """A function ``state -> [4 arrays or None]``: the source after swizzle and negate.
 
     ``positions`` are the result-side components the instruction consumes; the others are
@@ -63,9 +78,9 @@ def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None, reads=
     pos = tuple(sorted(set(positions)))
     reg_comps = {p: swz[p] for p in pos}
 
-    def finish(values):
-        out = [None] * 4
-        cache = {}
+    def finish(values: Rows) -> Rows:
+        out: Rows = [None] * 4
+        cache: dict[int, Any] = {}
         for p, c in reg_comps.items():
             if c not in cache:
                 v = values[c]
@@ -98,23 +113,25 @@ def make_reader(src: Src, positions, consts: ConstantFile, round_fn=None, reads=
     raise AssertionError(f"{reg} is not a readable value register")  # the validator rules it out
 
 
-def _neg_rows(rows, reg_comps):
+def _neg_rows(rows: Rows, reg_comps: dict[int, int]) -> Rows:
     used = set(reg_comps.values())
     return [(-rows[c] if c in used else None) for c in range(4)]
 
 
-def _relative_reader(src: Src, consts: ConstantFile, finish):
+def _relative_reader(src: Src, consts: ConstantFile,
+                     finish: Callable[[Rows], Rows]) -> Reader:
     rel = src.relative
+    assert rel is not None  # only relatively addressed sources come here
     base = src.register.index
     neg = src.negate
     table = consts.table
     size = consts.size
     if rel.register.file is RegisterFile.LOOP:
         # aL is uniform across lanes: one row of the constant file (zeros out of range)
-        return lambda st: finish(consts.row(base + st.aL, neg))
+        return lambda st: finish(consts.row(base + (st.aL or 0), neg))  # aL set in loops
     comp = rel.component
 
-    def read(st):
+    def read(st: TileState) -> Rows:
         if st.a0 is None:
             idx = np.full(st.n, base, np.int64)
         else:
@@ -129,10 +146,12 @@ def _relative_reader(src: Src, consts: ConstantFile, finish):
     return read
 
 
-def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=None,
-                  reads=None):
+def matrix_reader(src: Src, rows: int, comps: Iterable[int], consts: ConstantFile,
+                  round_fn: RoundFn | None = None,
+                  reads: dict[Register, set[int]] | None = None) -> Callable[[TileState], Any]:
     """The macro-matrix operand: ``rows`` consecutive registers from ``src``, no swizzle."""
-    readers = []
+    readers: list[Reader] = []
+    comps = tuple(comps)
     for k in range(rows):
         reg = Register(src.register.file, src.register.index + k)
         readers.append(make_reader(Src(reg, relative=src.relative), comps, consts, round_fn,
@@ -140,17 +159,17 @@ def matrix_reader(src: Src, rows: int, comps, consts: ConstantFile, round_fn=Non
     return lambda st: [r(st) for r in readers]
 
 
-def plain_store(v, row):
+def plain_store(v: np.ndarray, row: np.ndarray) -> None:
     row[...] = v
 
 
-def rounding_store(fmt, cdt):
+def rounding_store(fmt: Format, cdt: np.dtype[Any]) -> Store:
     """``store(v, row)``: row = fmt.round(v), straight into the row where the format's
     rounding can write there (no temporary, no copy)."""
     direct = fmt._native in (None, "fp16") and np.dtype(fmt.dtype) == cdt
     rnd = fmt.round
 
-    def store(v, row):
+    def store(v: np.ndarray, row: np.ndarray) -> None:
         if direct and type(v) is np.ndarray and v.shape == row.shape and \
                 v.dtype.kind == "f" and v.dtype.itemsize >= 4 and v.flags.c_contiguous and \
                 row.flags.c_contiguous:

@@ -13,18 +13,28 @@
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+import numpy.typing as npt
 
 from ..ir import Register, RegisterFile
 from . import resolve_profile
 from .kernels import saturate
 from .lanes import quantise_unorm8
 
+if TYPE_CHECKING:
+    from ..numerics.profiles import HardwareProfile
+    from .inputs import Shader
+    from .result import RunResult
+
 _DIFFUSE_DEFAULT = (1.0, 1.0, 1.0, 1.0)
 _OTHER_DEFAULT = (0.0, 0.0, 0.0, 1.0)
 
 
-def _with_defaults(vs_result, vs_shader, reg: Register, default) -> np.ndarray:
+def _with_defaults(vs_result: RunResult, vs_shader: Shader, reg: Register,
+                   default: tuple[float, ...]) -> np.ndarray:
+    assert vs_shader.info is not None  # it ran: it was validated
     written = vs_shader.info.outputs_written.get(reg)
     lead = vs_result.shape
     out = np.empty(lead + (4,), np.float64)
@@ -36,10 +46,11 @@ def _with_defaults(vs_result, vs_shader, reg: Register, default) -> np.ndarray:
     return out
 
 
-def varyings(vs_result, vs_shader, profile=None) -> dict[str, np.ndarray]:
+def varyings(vs_result: RunResult, vs_shader: Shader,
+             profile: str | HardwareProfile | None = None) -> dict[str, np.ndarray]:
     """Pixel shader ``inputs`` for every colour and texture-coordinate varying."""
     prof, _ = resolve_profile(profile)
-    out = {}
+    out: dict[str, np.ndarray] = {}
     for i in range(2):
         default = _DIFFUSE_DEFAULT if i == 0 else _OTHER_DEFAULT
         v = _with_defaults(vs_result, vs_shader, Register(RegisterFile.COLOR_OUT, i), default)
@@ -53,13 +64,15 @@ def varyings(vs_result, vs_shader, profile=None) -> dict[str, np.ndarray]:
     return out
 
 
-def fixed_function_color(vs_result, vs_shader) -> np.ndarray:
+def fixed_function_color(vs_result: RunResult, vs_shader: Shader) -> np.ndarray:
     """saturate(oD0): the colour of the fixed-function pixel stage with no texture."""
-    return saturate(_with_defaults(vs_result, vs_shader, Register(RegisterFile.COLOR_OUT, 0),
-                                   _DIFFUSE_DEFAULT))
+    colour: np.ndarray = saturate(_with_defaults(
+        vs_result, vs_shader, Register(RegisterFile.COLOR_OUT, 0), _DIFFUSE_DEFAULT))
+    return colour
 
 
-def a8r8g8b8(rgba) -> np.ndarray:
+def a8r8g8b8(rgba: npt.ArrayLike) -> np.ndarray:
     """Pack colours (..., 4) as A8R8G8B8 words: NaN -> 0, clamp, round(x * 255)."""
     q = np.rint(quantise_unorm8(np.asarray(rgba, np.float64)) * 255).astype(np.uint32)
-    return (q[..., 3] << 24) | (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
+    words: np.ndarray = (q[..., 3] << 24) | (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
+    return words

@@ -1,7 +1,9 @@
 """The result of running a shader: the same object for the interpreter and the GL runner."""
 from __future__ import annotations
 
+from collections.abc import KeysView
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -21,8 +23,8 @@ class RunResult:
     profile: str = "ieee"
     engine: str = "interp"  # or "gl"
     renderer: str | None = None  # GL renderer string for the GL runner
-    trace: list | None = None  # trace records for the chosen lanes
-    extra: dict = field(default_factory=dict)
+    trace: list[Any] | None = None  # trace records (TraceRecord) for the chosen lanes
+    extra: dict[str, Any] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -34,7 +36,7 @@ class RunResult:
     def __contains__(self, name: str) -> bool:
         return name in self.outputs
 
-    def keys(self):
+    def keys(self) -> KeysView[str]:
         return self.outputs.keys()
 
     @property

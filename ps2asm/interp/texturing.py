@@ -12,14 +12,34 @@ the destination format.  ``texkill`` kills a lane if any of x, y, z, w < 0 (NaN 
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Protocol
+
 import numpy as np
 
-from ..ir import INSTRUCTIONS, Opcode, components_read
-from .operands import make_reader, rounding_store
+from ..ir import INSTRUCTIONS, Instruction, Opcode, Register, components_read
+from .operands import ConstantFile, Rows, TileState, make_reader, rounding_store
 from .step import Step
+from .textures import Texture
+
+if TYPE_CHECKING:
+    from ..numerics.formats import Format
+    from ..validate.info import ProgramInfo
+    from .inputs import RunArguments
+    from .kernels import Arith
 
 
-def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
+class Plan(Protocol):
+    """What a texture step reads from the engine's ``Plan`` (engine.py imports this module)."""
+
+    args: RunArguments
+    info: ProgramInfo
+    reg_fmt: Format
+    consts: ConstantFile
+    input_reads: dict[Register, set[int]]
+    cdt: np.dtype[Any]
+
+
+def quad_derivatives(values: np.ndarray, quad: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     """(d/dx, d/dy) of per-lane ``values`` laid out as ``quad = (rows, width)``."""
     rows, width = quad
     v = values.reshape(rows, width)
@@ -42,19 +62,20 @@ def quad_derivatives(values: np.ndarray, quad) -> tuple[np.ndarray, np.ndarray]:
     return dx.reshape(-1), dy.reshape(-1)
 
 
-def _uses_lod(tex) -> bool:
+def _uses_lod(tex: Texture) -> bool:
     """Whether a lookup's level of detail can change what ``tex`` returns."""
-    return tex.levels > 1 and tex.state.mip_filter != "none"
+    return bool(tex.levels > 1 and tex.state.mip_filter != "none")
 
 
 class TextureOp(Step):
     """A compiled texld* instruction."""
 
-    def __init__(self, index, ins, plan, fmt, arith):
+    def __init__(self, index: int, ins: Instruction, plan: Plan, fmt: Format,
+                 arith: Arith) -> None:
         super().__init__(index, ins, fmt, arith)
         info = INSTRUCTIONS[ins.opcode]
         self.sampler = ins.srcs[1].register.index
-        self.texture = plan.args.textures.get(self.sampler)
+        self.texture: Texture | None = plan.args.textures.get(self.sampler)
         kind = str(plan.info.samplers[self.sampler])
         self.kind = kind
         self.ncoord = 2 if kind == "2d" else 3
@@ -65,10 +86,11 @@ class TextureOp(Step):
                         lambda st: [None] * 4]
         self.cdt = plan.cdt
         self.store = rounding_store(fmt, plan.cdt)
+        assert ins.dst is not None  # texld writes a temp
         self.dst = ins.dst.register.index
         self.dst_rows = lambda st: st.temps[self.dst]
 
-    def apply(self, st, srcs):
+    def apply(self, st: TileState, srcs: list[Rows]) -> None:
         s = srcs[0]
         a = self.arith
         op = self.ins.opcode
@@ -96,13 +118,14 @@ class TextureOp(Step):
             for c in range(4):
                 self.store(res[:, c], dst[c])
 
-    def _lod(self, coords, st):
+    def _lod(self, coords: list[np.ndarray], st: TileState) -> np.ndarray | None:
         tex = self.texture
+        assert tex is not None  # a bound texture is looked up
         if st.quad is None or self.kind == "cube" or not _uses_lod(tex):
             return None
         du = quad_derivatives(np.asarray(coords[0], np.float64), st.quad)
         dv = quad_derivatives(np.asarray(coords[1], np.float64), st.quad)
-        extra = {}
+        extra: dict[str, Any] = {}
         if self.kind == "volume":
             dw = quad_derivatives(np.asarray(coords[2], np.float64), st.quad)
             extra = dict(dwdx=dw[0], dwdy=dw[1], depth=tex.depth)
@@ -113,12 +136,13 @@ class TextureOp(Step):
 class KillOp(Step):
     """texkill: marks lanes killed; the program still runs to the end for every lane."""
 
-    def __init__(self, index, ins, plan, fmt, arith):
+    def __init__(self, index: int, ins: Instruction, plan: Plan, fmt: Format,
+                 arith: Arith) -> None:
         super().__init__(index, ins, fmt, arith)
         self.readers = [make_reader(ins.srcs[0], (0, 1, 2, 3), plan.consts,
                                     reads=plan.input_reads)]
 
-    def apply(self, st, srcs):
+    def apply(self, st: TileState, srcs: list[Rows]) -> None:
         s = srcs[0]
         kill = (s[0] < 0) | (s[1] < 0) | (s[2] < 0) | (s[3] < 0)
         kill = np.broadcast_to(kill, (st.n,))

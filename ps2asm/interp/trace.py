@@ -14,12 +14,21 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..ir import INSTRUCTIONS, format_src
 from ..numerics.formats import bits_of
+
+if TYPE_CHECKING:
+    from .operands import Rows, TileState
+    from .step import Step
+
+# 4 components, a float or None each (None: not read / not shown)
+LaneValues = tuple[float | None, ...]
+# what capture() hands record(): per traced lane, the destination before and the sources
+Captured = tuple[dict[int, 'LaneValues | None'], dict[int, tuple['SourceValue', ...]]]
 
 
 def bits_hex(value: float | None, fmt: Any) -> str:
@@ -40,8 +49,8 @@ def bits_hex(value: float | None, fmt: Any) -> str:
 @dataclass(frozen=True)
 class SourceValue:
     text: str                          # the operand as written (canonical)
-    values: tuple                      # 4 floats or None per component
-    hex: tuple                         # their bit patterns
+    values: LaneValues                 # 4 floats or None per component
+    hex: tuple[str, ...]               # their bit patterns
 
 
 @dataclass(frozen=True)
@@ -53,11 +62,11 @@ class TraceRecord:
     line: int | None
     format: str                        # the format the instruction ran in
     dst: str | None
-    before: tuple | None               # destination's 4 components before (None: no dst)
-    after: tuple | None
+    before: LaneValues | None          # destination's 4 components before (None: no dst)
+    after: LaneValues | None
     sources: tuple[SourceValue, ...]
-    before_hex: tuple | None = None
-    after_hex: tuple | None = None
+    before_hex: tuple[str, ...] | None = None
+    after_hex: tuple[str, ...] | None = None
     aL: int | None = None
     killed: bool = False               # the lane is killed after this instruction
 
@@ -65,7 +74,7 @@ class TraceRecord:
 class Tracer:
     """Collects records for the traced lanes that fall in the current tile."""
 
-    def __init__(self, lanes: list[int]):
+    def __init__(self, lanes: list[int]) -> None:
         self.lanes = lanes
         self.records: list[TraceRecord] = []
         self.local: list[tuple[int, int]] = []  # (global lane, index in tile)
@@ -75,7 +84,7 @@ class Tracer:
         return bool(self.local)
 
     @staticmethod
-    def _lane_values(rows, i):
+    def _lane_values(rows: np.ndarray | None, i: int) -> LaneValues | None:
         if rows is None:
             return None
         out = []
@@ -84,12 +93,12 @@ class Tracer:
             out.append(float(r[i] if r.shape[0] > 1 else r[0]))
         return tuple(out)
 
-    def capture(self, op: Any, st: Any, srcs: list) -> tuple[dict, dict]:
+    def capture(self, op: Step, st: TileState, srcs: list[Rows]) -> Captured:
         """Destination and sources of the traced lanes, taken before the instruction writes."""
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         before = {g: self._lane_values(rows, i) if rows is not None else None
                   for g, i in self.local}
-        sources = {}
+        sources: dict[int, tuple[SourceValue, ...]] = {}
         info = INSTRUCTIONS.get(op.ins.opcode)
         for g, i in self.local:
             per = []
@@ -105,12 +114,12 @@ class Tracer:
             sources[g] = tuple(per)
         return before, sources
 
-    def record(self, step: int, op: Any, st: Any, captured: tuple[dict, dict],
+    def record(self, step: int, op: Step, st: TileState, captured: Captured,
                aL: int | None) -> None:
         before, sources = captured
         rows = op.dst_rows(st) if op.dst_rows is not None else None
         ins = op.ins
-        def hexes(vs):
+        def hexes(vs: LaneValues | None) -> tuple[str, ...] | None:
             return None if vs is None else tuple(bits_hex(v, op.fmt) for v in vs)
         for g, i in self.local:
             killed = bool(st.killed[i]) if st.killed is not None else False
@@ -123,15 +132,15 @@ class Tracer:
                 before_hex=hexes(before[g]), after_hex=hexes(after), aL=aL, killed=killed))
 
 
-def _in_read_column(values: tuple, component: int) -> tuple:
+def _in_read_column(values: LaneValues, component: int) -> LaneValues:
     """A scalar source's one value (the last swizzled position) moved to the column of the
     register component it was read from."""
-    out = [None] * 4
+    out: list[float | None] = [None] * 4
     out[component] = values[3]
     return tuple(out)
 
 
-def _num(v) -> str:
+def _num(v: float | None) -> str:
     return "-" if v is None else f"{v:.7g}"
 
 
