@@ -35,7 +35,7 @@ from ..ir import (
     register_count,
 )
 from .flow import schedule
-from .kernels import KERNELS, Arith, float32_repairs, mova_round, saturate
+from .kernels import KERNELS, Arith, Kernel, float32_repairs, mova_round, saturate
 from .lanes import load_input
 from .operands import (
     ConstantFile,
@@ -56,8 +56,6 @@ if TYPE_CHECKING:
     from .inputs import RunArguments, Shader
     from .trace import Tracer
 
-# kernel(arith, sources, write-mask components) -> 4 results (None where not computed)
-Kernel = Callable[[Arith, list[Rows], Sequence[int]], Rows]
 Write = Callable[[TileState, list[Rows]], None]
 
 TILE_BUDGET = 24 << 20  # bytes of register state per tile

@@ -30,18 +30,29 @@ value in every format.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..ir import INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode
 
-KERNELS: dict[Opcode, Callable] = {}
+if TYPE_CHECKING:
+    from ..numerics.formats import Format
+    from ..numerics.profiles import HardwareProfile
+    from .operands import Rows
+
+# kernel(arith, sources, write-mask components) -> 4 results (None where not computed)
+Kernel = Callable[["Arith", "list[Rows]", Sequence[int]], "Rows"]
+# one component's values: an ndarray of lanes, or a (1,) array shared by every lane
+Value = Any
+
+KERNELS: dict[Opcode, Kernel] = {}
 
 
-def kernel(*opcodes: Opcode):
+def kernel(*opcodes: Opcode) -> Callable[[Kernel], Kernel]:
     """Register a kernel for one or more opcodes (filled once at import)."""
-    def register(fn):
+    def register(fn: Kernel) -> Kernel:
         for op in opcodes:
             if op in KERNELS:
                 raise RuntimeError(f"two kernels for {op}")
@@ -50,7 +61,7 @@ def kernel(*opcodes: Opcode):
     return register
 
 
-def float32_repairs(fmt) -> bool:
+def float32_repairs(fmt: Format) -> bool:
     """Whether ``fmt`` (compute dtype float64) can run in float32 with midpoint repair.
 
     One op on operands of such a format (p = m + 1 <= 23 bits, 7-bit exponent, no
@@ -77,43 +88,44 @@ class Arith:
 
     __slots__ = ("fmt", "profile", "cdt", "maxf", "legacy", "repair", "hits", "_mid")
 
-    def __init__(self, fmt, profile, cdt):
+    def __init__(self, fmt: Format, profile: HardwareProfile, cdt: Any) -> None:
         self.fmt = fmt
         self.profile = profile
         self.cdt = np.dtype(cdt)
         self.maxf = self.cdt.type(fmt.max_finite)  # FLT_MAX of the instruction's format
         self.legacy = profile.mul_zero == "legacy"
         self.repair = self.cdt == np.float32 and float32_repairs(fmt)
-        self.hits = None
+        self.hits: np.ndarray | None = None
         drop = 23 - fmt.mantissa_bits
         self._mid = (np.uint32((1 << drop) - 1), np.uint32(1 << (drop - 1))) \
             if self.repair else None
 
-    def r(self, x):
+    def r(self, x: Value) -> np.ndarray:
         """Round one elementary step to the format, staying in the compute dtype."""
         if self.repair:
             self.note_midpoints(x)
         return np.asarray(self.fmt.round(x), dtype=self.cdt)
 
-    def midpoints(self, x):
+    def midpoints(self, x: Value) -> np.ndarray | None:
         """Bool lanes where float32 ``x`` is exactly a midpoint of the format, or None."""
         x = np.asarray(x)
         if x.dtype != np.float32:
             return None           # float64 steps (transcendentals) round once: no repair
+        assert self._mid is not None  # float32 steps come only from repaired formats
         low, mid = self._mid
         hit = np.equal(np.bitwise_and(x.view(np.uint32), low), mid)
         return hit if np.count_nonzero(hit) else None
 
-    def note_midpoints(self, x):
+    def note_midpoints(self, x: Value) -> None:
         hit = self.midpoints(x)
         if hit is not None:
             self.hits = hit if self.hits is None else (self.hits | hit)
 
-    def wide(self, x):
+    def wide(self, x: Value) -> np.ndarray:
         """float64 view of a value for the transcendental evaluations."""
         return np.asarray(x, dtype=np.float64)
 
-    def mul(self, a, b):
+    def mul(self, a: Value, b: Value) -> Value:
         """a*b, unrounded; legacy profiles give 0 whenever either factor is 0."""
         if self.legacy:
             return np.where((a == 0) | (b == 0), self.cdt.type(0), a * b)
@@ -123,7 +135,7 @@ class Arith:
 _BITS = {np.dtype(np.float32): np.uint32, np.dtype(np.float64): np.uint64}
 
 
-def select(cond, x, y):
+def select(cond: Value, x: Value, y: Value) -> Value:
     """``np.where(cond, x, y)`` bit for bit (NaN payloads, signed zeros) for float arrays of
     one dtype, as a bit-mask blend y ^ ((x ^ y) & mask): numpy's where takes a branch per
     lane, which mispredicts on mixed conditions (clamps, frame choices) and then costs
@@ -145,7 +157,7 @@ def select(cond, x, y):
     return d.view(x.dtype)
 
 
-def _dot(a: Arith, s0, s1, comps):
+def _dot(a: Arith, s0: Rows, s1: Rows, comps: Sequence[int]) -> Value:
     """((x0*y0 + x1*y1) + x2*y2) + x3*y3 with every product and partial sum rounded.
 
     The final sum is returned unrounded (the engine rounds it on the write); a one-term
@@ -157,21 +169,21 @@ def _dot(a: Arith, s0, s1, comps):
     return acc
 
 
-def _replicate(value, mask):
-    out = [None] * 4
+def _replicate(value: Value, mask: Sequence[int]) -> Rows:
+    out: Rows = [None] * 4
     for c in mask:
         out[c] = value
     return out
 
 
-def _per_component(fn, mask, *srcs):
-    out = [None] * 4
+def _per_component(fn: Callable[..., Value], mask: Sequence[int], *srcs: Rows) -> Rows:
+    out: Rows = [None] * 4
     for c in mask:
         out[c] = fn(*(s[c] for s in srcs))
     return out
 
 
-def _scalar(s):
+def _scalar(s: Rows) -> Value:
     """The component a scalar instruction reads (the engine puts it at index 3)."""
     return s[3]
 
@@ -179,111 +191,111 @@ def _scalar(s):
 # --- per-component arithmetic -------------------------------------------------------------
 
 @kernel(Opcode.MOV, Opcode.MOVA)
-def k_mov(a, s, mask):
+def k_mov(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x: x, mask, s[0])
 
 
 @kernel(Opcode.ADD)
-def k_add(a, s, mask):
+def k_add(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x, y: x + y, mask, s[0], s[1])
 
 
 @kernel(Opcode.SUB)
-def k_sub(a, s, mask):
+def k_sub(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x, y: x - y, mask, s[0], s[1])
 
 
 @kernel(Opcode.MUL)
-def k_mul(a, s, mask):
+def k_mul(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(a.mul, mask, s[0], s[1])
 
 
 @kernel(Opcode.MAD)
-def k_mad(a, s, mask):
+def k_mad(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x, y, z: a.r(a.mul(x, y)) + z, mask, s[0], s[1], s[2])
 
 
 @kernel(Opcode.ABS)
-def k_abs(a, s, mask):
+def k_abs(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(np.abs, mask, s[0])
 
 
-def _min(a):
+def _min(a: Arith) -> Callable[[Value, Value], Value]:
     if a.profile.minmax == "ieee":
         return np.fmin
     return lambda x, y: select(x < y, x, y)
 
 
-def _max(a):
+def _max(a: Arith) -> Callable[[Value, Value], Value]:
     if a.profile.minmax == "ieee":
         return np.fmax
     return lambda x, y: select(x >= y, x, y)
 
 
 @kernel(Opcode.MIN)
-def k_min(a, s, mask):
+def k_min(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(_min(a), mask, s[0], s[1])
 
 
 @kernel(Opcode.MAX)
-def k_max(a, s, mask):
+def k_max(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(_max(a), mask, s[0], s[1])
 
 
 @kernel(Opcode.SLT)
-def k_slt(a, s, mask):
+def k_slt(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x, y: (x < y).astype(a.cdt), mask, s[0], s[1])
 
 
 @kernel(Opcode.SGE)
-def k_sge(a, s, mask):
+def k_sge(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x, y: (x >= y).astype(a.cdt), mask, s[0], s[1])
 
 
 @kernel(Opcode.SGN)
-def k_sgn(a, s, mask):
+def k_sgn(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     # the two scratch operands are ignored: their contents are undefined afterwards anyway
     return _per_component(np.sign, mask, s[0])
 
 
 @kernel(Opcode.CMP)
-def k_cmp(a, s, mask):
+def k_cmp(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     if a.profile.cmp_nan == "src1":
         return _per_component(lambda x, y, z: select(x < 0, z, y), mask, s[0], s[1], s[2])
     return _per_component(lambda x, y, z: select(x >= 0, y, z), mask, s[0], s[1], s[2])
 
 
 @kernel(Opcode.FRC)
-def k_frc(a, s, mask):
+def k_frc(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda x: x - np.floor(x), mask, s[0])
 
 
 @kernel(Opcode.LRP)
-def k_lrp(a, s, mask):
+def k_lrp(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _per_component(lambda f, x, y: y + a.r(a.mul(f, a.r(x - y))), mask, s[0], s[1], s[2])
 
 
 # --- dot products and macros ----------------------------------------------------------------
 
 @kernel(Opcode.DP3)
-def k_dp3(a, s, mask):
+def k_dp3(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _replicate(_dot(a, s[0], s[1], (0, 1, 2)), mask)
 
 
 @kernel(Opcode.DP4)
-def k_dp4(a, s, mask):
+def k_dp4(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _replicate(_dot(a, s[0], s[1], (0, 1, 2, 3)), mask)
 
 
 @kernel(Opcode.DP2ADD)
-def k_dp2add(a, s, mask):
+def k_dp2add(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _replicate(a.r(_dot(a, s[0], s[1], (0, 1))) + _scalar(s[2]), mask)
 
 
-def _matrix(comps):
-    def k(a, s, mask):
+def _matrix(comps: tuple[int, ...]) -> Kernel:
+    def k(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
         rows = s[1]  # the engine passes the matrix operand as a list of rows
-        out = [None] * 4
+        out: Rows = [None] * 4
         for c in mask:
             out[c] = _dot(a, s[0], rows[c], comps)
         return out
@@ -297,7 +309,7 @@ for _op in MACROS:  # rows x width from the table
 # --- scalar and transcendental ------------------------------------------------------------
 
 @kernel(Opcode.RCP)
-def k_rcp(a, s, mask):
+def k_rcp(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     x = _scalar(s[0])
     one = a.cdt.type(1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -310,7 +322,7 @@ def k_rcp(a, s, mask):
     return _replicate(d, mask)
 
 
-def _rsq(a, x):
+def _rsq(a: Arith, x: Value) -> Value:
     """1/sqrt(|x|) in float64 (rounded by the caller), with the profile's value for 0."""
     w = np.abs(a.wide(x))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -321,17 +333,17 @@ def _rsq(a, x):
 
 
 @kernel(Opcode.RSQ)
-def k_rsq(a, s, mask):
+def k_rsq(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _replicate(_rsq(a, _scalar(s[0])), mask)
 
 
 @kernel(Opcode.EXP, Opcode.EXPP)
-def k_exp(a, s, mask):
+def k_exp(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     with np.errstate(over="ignore"):
         return _replicate(np.exp2(a.wide(_scalar(s[0]))), mask)
 
 
-def _log(a, x):
+def _log(a: Arith, x: Value) -> Value:
     w = np.abs(a.wide(x))
     with np.errstate(divide="ignore", invalid="ignore"):
         d = np.log2(w)
@@ -341,12 +353,12 @@ def _log(a, x):
 
 
 @kernel(Opcode.LOG, Opcode.LOGP)
-def k_log(a, s, mask):
+def k_log(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return _replicate(_log(a, _scalar(s[0])), mask)
 
 
 @kernel(Opcode.POW)
-def k_pow(a, s, mask):
+def k_pow(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     base, e = _scalar(s[0]), _scalar(s[1])
     with np.errstate(all="ignore"):
         if a.profile.pow_mode == "exp_log":
@@ -358,7 +370,7 @@ def k_pow(a, s, mask):
 
 
 @kernel(Opcode.NRM)
-def k_nrm(a, s, mask):
+def k_nrm(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     v = s[0]
     f = a.r(_dot(a, v, v, (0, 1, 2)))
     zero_rule = a.profile.nrm_zero
@@ -366,7 +378,7 @@ def k_nrm(a, s, mask):
         k = a.r(1.0 / np.sqrt(np.abs(a.wide(f))))  # IEEE: inf at 0, then the nrm rule
         if zero_rule == "flt_max":
             k = np.where(f == 0, a.maxf, k)
-        out = [None] * 4
+        out: Rows = [None] * 4
         for c in mask:
             d = v[c] * k
             if zero_rule == "zero":
@@ -376,11 +388,11 @@ def k_nrm(a, s, mask):
 
 
 @kernel(Opcode.SINCOS)
-def k_sincos(a, s, mask):
+def k_sincos(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     # the SM2 constant operands (Taylor coefficients) are ignored: cos/sin are evaluated
     # directly; components outside .xy are undefined by the docs and left untouched
     x = a.wide(_scalar(s[0]))
-    out = [None] * 4
+    out: Rows = [None] * 4
     if 0 in mask:
         out[0] = np.cos(x)
     if 1 in mask:
@@ -389,9 +401,9 @@ def k_sincos(a, s, mask):
 
 
 @kernel(Opcode.CRS)
-def k_crs(a, s, mask):
+def k_crs(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     x, y = s[0], s[1]
-    out = [None] * 4
+    out: Rows = [None] * 4
     for c in mask:
         if c == 3:
             continue  # crs never writes w
@@ -401,7 +413,7 @@ def k_crs(a, s, mask):
 
 
 @kernel(Opcode.DST)
-def k_dst(a, s, mask):
+def k_dst(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     x, y = s[0], s[1]
     vals = {0: None, 1: None, 2: x[2] if 2 in mask else None, 3: y[3] if 3 in mask else None}
     if 0 in mask:
@@ -412,9 +424,9 @@ def k_dst(a, s, mask):
 
 
 @kernel(Opcode.LIT)
-def k_lit(a, s, mask):
+def k_lit(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     v = s[0]
-    out = [None] * 4
+    out: Rows = [None] * 4
     zero = a.cdt.type(0)
     if 0 in mask:
         out[0] = np.ones(1, a.cdt)
@@ -431,11 +443,11 @@ def k_lit(a, s, mask):
 
 
 @kernel(Opcode.NOP)
-def k_nop(a, s, mask):
+def k_nop(a: Arith, s: list[Rows], mask: Sequence[int]) -> Rows:
     return [None] * 4
 
 
-def mova_round(x):
+def mova_round(x: Value) -> np.ndarray:
     """a0 = round to nearest, ties away from zero (Wine's floor(|x| + 0.5) * sign(x)).
 
     NaN gives 0; values beyond the int32 range saturate.  a0 is an integer register.
@@ -443,10 +455,11 @@ def mova_round(x):
     w = np.asarray(x, dtype=np.float64)
     r = np.sign(w) * np.floor(np.abs(w) + 0.5)
     r = np.nan_to_num(r, nan=0.0, posinf=2**31 - 1, neginf=-2**31)
-    return np.clip(r, -2**31, 2**31 - 1).astype(np.int32)
+    a0: np.ndarray = np.clip(r, -2**31, 2**31 - 1).astype(np.int32)
+    return a0
 
 
-def saturate(x):
+def saturate(x: Value) -> Value:
     """_sat: clamp to [0, 1]; NaN becomes 0 (GPU min/max semantics); -0 becomes +0.
 
     (numpy's fmax(-0, 0) gives +0 in its vector loops but -0 in the scalar loop that
