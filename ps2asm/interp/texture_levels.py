@@ -8,23 +8,25 @@ mips); conversion and mip filtering work in float64 bands of at most ``BAND_BYTE
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..diagnostics import UsageError
 
-STORE_DTYPE = {"rgba8": np.dtype(np.uint8), "rgba16f": np.dtype(np.float16),
-               "rgba32f": np.dtype(np.float32)}
+STORE_DTYPE: dict[str, np.dtype[Any]] = {
+    "rgba8": np.dtype(np.uint8), "rgba16f": np.dtype(np.float16), "rgba32f": np.dtype(np.float32)}
 
 
 def _bad(message: str) -> UsageError:
     return UsageError("texture", message)
 
 
-def to_array(data, kind: str) -> np.ndarray:
+def to_array(data: Any, kind: str) -> np.ndarray:  # an array, a nested list or a PIL image
     try:
         from PIL import Image
     except ImportError:  # pragma: no cover - Pillow is a dependency
-        Image = None
+        Image = None  # type: ignore[assignment]  # (the module, or None without Pillow)
     if Image is not None and isinstance(data, Image.Image):
         if kind != "2d":
             raise _bad(f"a PIL image can only make a 2d texture, not {kind!r}")
@@ -67,7 +69,8 @@ def convert(arr: np.ndarray, fmt: str) -> np.ndarray:
         return np.rint(scaled).astype(np.uint8)
     if arr.dtype == np.uint8:
         arr = arr.astype(np.float64) / 255.0
-    return arr.astype(STORE_DTYPE[fmt])
+    stored: np.ndarray = arr.astype(STORE_DTYPE[fmt])
+    return stored
 
 
 def fill_channels(arr: np.ndarray, fmt: str) -> np.ndarray:
@@ -95,7 +98,7 @@ def _band_rows(row_bytes: int) -> int:
     return max(1, BAND_BYTES // max(1, row_bytes))
 
 
-def _box_taps(n: int, m: int):
+def _box_taps(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
     """The exact box filter from n texels to m = max(1, n // 2): output texel i covers the
     source range [i n/m, (i + 1) n/m) and weighs each source texel by its overlap times m/n.
     Returns (m, K) source indices and weights, K <= 3 taps (unused taps weigh 0)."""
@@ -109,17 +112,19 @@ def _box_taps(n: int, m: int):
     return src, overlap * (m / n)
 
 
-def _box_axis(a: np.ndarray, axis: int, taps, rows=slice(None), first: int = 0) -> np.ndarray:
+def _box_axis(a: np.ndarray, axis: int, taps: tuple[np.ndarray, np.ndarray],
+              rows: slice = slice(None), first: int = 0) -> np.ndarray:
     """Box-filter one axis of ``a`` (float64) with ``taps`` (from _box_taps), for the output
     texels ``rows``; ``a`` holds the source texels from index ``first`` on."""
     src, weight = taps[0][rows], taps[1][rows]
     shape = [1] * a.ndim
     shape[axis] = len(src)
-    out = None
+    out: Any = None
     for k in range(src.shape[1]):
         term = np.take(a, src[:, k] - first, axis=axis) * weight[:, k].reshape(shape)
         out = term if out is None else out + term
-    return out
+    filtered: np.ndarray = out
+    return filtered
 
 
 def _next_level(level: np.ndarray, out: np.ndarray, kind: str) -> None:
@@ -150,7 +155,7 @@ def _next_level(level: np.ndarray, out: np.ndarray, kind: str) -> None:
             out[:, r0:r1] = a
 
 
-def _level_shape(shape: tuple, kind: str) -> tuple:
+def _level_shape(shape: tuple[int, ...], kind: str) -> tuple[int, int, int]:
     layers, h, w = shape[:3]
     if kind == "volume":
         layers = max(1, layers // 2)
@@ -166,7 +171,9 @@ def _write_level(out: np.ndarray, arr: np.ndarray, fmt: str) -> None:
         out[:, r0:r0 + band] = fill_channels(convert(part, fmt), fmt)
 
 
-def build_levels(arr: np.ndarray, kind: str, fmt: str, mipmaps):
+def build_levels(arr: np.ndarray, kind: str, fmt: str,
+                 mipmaps: bool | list[Any] | tuple[Any, ...] | None
+                 ) -> tuple[np.ndarray, list[np.ndarray]]:
     """Every level of the texture in one store: ``(rows, levels)``, ``rows`` (N, 4) in the
     storage dtype holding the levels one after another, ``levels`` (L, H, W, 4) views into it.
 

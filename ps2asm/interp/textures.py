@@ -27,13 +27,21 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from itertools import product
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import UsageError
 from .texture_levels import build_levels, to_array, with_channels
+
+# a mip level: one for every lane (int), or one per lane (int64 array)
+Level = int | np.ndarray
+# one axis's taps: (texel index, weight or None, inside mask or None)
+Tap = tuple[Any, np.ndarray | None, np.ndarray | None]
 
 FILTERS = ("point", "linear")
 MIP_FILTERS = ("none", "point", "linear")
@@ -60,7 +68,7 @@ def _bad(message: str, argument: str = "texture") -> UsageError:
     return UsageError(argument, message)
 
 
-def _choice(value, allowed, what, argument="texture"):
+def _choice(value: object, allowed: Sequence[str], what: str, argument: str = "texture") -> str:
     if not isinstance(value, str) or value not in allowed:
         raise _bad(f"unknown {what} {value!r}; expected one of {', '.join(allowed)}", argument)
     return value
@@ -75,11 +83,11 @@ class SamplerState:
     address_u: str = "wrap"      # one of ADDRESS_MODES
     address_v: str = "wrap"
     address_w: str = "wrap"
-    border_color: tuple = (0.0, 0.0, 0.0, 0.0)
+    border_color: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     mip_lod_bias: float = 0.0    # D3DSAMP_MIPMAPLODBIAS
     max_mip_level: int = 0       # D3DSAMP_MAXMIPLEVEL: the most detailed level allowed
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         arg = "sampler_state"
         _choice(self.filter, FILTERS, "filter", arg)
         _choice(self.mip_filter, MIP_FILTERS, "mip filter", arg)
@@ -103,7 +111,7 @@ class SamplerState:
         object.__setattr__(self, "max_mip_level", int(self.max_mip_level))
 
 
-def unbound_sample(n: int, kind: str = "2d", out_dtype=np.float32) -> np.ndarray:
+def unbound_sample(n: int, kind: str = "2d", out_dtype: npt.DTypeLike = np.float32) -> np.ndarray:
     """What ``texld`` reads from a sampler with no texture bound: (0, 0, 0, 1) in every lane.
 
     Wine's ``unbound_sampler_test`` expects this for 2D, cube and volume samplers alike.
@@ -121,14 +129,14 @@ UNBOUND = unbound_sample  # the sentinel the engine may compare against or call
 # Addressing
 # ---------------------------------------------------------------------------------------------
 
-def _is_pow2(size) -> bool:
+def _is_pow2(size: Any) -> bool:
     return isinstance(size, int) and size & (size - 1) == 0
 
 
 _clip = np.clip
 
 
-def _address(i: np.ndarray, size, mode: str):
+def _address(i: np.ndarray, size: Any, mode: str) -> tuple[np.ndarray, np.ndarray | None]:
     """Integer texel indices (int64) -> (index in [0, size), inside mask or None)."""
     if mode == "wrap":
         return (i & (size - 1) if _is_pow2(size) else np.mod(i, size)), None
@@ -143,7 +151,8 @@ def _address(i: np.ndarray, size, mode: str):
     return _clip(i, 0, size - 1), inside
 
 
-def _axis_taps(coord: np.ndarray, size, mode: str, linear: bool, work):
+def _axis_taps(coord: np.ndarray, size: Any, mode: str, linear: bool,
+               work: np.dtype[Any] | None) -> list[Tap]:
     """One axis: a list of (index, weight in ``work`` or None, inside or None) taps."""
     x = coord * size
     if not linear:
@@ -167,7 +176,7 @@ def _sanitize(coords: np.ndarray) -> np.ndarray:
     return c
 
 
-def cube_face(coords: np.ndarray):
+def cube_face(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """D3D9/GL cube-map face selection: (face index 0..5, s, t), s and t in [0, 1].
 
     The major axis is the largest |component| (ties prefer x, then y); s = (sc/|ma| + 1)/2
@@ -198,7 +207,7 @@ def cube_face(coords: np.ndarray):
 # The texture
 # ---------------------------------------------------------------------------------------------
 
-def _addresses(address) -> tuple:
+def _addresses(address: str | Sequence[str]) -> tuple[str, ...]:
     if isinstance(address, str):
         return (_choice(address, ADDRESS_MODES, "address mode"),) * 3
     try:
@@ -227,9 +236,11 @@ class Texture:
     * The sampler keywords build ``state``; pass either them or ``state=``, not both.
     """
 
-    def __init__(self, data, *, kind="2d", format=None, filter="point", address="wrap",
-                 mip_filter="none", mipmaps=False, border=(0, 0, 0, 0),
-                 state: SamplerState | None = None):
+    def __init__(self, data: Any, *, kind: str = "2d", format: str | None = None,
+                 filter: str = "point", address: str | Sequence[str] = "wrap",
+                 mip_filter: str = "none", mipmaps: bool | list[Any] = False,
+                 border: Sequence[float] = (0, 0, 0, 0),
+                 state: SamplerState | None = None) -> None:
         kind = _choice(kind, KINDS, "texture kind")
         arr = with_channels(to_array(data, kind), kind, "texture data")
         if format is None:
@@ -261,11 +272,11 @@ class Texture:
         self._build_store(rows)
 
     @staticmethod
-    def _check_border(state: SamplerState):
+    def _check_border(state: SamplerState) -> None:
         if not all(math.isfinite(c) for c in state.border_color):
             raise _bad(f"border colour must be finite, got {state.border_color}")
 
-    def _build_store(self, rows):
+    def _build_store(self, rows: np.ndarray) -> None:
         sizes = [lv.shape[0] * lv.shape[1] * lv.shape[2] for lv in self._levels]
         self._off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         self._w = np.array([lv.shape[2] for lv in self._levels], dtype=np.int64)
@@ -286,9 +297,10 @@ class Texture:
         if not isinstance(level, (int, np.integer)) or not 0 <= level < self.levels:
             raise _bad(f"level must be 0..{self.levels - 1}, got {level!r}")
         lv = self._levels[level]
-        return lv[0] if self.kind == "2d" else lv
+        data: np.ndarray = lv[0] if self.kind == "2d" else lv
+        return data
 
-    def with_state(self, **changes) -> Texture:
+    def with_state(self, **changes: Any) -> Texture:
         """The same texels read with a changed sampler state (fields of SamplerState)."""
         names = {f.name for f in fields(SamplerState)}
         unknown = sorted(set(changes) - names)
@@ -308,15 +320,18 @@ class Texture:
     # -- level of detail -----------------------------------------------------------------------
 
     @staticmethod
-    def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width, height, dwdx=None, dwdy=None,
-                             depth=1) -> np.ndarray:
+    def lod_from_derivatives(dudx: npt.ArrayLike, dvdx: npt.ArrayLike, dudy: npt.ArrayLike,
+                             dvdy: npt.ArrayLike, width: float, height: float,
+                             dwdx: npt.ArrayLike | None = None,
+                             dwdy: npt.ArrayLike | None = None, depth: float = 1) -> np.ndarray:
         """D3D-style level of detail from screen-space derivatives of the coordinates.
 
         ``lod = log2(max(|(du/dx*W, dv/dx*H[, dw/dx*D])|, |(du/dy*W, dv/dy*H[, dw/dy*D])|))``
         with Euclidean lengths; a zero footprint gives -inf (magnification).  NaN stays NaN
         (``sample`` treats a NaN lod as 0).
         """
-        f64 = lambda a: np.asarray(a, dtype=np.float64)  # noqa: E731
+        def f64(a: npt.ArrayLike) -> np.ndarray:
+            return np.asarray(a, dtype=np.float64)
         sx2 = (f64(dudx) * width) ** 2 + (f64(dvdx) * height) ** 2
         sy2 = (f64(dudy) * width) ** 2 + (f64(dvdy) * height) ** 2
         if dwdx is not None:
@@ -324,15 +339,17 @@ class Texture:
         if dwdy is not None:
             sy2 = sy2 + (f64(dwdy) * depth) ** 2
         with np.errstate(divide="ignore", invalid="ignore"):
-            return 0.5 * np.log2(np.fmax(sx2, sy2))
+            lod: np.ndarray = 0.5 * np.log2(np.fmax(sx2, sy2))
+            return lod
 
-    def _mip_plan(self, lod, n: int) -> list:
+    def _mip_plan(self, lod: np.ndarray | None, n: int) -> list[tuple[Level, Any]]:
         """[(level, weight scale or None)]: level is an int or a per-lane int64 array."""
         st = self.state
         last = self.levels - 1
         top = min(st.max_mip_level, last)
         if last == 0 or st.mip_filter == "none":
             return [(top, None)]
+        lam: Any
         if lod is None:
             lam = np.float64(st.mip_lod_bias)
         else:
@@ -355,7 +372,8 @@ class Texture:
 
     # -- sampling ------------------------------------------------------------------------------
 
-    def sample(self, coords, lod=None, out_dtype=np.float32) -> np.ndarray:
+    def sample(self, coords: npt.ArrayLike, lod: npt.ArrayLike | None = None,
+               out_dtype: npt.DTypeLike = np.float32) -> np.ndarray:
         """Texel values (n, 4) at ``coords`` ((n, 2) for 2d, (n, 3) for cube and volume; extra
         columns are ignored).  ``lod`` is the per-lane level of detail (or None: 0); the
         state's lod bias is added and the result clamped to [max_mip_level, levels - 1].
@@ -373,32 +391,36 @@ class Texture:
         if not (np.issubdtype(c.dtype, np.floating) or np.issubdtype(c.dtype, np.integer)):
             raise _bad(f"coords must be numbers, got dtype {c.dtype}", "coords")
         n = c.shape[0]
-        if lod is not None:
-            lod = np.asarray(lod)
-            if lod.ndim > 1 or (lod.ndim == 1 and lod.shape[0] != n):
-                raise _bad(f"lod must be a scalar or have shape ({n},), got {lod.shape}", "lod")
-        out_dtype = np.dtype(out_dtype)
-        if out_dtype.kind != "f":
-            raise _bad(f"out_dtype must be a float type, got {out_dtype}", "out_dtype")
-        work = np.dtype(np.float64) if out_dtype == np.float64 else np.dtype(np.float32)
+        lods = None if lod is None else np.asarray(lod)
+        if lods is not None:
+            if lods.ndim > 1 or (lods.ndim == 1 and lods.shape[0] != n):
+                raise _bad(f"lod must be a scalar or have shape ({n},), got {lods.shape}", "lod")
+        dtype = np.dtype(out_dtype)
+        if dtype.kind != "f":
+            raise _bad(f"out_dtype must be a float type, got {dtype}", "out_dtype")
+        work = np.dtype(np.float64) if dtype == np.float64 else np.dtype(np.float32)
         # Channel-major memory: each out[:, c] is contiguous, which is how the accumulator
         # works and how the interpreter reads the result (one register component at a time).
-        out = np.empty((4, n), dtype=out_dtype).T
+        out = np.empty((4, n), dtype=dtype).T
         # Chunks keep the temporaries in cache (and their memory bounded): numpy's fresh
         # multi-megabyte arrays otherwise cost a page fault per 4 KiB on every operation.
         for start in range(0, n, _CHUNK):
             stop = min(n, start + _CHUNK)
-            part = None if lod is None or lod.ndim == 0 else lod[start:stop]
+            part = None if lods is None or lods.ndim == 0 else lods[start:stop]
             out[start:stop] = self._sample_chunk(c[start:stop, :need],
-                                                 lod if part is None else part, work)
+                                                 lods if part is None else part, work)
         return out
 
-    def _sample_chunk(self, coords, lod, work) -> np.ndarray:
+    def _sample_chunk(self, coords: np.ndarray, lod: np.ndarray | None,
+                      work: np.dtype[Any]) -> np.ndarray:
         """One chunk of lanes -> (n, 4) values in ``work``; filtered ones are accumulated
         channel-major ((4, n), so per-lane weights broadcast along contiguous rows)."""
         n = coords.shape[0]
         c = _sanitize(coords)
         st = self.state
+        axes: tuple[np.ndarray, ...]
+        layer: Level
+        modes: tuple[str, ...]
         if self.kind == "cube":
             face, s, t = cube_face(c)
             axes, layer, modes = (s, t), face, ("clamp", "clamp")
@@ -407,7 +429,8 @@ class Texture:
             modes = (st.address_u, st.address_v, st.address_w)[:c.shape[1]]
         plan = self._mip_plan(lod, n)
         if st.filter == "point" and len(plan) == 1 and "border" not in modes:
-            return self._point(axes, modes, layer, plan[0][0], work)
+            point: np.ndarray = self._point(axes, modes, layer, plan[0][0], work)
+            return point
         acc = np.zeros((4, n), dtype=work)
         tmp = np.empty((4, n), dtype=work)
         border_w = None
@@ -423,8 +446,14 @@ class Texture:
             acc += np.asarray(st.border_color, dtype=work)[:, None] * border_w
         return acc.T
 
-    def _accumulate(self, acc, tmp, axes, modes, layer, level, scale, work):
+    def _accumulate(self, acc: np.ndarray, tmp: np.ndarray, axes: Sequence[np.ndarray],
+                    modes: Sequence[str], layer: Level, level: Level, scale: Any,
+                    work: np.dtype[Any]) -> Any:
         """Add one level's filtered taps (times ``scale``) into ``acc``; return border weight."""
+        off: Any
+        w: Any
+        h: Any
+        d: Any
         if isinstance(level, np.ndarray):
             off, w, h, d = self._off[level], self._w[level], self._h[level], self._d[level]
         else:
@@ -434,7 +463,7 @@ class Texture:
         taps = [_axis_taps(axes[k], sizes[k], modes[k], linear, work) for k in range(len(axes))]
         xs, ys = taps[0], taps[1]
         zs = taps[2] if len(taps) == 3 else [(layer, None, None)]
-        border_w = None
+        border_w: Any = None
         for (z, wz, iz), (y, wy, iy) in product(zs, ys):
             row = y * w
             if not (isinstance(z, int) and z == 0):
@@ -452,16 +481,23 @@ class Texture:
                 self._add_tap(acc, tmp, row + x, weight)
         return border_w
 
-    def _point(self, axes, modes, layer, level, work):
+    def _point(self, axes: Sequence[np.ndarray], modes: Sequence[str], layer: Level,
+               level: Level, work: np.dtype[Any]) -> np.ndarray:
         """The common single-tap case, without the channel-major accumulator: (n, 4)."""
         idx = self._level_index(axes, modes, layer, level)
         if self.format == "rgba8":
-            out = np.take(self._store, idx).view(np.uint8).reshape(-1, 4).astype(work)
+            out: np.ndarray = np.take(self._store, idx).view(np.uint8).reshape(-1, 4).astype(work)
             out /= work.type(255)
             return out
-        return np.take(self._store, idx, axis=0).astype(work)
+        texels: np.ndarray = np.take(self._store, idx, axis=0).astype(work)
+        return texels
 
-    def _level_index(self, axes, modes, layer, level):
+    def _level_index(self, axes: Sequence[np.ndarray], modes: Sequence[str], layer: Level,
+                     level: Level) -> Any:
+        off: Any
+        w: Any
+        h: Any
+        d: Any
         if isinstance(level, np.ndarray):
             off, w, h, d = self._off[level], self._w[level], self._h[level], self._d[level]
         else:
@@ -477,7 +513,7 @@ class Texture:
             idx += off
         return idx
 
-    def _add_tap(self, acc, tmp, idx, weight):
+    def _add_tap(self, acc: np.ndarray, tmp: np.ndarray, idx: Any, weight: Any) -> None:
         if self.format == "rgba8":
             # One 32-bit word per lane; its little-endian bytes are R, G, B, A (the same as
             # (word >> 8*c) & 0xFF, but a reinterpreting view costs nothing).
@@ -494,7 +530,7 @@ class Texture:
         acc += tmp
 
 
-def _uniform(level: np.ndarray):
+def _uniform(level: np.ndarray) -> Level:
     """A per-lane level array that holds one value -> that int (the fast scalar path)."""
     if np.ndim(level) == 0:
         return int(level)
@@ -503,7 +539,7 @@ def _uniform(level: np.ndarray):
     return level
 
 
-def _product(factors):
+def _product(factors: Sequence[Any]) -> Any:
     out = None
     for f in factors:
         if f is not None:
@@ -511,8 +547,8 @@ def _product(factors):
     return out
 
 
-def _all(masks):
-    out = None
+def _all(masks: Sequence[np.ndarray | None]) -> np.ndarray | None:
+    out: np.ndarray | None = None
     for m in masks:
         if m is not None:
             out = m if out is None else out & m
