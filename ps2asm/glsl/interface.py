@@ -90,12 +90,14 @@ class Interface:
         for group in (self.constants, self.samplers, self.inputs, self.outputs):
             for item in group:
                 if item.name == glsl_name:
-                    return getattr(item, "register", None) or item.file
+                    return item.file if isinstance(item, ConstantArray) else item.register
         return None
 
     def name_of(self, register: str) -> str | None:
         """GLSL expression for a register: 'ps_c[3]' for c3 (None when baked or unused)."""
-        for item in (*self.samplers, *self.inputs, *self.outputs):
+        bound: tuple[SamplerBinding | StageInput | StageOutput, ...] = (
+            *self.samplers, *self.inputs, *self.outputs)
+        for item in bound:
             if item.register == register:
                 return item.name
         for arr in self.constants:

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..diagnostics import UsageError
-from ..ir import Program, RegisterFile
+from ..ir import Program, RegisterFile, require
 from ..numerics.formats import Format, get_format
 from ..numerics.profiles import HardwareProfile, get_profile
 from .engine import Plan
@@ -65,6 +65,7 @@ def run(shader: Shader, inputs: RunInputs | None = None, constants: RunInputs | 
         raise UsageError("shader", f"expected a ps2asm.Shader, got {type(shader).__name__}")
     if shader.info is None:
         raise UsageError("shader", "the engine needs a validated shader (Shader.validated())")
+    require("interpreter", shader.program)
     prof, formats = resolve_profile(profile, precision)
     args = check_arguments(shader, inputs, constants, textures, trace, target_format, shape)
     plan = Plan(shader, prof, formats, args)

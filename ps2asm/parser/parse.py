@@ -26,6 +26,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
+from ..ir.profiles import supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -38,7 +39,7 @@ MAX_SYNTAX_ERRORS = 20
 LARGEST_SLOT_LIMIT = 256
 MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
 MAX_STATEMENTS = 16 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are few
-SUPPORTED = tuple(p.value for p in Profile)
+SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")

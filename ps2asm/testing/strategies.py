@@ -65,6 +65,7 @@ from ..ir import (
     to_float32,
     undefined_after,
 )
+from ..ir.profiles import supports, unsupported_message
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 R = RegisterFile
@@ -118,6 +119,8 @@ def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool
         prof = Profile(str(profile))
     except ValueError:
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
+    if not supports("validator", prof):  # drawn programs must validate
+        raise UsageError("profile", unsupported_message("validator", prof))
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)

@@ -44,6 +44,7 @@ from ..ir import (
     RegisterFile,
     Role,
 )
+from ..ir.profiles import require
 from .dataflow import DataFlow
 from .flow import build_routines
 from .info import ProgramInfo
@@ -65,6 +66,7 @@ def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
         raise UsageError("program", f"expected a ps2asm.ir.Program, got {type(program).__name__}")
     if not isinstance(program.profile, Profile):
         raise UsageError("program", f"unknown profile {program.profile!r}")
+    require("validator", program)  # the models whose rules are not written yet say so
     profile = program.profile
     rep = Reporter(lenient)
     ctx = Context(profile, rep)
