@@ -65,11 +65,15 @@ from .profiles import (
 )
 from .registers import REGISTER_COUNTS, REGISTER_TYPE, register_count
 
-__all__ = ["COMPONENTS", "Comment", "Declaration", "Definition", "DefinitionKind", "Dst",
-           "FLOW_OPENERS", "FULL_MASK", "IDENTITY", "INSTRUCTIONS", "Instruction",
-           "InstructionInfo", "Kind", "LIT_POWER_LIMIT", "Lookup", "MACROS", "Opcode", "PROFILES",
-           "Profile", "Program", "REGISTER_COUNTS", "Register", "RegisterFile", "RelativeAddress",
-           "Result", "Role", "SamplerType", "Src", "Statement", "Swizzle", "TEXTURE_LOOKUPS",
-           "Trait", "Usage", "WriteMask", "components_read", "float32_bits", "float32_from_bits",
+__all__ = ["CAPS_PRESETS", "COMPARISON_STEMS", "COMPONENTS", "Caps2x", "Comment", "Comparison",
+           "Declaration", "Definition", "DefinitionKind", "Dst", "ENGINE_SUPPORT", "FLOW_OPENERS",
+           "FULL_MASK", "IDENTITY", "INSTRUCTIONS", "Instruction", "InstructionInfo", "Kind",
+           "LIMITS", "LIT_POWER_LIMIT", "Lookup", "MACROS", "MODIFIER_ALIASES", "Opcode",
+           "PROFILES", "Predicate", "Profile", "ProfileLimits", "Program", "REGISTER_COUNTS",
+           "REGISTER_TYPE", "Register", "RegisterFile", "RelativeAddress", "Result", "Role",
+           "SHIFT_SUFFIXES", "STATEMENT_TOKENS", "SamplerType", "SourceModifier", "Src",
+           "Statement", "Swizzle", "TEXTURE_LOOKUPS", "Trait", "Usage", "WriteMask",
+           "caps_preset", "components_read", "float32_bits", "float32_from_bits",
            "format_float32", "format_instruction", "format_src", "format_statement",
-           "print_program", "register_count", "to_float32", "undefined_after"]
+           "opcode_for_token", "print_program", "profile_limits", "register_count", "require",
+           "supports", "to_float32", "undefined_after", "unsupported_message"]
