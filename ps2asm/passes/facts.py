@@ -20,6 +20,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..ir import Register
 
 INF = math.inf
 LIMIT = 2.0 ** 15  # beyond this a bound is treated as a possible overflow to inf
@@ -69,6 +73,8 @@ class Fact:
 
 
 TOP = Fact()
+# the fact of one register component: reg_fact(register, component)
+RegFact = Callable[["Register", int], Fact]
 
 
 def exact(v: float) -> Fact:

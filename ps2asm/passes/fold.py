@@ -16,6 +16,7 @@ Known zero weights therefore remove whole texture lookups once DCE runs.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import replace
 
 from ..ir import (
@@ -24,29 +25,34 @@ from ..ir import (
     Opcode,
     Register,
     RegisterFile,
+    RelativeAddress,
     Role,
+    SamplerType,
     Src,
     components_read,
     undefined_after,
 )
 from . import facts as F
 from .pool import ConstantPool
-from .structure import IfBlock, LoopBlock, Structure, instructions_in
+from .structure import IfBlock, LoopBlock, Node, Structure, instructions_in
 from .transfer import SCALAR_OUTPUTS, result_facts, source_facts, written_components
 
 _VALUE_ROLES = (Role.VALUE, Role.SCALAR)
+# what the walk knows: a fact per (register, component) written so far
+FactState = dict[tuple[Register, int], F.Fact]
 _FOLD_DST = (RegisterFile.TEMP, RegisterFile.TEXCOORD_OUT, RegisterFile.COLOR_OUT,
              RegisterFile.POSITION_OUT)
 
 
-def const_keys(srcs) -> set:
+def const_keys(srcs: Iterable[Src]) -> set[tuple[int, RelativeAddress | None]]:
     """Distinct float-constant registers an instruction reads (the read-port rule)."""
     return {(s.register.index, s.relative) for s in srcs if s.register.file is RegisterFile.CONST}
 
 
 class Folder:
-    def __init__(self, st: Structure, floats: dict[int, tuple], pool: ConstantPool,
-                 samplers: dict, sampler_ranges: dict[int, F.Fact], legacy: bool = False):
+    def __init__(self, st: Structure, floats: dict[int, tuple[float, ...]], pool: ConstantPool,
+                 samplers: dict[int, SamplerType], sampler_ranges: dict[int, F.Fact],
+                 legacy: bool = False) -> None:
         self.st = st
         self.floats = floats  # known c# values (scene, overridden by def)
         self.pool = pool
@@ -56,7 +62,7 @@ class Folder:
         self.sub_writes = {s.index: _writes(s.body) for s in st.subs}
 
     # -- facts -----------------------------------------------------------------------------
-    def reg_fact(self, state, reg: Register, comp: int) -> F.Fact:
+    def reg_fact(self, state: FactState, reg: Register, comp: int) -> F.Fact:
         if reg.file is RegisterFile.CONST:
             vals = self.floats.get(reg.index)
             return F.TOP if vals is None else F.of_value(vals[comp])
@@ -71,8 +77,8 @@ class Folder:
         subs = [replace(s, body=self.block(s.body, {})) for s in self.st.subs]
         return replace(self.st, main=main, subs=subs)
 
-    def block(self, nodes: list, state: dict) -> list:
-        out = []
+    def block(self, nodes: list[Node], state: FactState) -> list[Node]:
+        out: list[Node] = []
         for node in nodes:
             if isinstance(node, IfBlock):
                 s_then, s_else = dict(state), dict(state)
@@ -91,7 +97,7 @@ class Folder:
                 out += self.instruction(node, state)
         return out
 
-    def instruction(self, ins: Instruction, state: dict) -> list[Instruction]:
+    def instruction(self, ins: Instruction, state: FactState) -> list[Instruction]:
         if ins.opcode in (Opcode.CALL, Opcode.CALLNZ):
             for key in self.sub_writes.get(ins.srcs[0].register.index, ()):
                 state.pop(key, None)
@@ -113,13 +119,14 @@ class Folder:
         self.update(ins, results, state)
         return new
 
-    def update(self, ins: Instruction, results: dict, state: dict) -> None:
+    def update(self, ins: Instruction, results: dict[int, F.Fact], state: FactState) -> None:
+        assert ins.dst is not None  # instruction() updates only after writes
         reg = ins.dst.register
         if ins.opcode is Opcode.MOVA:
             for c in written_components(ins):
                 f = results[c]
                 ok = f.exact is not None and float(f.exact).is_integer()
-                state[(reg, c)] = F.exact(f.exact) if ok else F.TOP
+                state[(reg, c)] = F.exact(f.exact) if ok and f.exact is not None else F.TOP
             return
         for c, f in results.items():
             state[(reg, c)] = f
@@ -127,7 +134,7 @@ class Folder:
             state.pop(key, None)
 
     # -- rewrites ----------------------------------------------------------------------------
-    def resolve_relative(self, ins: Instruction, state: dict) -> Instruction:
+    def resolve_relative(self, ins: Instruction, state: FactState) -> Instruction:
         srcs = list(ins.srcs)
         changed = False
         for i, s in enumerate(srcs):
@@ -146,31 +153,34 @@ class Folder:
             return ins
         return replace(ins, srcs=tuple(srcs))
 
-    def fold_whole(self, ins: Instruction, results: dict) -> list | None:
+    def fold_whole(self, ins: Instruction,
+                   results: dict[int, F.Fact]) -> list[Instruction] | None:
+        assert ins.dst is not None  # only writing instructions fold
         if ins.dst.register.file not in _FOLD_DST or not INSTRUCTIONS[ins.opcode].folds:
             return None
         if ins.opcode is Opcode.MOV and ins.srcs[0].register.file is RegisterFile.CONST:
             return None
         if not results or any(f.exact is None for f in results.values()):
             return None
-        reg = self.pool.place({c: f.exact for c, f in results.items()})
+        # (every exact is set: checked above)
+        reg = self.pool.place({c: f.exact for c, f in results.items() if f.exact is not None})
         if reg is None:
             return None
         return [Instruction(Opcode.MOV, ins.dst, (Src(reg),), span=ins.span)]
 
-    def simplify(self, ins: Instruction, rf) -> list | None:
+    def simplify(self, ins: Instruction, rf: F.RegFact) -> list[Instruction] | None:
         op = ins.opcode
         comps = written_components(ins)
         if op not in (Opcode.MUL, Opcode.MAD, Opcode.ADD, Opcode.SUB, Opcode.LRP, Opcode.CMP):
             return None
-        if ins.dst.register.file in SCALAR_OUTPUTS:
+        if ins.dst is None or ins.dst.register.file in SCALAR_OUTPUTS:  # (dst: see fold_whole)
             return None
         s = [source_facts(src, rf) for src in ins.srcs]
 
-        def all_(i, pred):
+        def all_(i: int, pred: Callable[[F.Fact], bool]) -> bool:
             return all(pred(s[i][c]) for c in comps)
 
-        def mov(src):
+        def mov(src: Src) -> list[Instruction]:
             return [replace(ins, opcode=Opcode.MOV, srcs=(src,))]
 
         one = lambda f: f.exact == 1.0  # noqa: E731
@@ -208,7 +218,7 @@ class Folder:
                 return mov(ins.srcs[when_lt])
         return None
 
-    def substitute(self, ins: Instruction, state: dict) -> Instruction:
+    def substitute(self, ins: Instruction, state: FactState) -> Instruction:
         """Read temps whose read components are exact from ``def``s instead."""
         if ins.dst is None:
             return ins
@@ -222,7 +232,7 @@ class Folder:
             fs = {c: state.get((src.register, c), F.TOP) for c in comps}
             if not comps or any(f.exact is None for f in fs.values()):
                 continue
-            request = {c: f.exact for c, f in fs.items()}
+            request = {c: f.exact for c, f in fs.items() if f.exact is not None}  # all are
             prefer = [k[0] for k in const_keys(srcs) if k[1] is None]
             index = self.pool.find(request, prefer)
             if index is None:
@@ -236,9 +246,10 @@ class Folder:
         return replace(ins, srcs=tuple(srcs)) if srcs != list(ins.srcs) else ins
 
 
-def _writes(nodes: list, sub_writes: dict | None = None) -> set:
+def _writes(nodes: list[Node], sub_writes: dict[int, set[tuple[Register, int]]] | None = None
+            ) -> set[tuple[Register, int]]:
     """(register, component) pairs a block may write, calls included."""
-    out = set()
+    out: set[tuple[Register, int]] = set()
     for ins in instructions_in(nodes):
         if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and sub_writes is not None:
             out |= sub_writes.get(ins.srcs[0].register.index, set())

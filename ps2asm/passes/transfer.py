@@ -33,7 +33,7 @@ def written_components(ins: Instruction) -> tuple[int, ...]:
     return ins.dst.mask.components
 
 
-def source_facts(src: Src, reg_fact) -> list:
+def source_facts(src: Src, reg_fact: F.RegFact) -> list[F.Fact]:
     """Four facts, one per result position, after swizzle and negate."""
     if src.relative is not None:
         return [F.TOP] * 4
@@ -50,11 +50,13 @@ class Sources:
 
     __slots__ = ("ins", "s", "comps", "reg_fact", "sampler_fact", "legacy")
 
-    def __init__(self, ins, s, comps, reg_fact, sampler_fact, legacy):
+    def __init__(self, ins: Instruction, s: list[list[F.Fact]], comps: tuple[int, ...],
+                 reg_fact: F.RegFact, sampler_fact: Callable[[int], F.Fact] | None,
+                 legacy: bool) -> None:
         self.ins, self.s, self.comps = ins, s, comps
         self.reg_fact, self.sampler_fact, self.legacy = reg_fact, sampler_fact, legacy
 
-    def each(self, fn) -> dict[int, F.Fact]:
+    def each(self, fn: Callable[[int], F.Fact]) -> dict[int, F.Fact]:
         """{c: fn(c)} over the written components."""
         return {c: fn(c) for c in self.comps}
 
@@ -64,11 +66,12 @@ class Sources:
 
 # opcode -> rule(Sources) -> {component: fact}; every instruction with a destination has one
 # (``tests/ir/test_registries.py``)
-TRANSFERS: dict[Opcode, Callable[[Sources], dict[int, F.Fact]]] = {}
+Transfer = Callable[[Sources], dict[int, F.Fact]]
+TRANSFERS: dict[Opcode, Transfer] = {}
 
 
-def transfer(*opcodes: Opcode):
-    def register(fn):
+def transfer(*opcodes: Opcode) -> Callable[[Transfer], Transfer]:
+    def register(fn: Transfer) -> Transfer:
         for op in opcodes:
             if op in TRANSFERS:
                 raise RuntimeError(f"two transfer rules for {op}")
@@ -78,84 +81,84 @@ def transfer(*opcodes: Opcode):
 
 
 @transfer(Opcode.MOV, Opcode.MOVA)  # mova: the source's fact; the folder keeps only an integer
-def t_mov(a: Sources):
+def t_mov(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: a.s[0][c])
 
 
 @transfer(Opcode.ABS)
-def t_abs(a: Sources):
+def t_abs(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.absolute(a.s[0][c]))
 
 
 @transfer(Opcode.FRC)
-def t_frc(a: Sources):
+def t_frc(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.fraction(a.s[0][c]))
 
 
 @transfer(Opcode.ADD)
-def t_add(a: Sources):
+def t_add(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.add(a.s[0][c], a.s[1][c]))
 
 
 @transfer(Opcode.SUB)
-def t_sub(a: Sources):
+def t_sub(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.add(a.s[0][c], F.neg(a.s[1][c])))
 
 
 @transfer(Opcode.MUL)
-def t_mul(a: Sources):
+def t_mul(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.dot([(a.s[0][c], a.s[1][c])], None, a.legacy))
 
 
 @transfer(Opcode.MAD)
-def t_mad(a: Sources):
+def t_mad(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.dot([(a.s[0][c], a.s[1][c])], a.s[2][c], a.legacy))
 
 
 @transfer(Opcode.MIN)
-def t_min(a: Sources):
+def t_min(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.minimum(a.s[0][c], a.s[1][c]))
 
 
 @transfer(Opcode.MAX)
-def t_max(a: Sources):
+def t_max(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.maximum(a.s[0][c], a.s[1][c]))
 
 
 @transfer(Opcode.SLT)
-def t_slt(a: Sources):
+def t_slt(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.compare(a.s[0][c], a.s[1][c], True))
 
 
 @transfer(Opcode.SGE)
-def t_sge(a: Sources):
+def t_sge(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.compare(a.s[0][c], a.s[1][c], False))
 
 
 @transfer(Opcode.CMP)
-def t_cmp(a: Sources):
+def t_cmp(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.select_ge0(a.s[0][c], a.s[1][c], a.s[2][c]))
 
 
 @transfer(Opcode.LRP)
-def t_lrp(a: Sources):
+def t_lrp(a: Sources) -> dict[int, F.Fact]:
     return a.each(lambda c: F.lerp(a.s[0][c], a.s[1][c], a.s[2][c], a.legacy))
 
 
 @transfer(Opcode.DP3, Opcode.DP4)
-def t_dot(a: Sources):
+def t_dot(a: Sources) -> dict[int, F.Fact]:
     n = len(INSTRUCTIONS[a.ins.opcode].reads[0])  # "xyz" or "xyzw"
     return a.same(F.dot([(a.s[0][i], a.s[1][i]) for i in range(n)], None, a.legacy))
 
 
 @transfer(Opcode.DP2ADD)
-def t_dp2add(a: Sources):
+def t_dp2add(a: Sources) -> dict[int, F.Fact]:
     s = a.s
     return a.same(F.dot([(s[0][0], s[1][0]), (s[0][1], s[1][1])], s[2][3], a.legacy))
 
 
 @transfer(*sorted(MACROS))
-def t_matrix(a: Sources):
+def t_matrix(a: Sources) -> dict[int, F.Fact]:
     if a.ins.srcs[1].relative is not None:
         return a.same(F.TOP)
     n = INSTRUCTIONS[a.ins.opcode].matrix_width
@@ -168,7 +171,7 @@ def t_matrix(a: Sources):
 
 
 @transfer(*sorted(TEXTURE_LOOKUPS))
-def t_lookup(a: Sources):
+def t_lookup(a: Sources) -> dict[int, F.Fact]:
     if a.sampler_fact is None:
         return a.same(F.TOP)
     return a.same(a.sampler_fact(a.ins.srcs[1].register.index))
@@ -177,11 +180,12 @@ def t_lookup(a: Sources):
 # no simple interval rule: unknown, which is always sound
 @transfer(Opcode.RCP, Opcode.RSQ, Opcode.EXP, Opcode.EXPP, Opcode.LOG, Opcode.LOGP, Opcode.POW,
           Opcode.NRM, Opcode.CRS, Opcode.DST, Opcode.LIT, Opcode.SINCOS, Opcode.SGN)
-def t_unknown(a: Sources):
+def t_unknown(a: Sources) -> dict[int, F.Fact]:
     return a.same(F.TOP)
 
 
-def result_facts(ins: Instruction, reg_fact, sampler_fact=None,
+def result_facts(ins: Instruction, reg_fact: F.RegFact,
+                 sampler_fact: Callable[[int], F.Fact] | None = None,
                  legacy: bool = False) -> dict[int, F.Fact]:
     """{component: fact} for the components ``ins`` writes (``reg_fact(register, comp)``)."""
     comps = written_components(ins)
