@@ -11,12 +11,19 @@ as the ``shader_grid`` fixture.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import UsageError
 
+if TYPE_CHECKING:
+    from ..interp import RunInputs, RunResult, RunTextures
+    from ..shader import Shader
 
-def uv_grid(width: int, height: int, *, dtype=np.float32) -> np.ndarray:
+
+def uv_grid(width: int, height: int, *, dtype: npt.DTypeLike = np.float32) -> np.ndarray:
     """(H, W, 2) pixel-centre coordinates in [0, 1]; row 0 is v = 0.5/H (the top row)."""
     if width < 1 or height < 1:
         raise UsageError("size", f"a grid needs at least 1x1 lanes, got {width}x{height}")
@@ -24,9 +31,10 @@ def uv_grid(width: int, height: int, *, dtype=np.float32) -> np.ndarray:
     return np.stack([(x + 0.5) / width, (y + 0.5) / height], -1).astype(dtype)
 
 
-def grid_inputs(width: int, height: int, inputs: dict | None) -> dict:
+def grid_inputs(width: int, height: int,
+                inputs: dict[str, Any] | None) -> dict[str, npt.ArrayLike]:
     uv = uv_grid(width, height)
-    out = {}
+    out: dict[str, npt.ArrayLike] = {}
     for name, value in (inputs or {}).items():
         if isinstance(value, str):
             if value != "uv":
@@ -43,8 +51,9 @@ def grid_inputs(width: int, height: int, inputs: dict | None) -> dict:
     return out
 
 
-def run_on_grid(shader, width: int, height: int, inputs: dict | None = None, constants=None,
-                textures=None, **run_options):
+def run_on_grid(shader: Shader, width: int, height: int, inputs: dict[str, Any] | None = None,
+                constants: RunInputs | None = None, textures: RunTextures | None = None,
+                **run_options: Any) -> RunResult:
     """Run ``shader`` on a ``width`` x ``height`` grid; outputs have shape (H, W, 4)."""
     return shader.run(inputs=grid_inputs(width, height, inputs), constants=constants,
                       textures=textures, **run_options)

@@ -6,23 +6,25 @@ or assembly text, so a failing parse shows the located diagnostics in pytest's r
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
+from ..shader import Shader, parse
 from ..shader import load as load_file
-from ..shader import parse
 
 
 @pytest.fixture
-def shader_grid():
+def shader_grid() -> Callable[..., Any]:
     from .grid import run_on_grid
     return run_on_grid
 
 
 @pytest.fixture
-def load_shader():
-    def load(source, **kw):
+def load_shader() -> Callable[..., Shader]:
+    def load(source: str | Path, **kw: Any) -> Shader:
         if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
                                         and Path(source).suffix in (".psh", ".vsh", ".asm")):
             return load_file(source, **kw)

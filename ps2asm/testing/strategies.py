@@ -32,6 +32,9 @@ v#/t# (ps colours v# in [0, 1]), c0-c9 in [-2, 2], i#/b# used by flow control, a
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any, cast
+
 import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -112,8 +115,9 @@ def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, 
     return tuple(out)
 
 
-def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool = True,
-             allow_flow: bool = True, ops=None) -> st.SearchStrategy[Program]:
+def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
+             allow_texture: bool = True, allow_flow: bool = True,
+             ops: Iterable[str | Opcode] | None = None) -> st.SearchStrategy[Program]:
     """A strategy of valid programs; see the module docstring."""
     try:
         prof = Profile(str(profile))
@@ -284,6 +288,7 @@ class _Generator:
         info = INSTRUCTIONS[op]
         arith_limit, tex_limit = _LIMITS[self.profile]
         cost = info.slots(self.profile)
+        assert cost is not None  # the body draws only ops the profile has
         if info.kind is Kind.TEXTURE:
             if op in TEXTURE_LOOKUPS and (self.lookups >= MAX_LOOKUPS or not self.samplers):
                 return False
@@ -293,6 +298,7 @@ class _Generator:
     def _append(self, ins: Instruction) -> None:
         info = ins.info
         cost = info.slots(self.profile)
+        assert cost is not None  # the body draws only ops the profile has
         if info.kind is Kind.TEXTURE:
             self.tex += cost
         else:
@@ -360,8 +366,9 @@ class _Generator:
             role = info.roles[i]
             if role is Role.MATRIX:
                 base = self.draw(st.integers(0, BODY_CONSTANTS - info.matrix_rows))
-                srcs[i] = Src(Register(R.CONST, base))
-                ports[R.CONST] = (srcs[i].register, None)
+                matrix = Src(Register(R.CONST, base))
+                srcs[i] = matrix
+                ports[R.CONST] = (matrix.register, None)
             elif role is Role.SINCOS_CONST:
                 srcs[i] = self._sincos_constant(i)
             elif role is Role.SCRATCH:
@@ -371,8 +378,8 @@ class _Generator:
                 srcs[i] = self._source(role, positions, ports, plain=i in info.no_swizzle)
                 if srcs[i] is None:
                     return None
-        avoid = {srcs[j].register.index for j in info.dst_not_src
-                 if srcs[j].register.file is R.TEMP}
+        avoid = {s.register.index for j in info.dst_not_src
+                 if (s := srcs[j]) is not None and s.register.file is R.TEMP}
         if op is Opcode.MOVA:
             dst = Register(R.ADDR, 0)
         else:
@@ -381,7 +388,9 @@ class _Generator:
             first = self._temp({dst.index})
             second = self._temp({dst.index, first.index})
             srcs[1], srcs[2] = Src(first), Src(second)
-        return Instruction(op, Dst(dst, mask), tuple(srcs), **self._modifiers(info, dst))
+        # every operand is drawn by now (sgn's scratch ones just above)
+        return Instruction(op, Dst(dst, mask), cast("tuple[Src, ...]", tuple(srcs)),
+                           **self._modifiers(info, dst))
 
     def _sincos_constant(self, i: int) -> Src:
         reg = Register(R.CONST, SINCOS_CONSTANTS[i - 1])
@@ -456,10 +465,12 @@ class _Generator:
         draw = self.draw
         if self.profile.is_pixel:
             src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
+            assert src is not None, _NO_SOURCE
             self.body.append(Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET, 0)), (src,),
                                          partial=draw(st.booleans())))
             return
         src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
+        assert src is not None, _NO_SOURCE
         self.body.append(Instruction(Opcode.MOV, Dst(Register(R.POSITION_OUT)), (src,)))
         for n in range(draw(st.integers(0, 2))):
             mask = WriteMask(draw(st.sampled_from([1, 3, 7, 15])))
@@ -469,6 +480,7 @@ class _Generator:
 
     def _output(self, reg: Register, mask: WriteMask) -> None:
         src = self._source(Role.VALUE, mask.components, {})
+        assert src is not None, _NO_SOURCE
         self.body.append(Instruction(Opcode.MOV, Dst(reg, mask), (src,)))
 
     def program(self) -> Program:
@@ -479,18 +491,23 @@ class _Generator:
 FLOW_CLOSER = {Opcode.REP: Opcode.ENDREP, Opcode.LOOP: Opcode.ENDLOOP}
 
 
-def _floats():
+_NO_SOURCE = "an output always has a readable register (the declared inputs)"
+
+
+def _floats() -> st.SearchStrategy[float]:
     return st.floats(-2, 2, width=32, allow_subnormal=False).map(to_float32)
 
 
 @st.composite
-def program_inputs(draw, program: Program, lanes: int = 4) -> dict:
+def program_inputs(draw: st.DrawFn, program: Program, lanes: int = 4) -> dict[str, Any]:
     """Inputs, constants and textures for ``Shader.run(**drawn)``; see the module docstring."""
     if not isinstance(program, Program):
         raise UsageError("program", f"expected a Program, got {type(program).__name__}")
     if not isinstance(lanes, int) or lanes < 1:
         raise UsageError("lanes", f"expected an int >= 1, got {lanes!r}")
-    inputs, constants, textures = {}, {}, {}
+    inputs: dict[str, np.ndarray] = {}
+    constants: dict[str, Any] = {}  # c#: 4 floats, i#: 4 ints, b#: a bool
+    textures: dict[str, np.ndarray] = {}
     for dcl in program.declarations:
         reg = dcl.register
         if reg.file is R.SAMPLER:
