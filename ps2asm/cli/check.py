@@ -6,7 +6,7 @@ import sys
 
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
-from ..shader import load
+from ..shader import Shader, load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
@@ -28,8 +28,9 @@ def configure_fmt(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=fmt_command)
 
 
-def summary_line(shader) -> str:
+def summary_line(shader: Shader) -> str:
     info = shader.info
+    assert info is not None  # load() validates
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
     if shader.profile.is_pixel:
@@ -39,7 +40,7 @@ def summary_line(shader) -> str:
     return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
 
 
-def check_command(args) -> int:
+def check_command(args: argparse.Namespace) -> int:
     status = 0
     for path in args.files:
         try:
@@ -53,7 +54,7 @@ def check_command(args) -> int:
     return status
 
 
-def fmt_command(args) -> int:
+def fmt_command(args: argparse.Namespace) -> int:
     shader = load(args.file, validate=False)
     write_stdout(shader.text())
     return 0

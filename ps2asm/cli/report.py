@@ -80,7 +80,9 @@ def _console():
 
     from rich.console import Console
     # a failed write (a full disk) is `<stdout>: error: …` and exit 1
-    return Console(file=CheckedStdout(), width=None if sys.stdout.isatty() else 220)
+    # (rich only writes to and flushes its file: CheckedStdout has both, though not all of IO)
+    return Console(file=CheckedStdout(),  # type: ignore[arg-type]
+                   width=None if sys.stdout.isatty() else 220)
 
 
 def _png(path, what):

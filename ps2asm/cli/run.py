@@ -50,6 +50,7 @@ from .run_summary import format_summary
 if TYPE_CHECKING:
     import numpy as np
 
+    from ..interp.result import RunResult
     from ..interp.textures import Texture
     from ..ir import Declaration, Register
     from ..shader import Shader
@@ -142,7 +143,7 @@ def parse_constant(text: str) -> tuple[str, Any]:
     return name, tuple(nums)
 
 
-def load_array(path: str, what: str):
+def load_array(path: str, what: str) -> np.ndarray | dict[str, np.ndarray]:
     """A .npy array, a .npz's arrays by name, or an image (see ``ps2asm.files.reading``)."""
     return read_input(path, what)
 
@@ -196,9 +197,10 @@ def parse_texture(text: str, shader: Shader) -> tuple[str, Texture]:
         head, *opts = spec.split(":")
         if not head:
             raise UsageError(what, f"expected {name}=FILE[:filter[:address]], got {text!r}")
-        data = load_array(head, what)
-        if isinstance(data, dict):
+        loaded = load_array(head, what)
+        if isinstance(loaded, dict):
             raise UsageError(what, "a texture is one array: give a .npy or an image, not a .npz")
+        data = loaded
         if kind != "2d" and Path(head).suffix.lower() != ".npy":
             raise UsageError(what, f"{name} is declared dcl_{kind}: give a .npy of shape "
                                    f"{_SHAPES[kind]}")
@@ -388,7 +390,7 @@ OUTPUT_SUFFIXES = (".npz", ".npy", ".png")
 PNG_BAND_ROWS = 256  # rows converted at a time: float64 temporaries stay ~64 MB at 8192 wide
 
 
-def output_key(result) -> str:
+def output_key(result: RunResult) -> str:
     return "oC0" if "oC0" in result else ("oPos" if "oPos" in result else next(iter(result.keys())))
 
 
@@ -399,7 +401,7 @@ def check_output_argument(path: Path) -> None:
     check_output_path(path)
 
 
-def png_pixels(arr, killed):
+def png_pixels(arr: np.ndarray, killed: np.ndarray) -> np.ndarray:
     """RGBA8 of float colours (clamped, NaN -> 0, killed lanes 0), converted in row bands so
     the float64 temporaries stay small whatever the image size."""
     img = np.empty(arr.shape[:2] + (4,), np.uint8)
@@ -418,11 +420,12 @@ def png_pixels(arr, killed):
     return img
 
 
-def write_outputs(result, path: Path) -> None:
+def write_outputs(result: RunResult, path: Path) -> None:
     suffix = path.suffix.lower()
     if suffix == ".npz":
         with open_output(path) as fh:
-            np.savez(fh, killed=result.killed, **result.outputs)
+            # (numpy's stub types **kwds like its allow_pickle keyword: arrays are what it takes)
+            np.savez(fh, killed=result.killed, **result.outputs)  # type: ignore[arg-type]
         return
     key = output_key(result)
     if suffix == ".npy":
@@ -442,7 +445,7 @@ def write_outputs(result, path: Path) -> None:
     raise UsageError("-o", f"unsupported output type {path.suffix!r} (use .npz, .npy or .png)")
 
 
-def run_command(args) -> int:
+def run_command(args: argparse.Namespace) -> int:
     # every argument is checked before the run, so a bad one never follows a written -o
     if args.output:
         check_output_argument(Path(args.output))

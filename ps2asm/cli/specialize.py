@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..diagnostics import UsageError
 from ..files import write_stdout
 from ..passes.specialize import specialize
 from ..scene import load_scene
-from ..shader import load
+from ..shader import Shader, load
 
 
 def configure_specialize(p: argparse.ArgumentParser) -> None:
@@ -58,9 +59,10 @@ def _texture(text: str):
     return name.strip(), value.strip()
 
 
-def _from_scene(path, shader):
+def _from_scene(path: str, shader: Shader
+                ) -> tuple[dict[str, Any], str | None, dict[str, str]]:
     scene = load_scene(path)
-    stage = getattr(scene, "pixel" if shader.profile.is_pixel else "vertex", None)
+    stage = scene.pixel if shader.profile.is_pixel else scene.vertex
     constants = dict(getattr(stage, "constants", None) or {})
     consume = getattr(scene, "consume", None) if shader.profile.is_pixel else None
     # every scene texture is stored as RGBA8 (built-in atlases, PNG files): texels in [0, 1]
@@ -71,7 +73,9 @@ def _from_scene(path, shader):
 def specialize_command(args: argparse.Namespace) -> int:
     # ShaderError and UsageError reach ps2asm.cli.main, which prints them and exits 1
     shader = load(args.shader)
-    constants, consume, textures = {}, None, {}
+    constants: dict[str, Any] = {}
+    consume: str | None = None
+    textures: dict[str, str] = {}
     if args.scene:
         constants, consume, textures = _from_scene(args.scene, shader)
     for text in args.constant:

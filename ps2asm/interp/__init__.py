@@ -30,7 +30,7 @@ __all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
 # run's arguments (inputs.py checks every value and says what is wrong with it)
 RunInputs = dict[str, npt.ArrayLike]                      # "t0" / "c0" / "b0" -> values
 RunTextures = dict[str, Texture | np.ndarray | None]      # "s0" -> texture; None: unbound
-RunTrace = int | tuple[int, int] | list[Any]              # lane index, (x, y), or a list of them
+RunTrace = int | tuple[int, ...] | list[Any]             # lane index, (x, y), or a list of them
 
 _SCALAR_OUTPUTS = (RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT)
 
