@@ -8,6 +8,7 @@ the error of its outputs against the float64 reference (``errors.result_error``)
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,17 +19,26 @@ from ..scene.render import prepare
 from .engines import Engine, all_engines, engine_by_name, lanes_of, timed
 from .errors import headline, result_error
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, KeysView
+    from pathlib import Path
+
+    from ..interp.result import RunResult
+    from ..scene.config import Scene
+    from ..scene.render import PreparedScene
+    from ..shader import Shader
+
 REFERENCE = "interp ref"
 
 
 @dataclass
 class Workload:
     label: str
-    shader: object                       # a validated Shader
-    batches: list                        # one inputs dict per run (all engines see the same)
-    constants: dict = field(default_factory=dict)
-    textures: dict = field(default_factory=dict)
-    notes: list = field(default_factory=list)
+    shader: Shader                       # a validated Shader
+    batches: list[dict[str, Any]]        # one inputs dict per run (all engines see the same)
+    constants: dict[str, Any] = field(default_factory=dict)
+    textures: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
     gl_ok: bool = True                   # False: derivatives (mip maps) need image lanes
 
     @property
@@ -40,14 +50,16 @@ class Workload:
         return total
 
 
-def shader_workload(shader, inputs, constants=None, textures=None, label=None) -> Workload:
+def shader_workload(shader: Shader, inputs: dict[str, Any],
+                    constants: dict[str, Any] | None = None,
+                    textures: dict[str, Any] | None = None, label: str | None = None) -> Workload:
     mipmapped = any(getattr(t, "levels", 1) > 1 for t in (textures or {}).values()
                     if t is not None)
     return Workload(label or shader.filename, shader, [dict(inputs)], dict(constants or {}),
                     dict(textures or {}), gl_ok=not mipmapped)
 
 
-def scene_workload(path, view: str | None = None) -> Workload:
+def scene_workload(path: str | Path, view: str | None = None) -> Workload:
     """The scene's pixel shader (as written) on the rasterised inputs of ``view`` (a label
     such as '+15°', an index, or None/'all' for every view)."""
     scene = load_scene(path)
@@ -77,7 +89,8 @@ def scene_workload(path, view: str | None = None) -> Workload:
                     gl_ok=not mipmapped)
 
 
-def scene_pixel_inputs(scene, prepared, eye, *, image=False) -> dict:
+def scene_pixel_inputs(scene: Scene, prepared: PreparedScene, eye: Any, *,
+                       image: bool = False) -> dict[str, np.ndarray]:
     """The pixel shader's inputs for one view, as ``render_view_interp`` builds them: covered
     pixels as flat lanes (or the covered bounding box as an image)."""
     frags = rasterize_view(scene, prepared.vs, prepared.mesh, eye)
@@ -90,37 +103,39 @@ def scene_pixel_inputs(scene, prepared, eye, *, image=False) -> dict:
 @dataclass
 class FlatResult:
     """Per-batch RunResults joined as flat lanes: outputs (lanes, 4) and killed (lanes,)."""
-    outputs: dict
+    outputs: dict[str, np.ndarray]
     killed: np.ndarray
 
-    def __getitem__(self, name):
+    def __getitem__(self, name: str) -> np.ndarray:
         return self.outputs[name]
 
-    def keys(self):
+    def keys(self) -> KeysView[str]:
         return self.outputs.keys()
 
 
-def _flat(results) -> FlatResult:
+def _flat(results: list[RunResult]) -> FlatResult:
     return FlatResult({name: np.concatenate([np.asarray(r[name]).reshape(-1, 4)
                                              for r in results]) for name in results[0].keys()},
                       np.concatenate([np.asarray(r.killed).reshape(-1) for r in results]))
 
 
-def run_engine(engine: Engine, work: Workload, repeat: int):
+def run_engine(engine: Engine, work: Workload, repeat: int) -> tuple[FlatResult, float]:
     """(flat result, median seconds of a whole pass over the batches)."""
+    runner = engine.runner
+    assert runner is not None  # only available engines run (each has a runner)
     prepare = getattr(engine.runner, "prepare", None)
     if prepare is not None:
         prepare(work.shader, work.constants, work.textures)
 
-    def once():
-        return [engine.runner(work.shader, inputs, work.constants, work.textures)
+    def once() -> list[RunResult]:
+        return [runner(work.shader, inputs, work.constants, work.textures)
                 for inputs in work.batches]
     results, seconds = timed(once, repeat)
     return _flat(results), seconds
 
 
 def accuracy_report(work: Workload, engines: list[Engine] | None = None, *, repeat: int = 3,
-                    progress=None) -> dict:
+                    progress: Callable[[str], object] | None = None) -> dict[str, Any]:
     """Every engine's error against ``interp ref`` and its median time; a JSON-ready dict."""
     engines = engines if engines is not None else all_engines()
     ref_engine = next((e for e in engines if e.name == REFERENCE), None) or \
@@ -131,8 +146,8 @@ def accuracy_report(work: Workload, engines: list[Engine] | None = None, *, repe
     for engine in engines:
         if progress:
             progress(engine.name)
-        row = {"engine": engine.name, "family": engine.family, "precision": engine.precision,
-               "profile": engine.profile}
+        row: dict[str, Any] = {"engine": engine.name, "family": engine.family,
+                               "precision": engine.precision, "profile": engine.profile}
         why = engine.unavailable or (None if work.gl_ok or engine.family != "gl" else
                                      "needs derivatives (mip maps)")
         if why:
@@ -156,13 +171,16 @@ def accuracy_report(work: Workload, engines: list[Engine] | None = None, *, repe
             "reference": REFERENCE, "engines": rows}
 
 
-def compare_one(shader, inputs, constants, textures, args, result, elapsed,
-                against="ref") -> str:
+def compare_one(shader: Shader, inputs: dict[str, Any], constants: dict[str, Any] | None,
+                textures: dict[str, Any] | None, args: object, result: RunResult,
+                elapsed: float, against: str = "ref") -> str:
     """``ps2asm run --compare ENGINE``: the run's error against ENGINE and both run times."""
     engine = engine_by_name(str(against))
     if engine.unavailable:
         return f"compare: {engine.name} is unavailable here ({engine.unavailable})"
-    other, seconds = timed(lambda: engine.runner(shader, inputs, constants, textures), 1)
+    runner = engine.runner
+    assert runner is not None  # an available engine has a runner
+    other, seconds = timed(lambda: runner(shader, inputs, constants, textures), 1)
     errors = result_error(result, other)
     lanes = lanes_of(result)
     this = f"interp {result.precision}" + (f", profile {result.profile}"

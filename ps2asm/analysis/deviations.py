@@ -3,12 +3,37 @@
 that fed it."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Protocol
+
 import numpy as np
 
 from ..ir import TEXTURE_LOOKUPS
 from .frames import LOOKUP_OFFSETS, CoordinateProbe, exact_fraction, exact_frame, selected, window
 from .origins import ExactReplay, describe, signature
 
+if TYPE_CHECKING:
+    from collections.abc import Collection
+
+    from ..numerics.formats import Format
+    from ..shader import Shader
+
+
+
+# What the tracer reads of stability.Case and stability.SweepResult (stability imports this).
+class Case(Protocol):
+    @property
+    def label(self) -> str: ...
+    @property
+    def precision(self) -> str | None: ...
+    @property
+    def profile(self) -> str | None: ...
+    @property
+    def fmt(self) -> Format | str: ...
+
+
+class SweepResult(Protocol):
+    @property
+    def examples(self) -> dict[str, Any]: ...  # category -> lane indices
 
 def _wrong_lookup(lookups, lane, dp, f, n, blend, offsets, case, stray: bool):
     """(index, frame, exact frame) of the first lookup the exact output uses whose frame is
@@ -29,8 +54,10 @@ def _wrong_lookup(lookups, lane, dp, f, n, blend, offsets, case, stray: bool):
     return None, None, None
 
 
-def trace_kinds(kinds: dict, shader, res, dp, uv, n, blend, case, lookups,
-                categories=("stray", "boundary")) -> None:
+def trace_kinds(kinds: dict[tuple[str, str], dict[str, Any]], shader: Shader, res: SweepResult,
+                dp: np.ndarray, uv: tuple[float, ...], n: int, blend: float, case: Case,
+                lookups: list[np.ndarray],
+                categories: Collection[str] = ("stray", "boundary")) -> None:
     """Add the deviation kinds of ``res``'s example lanes (of ``categories``) to ``kinds``
     (keyed by (category, signature))."""
     lanes = [(cat, int(i)) for cat, idx in res.examples.items() if cat in categories
@@ -45,6 +72,7 @@ def trace_kinds(kinds: dict, shader, res, dp, uv, n, blend, case, lookups,
                      precision=case.precision, profile=case.profile,
                      trace=list(range(pick.size)))
     fmt = case.fmt if not isinstance(case.fmt, str) else "fp32"
+    assert run.trace is not None  # the lanes were traced
     for t, (category, lane) in enumerate(lanes):
         records = [r for r in run.trace if r.lane == t]
         f = float(exact_fraction(dp[lane:lane + 1], n)[0])

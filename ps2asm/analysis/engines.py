@@ -11,6 +11,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -20,7 +21,11 @@ from ..numerics import PROFILES
 from ..passes import specialize
 from ..shader import from_program
 
+if TYPE_CHECKING:
+    from ..interp.result import RunResult
+
 FORMAT_NAMES = ("ref", "fp32", "fp24", "fp16")
+T = TypeVar("T")
 GL_TARGET = "glsl450"  # the target meant to be bit-identical to the interpreter (precise)
 
 
@@ -30,9 +35,9 @@ class Engine:
     family: str                      # "interp" | "interp-specialized" | "gl"
     precision: str | None = None     # interpreter precision / GL emulation
     profile: str | None = None
-    runner: Callable | None = None   # (shader, inputs, constants, textures) -> RunResult
+    runner: Callable[..., Any] | None = None  # (shader, inputs, constants, textures) -> result
     unavailable: str | None = None   # why it cannot run here
-    notes: list = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
 
 def _interp(precision=None, profile=None):
@@ -68,7 +73,7 @@ def _specialized(constants_key):
                         constants=constants,
                         textures={k: v for k, v in (textures or {}).items() if k in samplers},
                         precision="fp32")
-    run.prepare = prepare
+    setattr(run, "prepare", prepare)  # noqa: B010 - accuracy.run_engine looks for it
     return run
 
 
@@ -106,7 +111,7 @@ def all_engines(*, gl: bool = True, specialized: bool = True) -> list[Engine]:
     return out
 
 
-def engine_by_name(name: str, **kw) -> Engine:
+def engine_by_name(name: str, **kw: bool) -> Engine:
     """An engine by its table name, or by a short name: ref/fp32/fp24/fp16, a profile name,
     'gl', 'gl-fp16', 'gl-fp24', 'specialized'."""
     short = {p: f"interp {p}" for p in FORMAT_NAMES}
@@ -122,11 +127,12 @@ def engine_by_name(name: str, **kw) -> Engine:
                                f"{', '.join(short)}")
 
 
-def timed(fn, repeat: int):
+def timed(fn: Callable[[], T], repeat: int) -> tuple[T, float]:
     """(last result, median seconds) of ``repeat`` calls of ``fn()``."""
     if not (isinstance(repeat, int) and repeat >= 1):
         raise UsageError("repeat", f"must be a positive integer, got {repeat!r}")
-    times, result = [], None
+    times: list[float] = []
+    result: Any = None
     for _ in range(repeat):
         t0 = time.perf_counter()
         result = fn()
@@ -134,5 +140,5 @@ def timed(fn, repeat: int):
     return result, statistics.median(times)
 
 
-def lanes_of(result) -> int:
+def lanes_of(result: RunResult | Any) -> int:  # anything with a killed mask
     return int(np.asarray(result.killed).size)

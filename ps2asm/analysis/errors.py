@@ -2,11 +2,29 @@
 colour outputs, 8-bit steps of an A8R8G8B8 render target."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, Protocol
+
 import numpy as np
 
 from ..numerics.ulp import NAN_DISTANCE, ulp_distance
 
+if TYPE_CHECKING:
+    from collections.abc import Collection, KeysView
+
+    import numpy.typing as npt
+
 COLOUR_PREFIX = "oC"
+
+
+class Outputs(Protocol):
+    """A run's outputs as ``result_error`` reads them (a RunResult, or flat lanes of several)."""
+
+    @property
+    def outputs(self) -> dict[str, np.ndarray]: ...
+    @property
+    def killed(self) -> np.ndarray: ...
+    def keys(self) -> KeysView[str]: ...
+    def __getitem__(self, name: str) -> np.ndarray: ...
 
 
 def quantize8(values: np.ndarray) -> np.ndarray:
@@ -15,7 +33,7 @@ def quantize8(values: np.ndarray) -> np.ndarray:
     return np.floor(np.clip(v, 0.0, 1.0) * 255.0 + 0.5).astype(np.int64)
 
 
-def _summary(values: np.ndarray) -> dict:
+def _summary(values: np.ndarray) -> dict[str, float]:
     if values.size == 0:
         return {"max": 0.0, "mean": 0.0, "p99": 0.0}
     v = values.astype(np.float64)
@@ -23,7 +41,8 @@ def _summary(values: np.ndarray) -> dict:
             "p99": float(np.percentile(v, 99))}
 
 
-def output_error(actual, reference, *, colour: bool, mask=None) -> dict:
+def output_error(actual: npt.ArrayLike, reference: npt.ArrayLike, *, colour: bool,
+                 mask: np.ndarray | None = None) -> dict[str, Any]:
     """Statistics of ``actual`` against ``reference`` (same shape), over the lanes in ``mask``.
 
     ``abs``: |actual - reference| in output units; ``ulp_fp32``: the fp32 ULP distance (both
@@ -47,7 +66,7 @@ def output_error(actual, reference, *, colour: bool, mask=None) -> dict:
     diff = np.where(np.isnan(diff), np.inf, diff)  # inf - inf: an infinite error
     ulps = ulp_distance(a[keep], r[keep], "fp32")
     ulps = np.where(ulps == NAN_DISTANCE, np.uint64(0), ulps)
-    out = {"components": int(a.size), "nan_mismatch": int(mismatch.sum()),
+    out: dict[str, Any] = {"components": int(a.size), "nan_mismatch": int(mismatch.sum()),
            "abs": _summary(diff), "ulp_fp32": _summary(ulps.astype(np.float64))}
     if colour:
         steps = np.abs(quantize8(a[keep | both_nan]) - quantize8(r[keep | both_nan]))
@@ -55,7 +74,8 @@ def output_error(actual, reference, *, colour: bool, mask=None) -> dict:
     return out
 
 
-def result_error(result, reference, outputs=None) -> dict:
+def result_error(result: Outputs, reference: Outputs,
+                 outputs: Collection[str] | None = None) -> dict[str, dict[str, Any]]:
     """``output_error`` for each output register both runs wrote (lanes killed in either run
     are left out); ``outputs`` restricts the registers."""
     names = [n for n in sorted(reference.keys()) if n in result.outputs]
@@ -67,9 +87,9 @@ def result_error(result, reference, outputs=None) -> dict:
             for name in names}
 
 
-def headline(errors: dict) -> dict:
+def headline(errors: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """The worst figures over all outputs (what a table row shows)."""
-    head = {"abs": {"max": 0.0, "mean": 0.0, "p99": 0.0},
+    head: dict[str, Any] = {"abs": {"max": 0.0, "mean": 0.0, "p99": 0.0},
             "ulp_fp32": {"max": 0.0, "mean": 0.0, "p99": 0.0}, "nan_mismatch": 0}
     for err in errors.values():
         head["nan_mismatch"] += err["nan_mismatch"]

@@ -7,10 +7,17 @@ oC0 holds: ``ok`` (finite, in [0, 1]), ``out`` (finite, outside [0, 1]), ``inf``
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from .frames import CoordinateProbe, selected
 from .stability import cases, count_lookups
+
+if TYPE_CHECKING:
+    from collections.abc import Collection
+
+    from ..shader import Shader
 
 F32 = np.finfo(np.float32)
 ONE_BELOW = float(np.nextafter(np.float32(1), np.float32(0)))
@@ -55,15 +62,16 @@ def _run(shader, case, t0, t1, n, blend, texture=None, c0=None):
     return [f"{'-' if f < 0 else f} {k}" for f, k in zip(frames, kinds)]
 
 
-def extreme_cases(shader, case_labels=None) -> dict:
+def extreme_cases(shader: Shader, case_labels: Collection[str] | None = None) -> dict[str, Any]:
     """Tables of cells: {table: {"rows": [...], "columns": [...], "cells": [[...]]}}."""
     chosen = [c for c in cases() if case_labels is None or c.label in case_labels]
     cols = [c.label for c in chosen]
-    tables = {}
+    tables: dict[str, dict[str, Any]] = {}
     names = [n for n, _ in SPECIAL_VALUES]
     vals = [v for _, v in SPECIAL_VALUES]
     # DP at the edges, uv inside, N = 3, blend 0 and 1
-    rows, cells = [], [[] for _ in chosen]
+    rows: list[str] = []
+    cells: list[list[str]] = [[] for _ in chosen]
     for blend in (0.0, 1.0):
         rows += [f"DP={nm} blend={blend:g}" for nm in names]
         for i, case in enumerate(chosen):
@@ -83,7 +91,8 @@ def extreme_cases(shader, case_labels=None) -> dict:
             cells[i] += _run(shader, case, [[0.5, 0.5]] * len(dps), [d for _, d in dps], n, 1.0)
     tables["N (uv=0.5, blend=1)"] = _table(rows, cols, cells)
     # constants and texels at the limits of the formats
-    limits = [("c0.x=0", {"c0": (0.0, 0, 0, 0)}), ("c0.x=-3", {"c0": (-3.0, 0, 0, 0)}),
+    limits: list[tuple[str, dict[str, Any]]] = [
+              ("c0.x=0", {"c0": (0.0, 0, 0, 0)}), ("c0.x=-3", {"c0": (-3.0, 0, 0, 0)}),
               ("c0.x=65504 (fp16 max)", {"c0": (65504.0, 0, 0, 0)}),
               ("c0.x=FLT_MAX", {"c0": (float(F32.max), 0, 0, 0)}),
               ("c0.x=inf", {"c0": (np.inf, 0, 0, 0)}), ("c0.x=NaN", {"c0": (np.nan, 0, 0, 0)}),

@@ -4,6 +4,7 @@ read, and a sampler that records those coordinates."""
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from ..interp.textures import Texture
 from ..numerics.formats import Format
@@ -17,12 +18,13 @@ class CoordinateProbe(Texture):
     """A texture that records the coordinates of every lookup (in call order) and samples a
     tiny constant texel, so the run's cost is the shader's, not the atlas's."""
 
-    def __init__(self, data=None):
+    def __init__(self, data: np.ndarray | None = None) -> None:
         super().__init__(np.zeros((2, 2, 4), np.float32) if data is None else data,
                          address="clamp")
         self.calls: list[np.ndarray] = []
 
-    def sample(self, coords, lod=None, out_dtype=np.float32):
+    def sample(self, coords: npt.ArrayLike, lod: npt.ArrayLike | None = None,
+               out_dtype: npt.DTypeLike = np.float32) -> np.ndarray:
         self.calls.append(np.array(coords, np.float64))
         return super().sample(coords, lod=lod, out_dtype=out_dtype)
 

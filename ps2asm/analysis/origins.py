@@ -17,11 +17,19 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..ir import MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role, components_read
 from ..numerics.ulp import ulp_of
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from ..interp.trace import TraceRecord
+    from ..numerics.formats import Format
+    from ..shader import Shader
 
 INPUT_STEP = -1  # pseudo step of a register nobody wrote (input, constant)
 
@@ -37,8 +45,11 @@ def _frac(v):
 REPLAY: dict[Opcode, Callable[[list], Fraction | None]] = {}
 
 
-def replay(*opcodes: Opcode):
-    def register(fn):
+Rule = Callable[[list[Any]], Fraction | None]
+
+
+def replay(*opcodes: Opcode) -> Callable[[Rule], Rule]:
+    def register(fn: Rule) -> Rule:
         for op in opcodes:
             if op in REPLAY:
                 raise RuntimeError(f"two replay rules for {op}")
@@ -103,11 +114,12 @@ class ExactReplay:
     """Replays one lane's trace records; ``values[(step, comp)]`` are Deviation entries and
     ``deps[(step, comp)]`` the (step, comp) pairs each one read."""
 
-    def __init__(self, shader, records, inputs: dict, constants: dict, fmt):
+    def __init__(self, shader: Shader, records: Iterable[TraceRecord], inputs: dict[str, Any],
+                 constants: dict[str, Any], fmt: Format | str) -> None:
         self.program = shader.program
         self.fmt = fmt
-        self.exact = {}          # (register name, comp) -> Fraction
-        self.writer = {}         # (register name, comp) -> (step, comp)
+        self.exact: dict[tuple[str, int], Fraction | None] = {}  # (register name, comp) ->
+        self.writer: dict[tuple[str, int], tuple[int, int]] = {}  # ... -> (step, comp)
         self.values: dict = {}
         self.deps: dict = {}
         self.loads: dict = {}    # (register, comp) -> Deviation of an inexact load
@@ -127,6 +139,7 @@ class ExactReplay:
     def _read(self, rec, i, src, reg_comp):
         """Exact value of a source component (negate applied) and its (step, comp) origin."""
         key = (str(src.register), reg_comp)
+        origin: tuple[int, Any]  # (step, comp), or (INPUT_STEP, register key)
         if key in self.writer:
             origin = self.writer[key]
         else:
@@ -183,7 +196,7 @@ class ExactReplay:
             self.writer[(str(ins.dst.register), c)] = (rec.step, c)
 
     # -- analysis ------------------------------------------------------------------------
-    def cone(self, roots) -> list:
+    def cone(self, roots: Iterable[tuple[int, Any]]) -> list[tuple[int, Any]]:
         """Every (step, comp) the roots depend on, roots included, in step order."""
         seen, todo = set(), list(roots)
         while todo:
@@ -203,7 +216,8 @@ class ExactReplay:
         return abs(d.deviation) >= 1 / (4 * n) and \
             abs(d.deviation) > 4 * float(ulp_of(np.float64(scale), self.fmt))
 
-    def explain(self, roots, n: float):
+    def explain(self, roots: Iterable[tuple[int, Any]], n: float
+                ) -> tuple[Deviation | None, list[Deviation]]:
         """(first jump in the roots' cone, its origins) or (None, []) when nothing jumps."""
         jump = next((self.values[k] for k in self.cone(roots)
                      if self.is_jump(self.values[k], n)), None)
@@ -252,7 +266,7 @@ def describe(d: Deviation) -> str:
     return f"{d.text}{where} .{comp} {sense} exact"
 
 
-def signature(jump: Deviation | None, origins) -> str:
+def signature(jump: Deviation | None, origins: list[Deviation]) -> str:
     """One line naming a kind of deviation: the jump and the roundings feeding it."""
     if jump is None:
         return "no jump"

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,7 +28,8 @@ PANELS = (("ulp_fp32", "p99", "p99 error, fp32 ULPs"),
           ("abs", "mean", "mean |error|, output units"))
 
 
-def error_vs_time(report: dict, path, *, panels=PANELS) -> Path:
+def error_vs_time(report: dict[str, Any], path: str | Path, *,
+                  panels: tuple[tuple[str, str, str], ...] = PANELS) -> Path:
     """Log-log scatter of error against seconds per megapixel, one labelled point per engine,
     one panel per (metric, statistic); an exact engine sits on the panel's floor line."""
     plt = _pyplot()
@@ -58,7 +60,8 @@ def error_vs_time(report: dict, path, *, panels=PANELS) -> Path:
     return path
 
 
-def stability_heatmap(sweeps: list[dict], path, *, key: str = "wrong") -> Path:
+def stability_heatmap(sweeps: list[dict[str, Any]], path: str | Path, *,
+                      key: str = "wrong") -> Path:
     """N x (format/profile) grid per shader (and blend), coloured by the lane count ``key``
     (log scale), each cell labelled with its count (and its stray count after a slash)."""
     plt = _pyplot()

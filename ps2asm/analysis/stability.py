@@ -25,8 +25,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..diagnostics import UsageError
 from ..ir import TEXTURE_LOOKUPS
@@ -42,12 +44,18 @@ from .frames import (
     window,
 )
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from ..numerics.formats import Format
+    from ..shader import Shader
+
 ATLAS_TEXELS = 1024
 FORMATS = ("ref", "fp32", "fp24", "fp16")
 
 
 # -- float32 grid --------------------------------------------------------------------------
-def _ordered(x: np.ndarray) -> np.ndarray:
+def _ordered(x: npt.ArrayLike) -> np.ndarray:
     """float32 -> int64 such that adjacent floats differ by 1 and -0 == +0."""
     b = np.asarray(x, np.float32).view(np.int32).astype(np.int64)
     return np.where(b < 0, -(b & 0x7FFFFFFF), b)
@@ -65,7 +73,7 @@ def boundaries(n: int) -> list[Fraction]:
                   {Fraction(j, n) for j in range(n + 1)})
 
 
-def sweep_values(n: int, half_width: int):
+def sweep_values(n: int, half_width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(DP float32 lanes, boundary index per lane, ULP offset per lane from the float32 nearest
     the boundary): every float32 within +-half_width ULPs of every boundary."""
     dps, which, offs = [], [], []
@@ -84,7 +92,7 @@ class Case:
     label: str                  # column name: a format or a profile
     precision: str | None
     profile: str | None
-    fmt: object                 # the full register Format (for ULP windows), or "ref"
+    fmt: Format | str           # the full register Format (for ULP windows), or "ref"
 
 
 def cases() -> list[Case]:
@@ -109,13 +117,14 @@ class SweepResult:
     uv_error_texels: float
     examples: dict = field(default_factory=dict)  # kind -> lane indices (wrong, stray)
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         d = dict(self.__dict__)
         d["examples"] = {k: [int(i) for i in v] for k, v in self.examples.items()}
         return d
 
 
-def run_probe(shader, dp, uv, n, blend, case: Case):
+def run_probe(shader: Shader, dp: np.ndarray, uv: tuple[float, ...], n: int, blend: float,
+              case: Case) -> list[np.ndarray]:
     """Lookup coordinates [(lanes, 2)] per texld of one interpreter run over ``dp``."""
     probe = CoordinateProbe()
     texlds = count_lookups(shader)
@@ -127,7 +136,7 @@ def run_probe(shader, dp, uv, n, blend, case: Case):
     return probe.lookups(texlds, dp.size)
 
 
-def count_lookups(shader) -> int:
+def count_lookups(shader: Shader) -> int:
     count = sum(1 for ins in shader.program.instructions if ins.opcode in TEXTURE_LOOKUPS)
     if count != len(LOOKUP_OFFSETS):
         raise UsageError("shader", f"the stability sweep needs the hologram contract's "
@@ -136,7 +145,8 @@ def count_lookups(shader) -> int:
     return count
 
 
-def classify(lookups, dp, which, offsets, uv, n, blend, case: Case, half_width: int,
+def classify(lookups: list[np.ndarray], dp: np.ndarray, which: np.ndarray, offsets: np.ndarray,
+             uv: tuple[float, ...], n: int, blend: float, case: Case, half_width: int,
              keep_examples: int = 3) -> SweepResult:
     f = exact_fraction(dp, n)
     w = window(dp, case.fmt)
@@ -186,11 +196,11 @@ def _spread(idx: np.ndarray, count: int) -> np.ndarray:
 
 @dataclass
 class SweepConfig:
-    ns: tuple = tuple(range(2, 17))
-    blends: tuple = (0.0, 1.0)
+    ns: tuple[int, ...] = tuple(range(2, 17))
+    blends: tuple[float, ...] = (0.0, 1.0)
     half_width: int = 64
-    uv: tuple = (0.5, 0.5)
-    case_labels: tuple | None = None      # None: every format and profile
+    uv: tuple[float, ...] = (0.5, 0.5)
+    case_labels: tuple[str, ...] | None = None      # None: every format and profile
     traces_per_case: int = 3              # N values per case whose wrong lanes are traced
 
     @classmethod
@@ -198,7 +208,8 @@ class SweepConfig:
         return cls(ns=(2, 3, 5, 7, 12, 16), half_width=8, traces_per_case=1)
 
 
-def sweep(shader, config: SweepConfig | None = None, progress=None) -> dict:
+def sweep(shader: Shader, config: SweepConfig | None = None,
+          progress: Callable[[str], object] | None = None) -> dict[str, Any]:
     """The whole stiff-case sweep of one shader: results per (N, blend, case) and the kinds of
     deviation the traces found."""
     config = config or SweepConfig()
@@ -206,8 +217,10 @@ def sweep(shader, config: SweepConfig | None = None, progress=None) -> dict:
     if not chosen:
         raise UsageError("cases", f"no such format or profile: {config.case_labels}")
     uv = tuple(float(x) for x in config.uv)
-    results, kinds = [], {}
-    traced = {}  # (case, blend, category) -> N values traced so far
+    results: list[SweepResult] = []
+    kinds: dict[tuple[str, str], dict[str, Any]] = {}
+    # (case, blend, category) -> N values traced so far
+    traced: dict[tuple[str, float, str], int] = {}
     for n in config.ns:
         dp, which, offsets = sweep_values(n, config.half_width)
         for case in chosen:

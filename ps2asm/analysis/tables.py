@@ -1,7 +1,9 @@
 """The reports as rich tables (console) and as Markdown (README), from their JSON dicts."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from ..diagnostics import plural
 
@@ -34,7 +36,7 @@ def accuracy_rows(report: dict) -> list[list[str]]:
     return rows
 
 
-def accuracy_rich(report: dict):
+def accuracy_rich(report: dict[str, Any]) -> Any:  # a rich Table
     from rich.table import Table
     t = Table(title=f"error against interp ref, and run time: {report['workload']} "
                     f"({report['lanes']} lanes, median of {report['repeat']})",
@@ -46,7 +48,8 @@ def accuracy_rich(report: dict):
     return t
 
 
-def markdown(columns, rows, left=(0,)) -> str:
+def markdown(columns: Sequence[str], rows: Sequence[Sequence[str]],
+             left: Sequence[int] = (0,)) -> str:
     lines = ["| " + " | ".join(columns) + " |",
              "|" + "|".join("---" if i in left else "---:" for i in range(len(columns))) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -60,7 +63,7 @@ def accuracy_markdown(report: dict) -> str:
 # -- stability -------------------------------------------------------------------------------
 def stability_summary(sweep: dict) -> dict:
     """Per (case, blend): lanes, wrong, stray, widest seam, largest uv error, N with wrong."""
-    out = {}
+    out: dict[tuple[str, float], dict[str, Any]] = {}
     for r in sweep["results"]:
         key = (r["case"], r["blend"])
         s = out.setdefault(key, {"lanes": 0, "wrong": 0, "stray": 0, "seam": 0, "uv": 0.0,
@@ -93,7 +96,7 @@ def stability_rows(sweep: dict) -> list[list[str]]:
     return rows
 
 
-def stability_rich(sweep: dict):
+def stability_rich(sweep: dict[str, Any]) -> Any:  # a rich Table
     from rich.table import Table
     cfg = sweep["config"]
     total = sum(r["lanes"] for r in sweep["results"])
@@ -110,7 +113,7 @@ def stability_rich(sweep: dict):
     return t
 
 
-def kinds_rich(sweep: dict):
+def kinds_rich(sweep: dict[str, Any]) -> Any:  # a rich Table
     from rich.table import Table
     t = Table(title=f"kinds of deviation (traced lanes, exact replay): {sweep['shader']}")
     for c in ("category", "lanes", "where the deviation appears", "seen at", "example"):

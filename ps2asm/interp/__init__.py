@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from ..diagnostics import UsageError
 from ..ir import Program, RegisterFile, require
@@ -22,14 +21,15 @@ from .engine import Plan
 from .inputs import Shader, check_arguments
 from .lanes import quantise_target
 from .result import RunResult
-from .textures import Texture
 from .trace import Tracer, TraceRecord, format_trace
 
 __all__ = ["run", "RunResult", "TraceRecord", "format_trace", "resolve_profile"]
 
 # run's arguments (inputs.py checks every value and says what is wrong with it)
-RunInputs = dict[str, npt.ArrayLike]                      # "t0" / "c0" / "b0" -> values
-RunTextures = dict[str, Texture | np.ndarray | None]      # "s0" -> texture; None: unbound
+# (dicts, as inputs.py checks; their values are typed Any because a dict is invariant: a
+# dict[str, np.ndarray] would not pass as a dict[str, ArrayLike])
+RunInputs = dict[str, Any]         # "t0" / "c0" / "b0" -> an array, numbers or a bool
+RunTextures = dict[str, Any]       # "s0" -> a Texture or an ndarray; None: unbound
 RunTrace = int | tuple[int, ...] | list[Any]             # lane index, (x, y), or a list of them
 
 _SCALAR_OUTPUTS = (RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT, RegisterFile.POINT_SIZE_OUT)
