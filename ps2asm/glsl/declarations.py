@@ -3,6 +3,7 @@ the interface description that goes with them."""
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 from ..diagnostics import Span
 from ..ir import Register, RegisterFile, SamplerType
@@ -13,6 +14,7 @@ from .interface import (
     ConstantArray,
     ExtraUniform,
     Interface,
+    NamedConstant,
     SamplerBinding,
     StageInput,
     StageOutput,
@@ -175,6 +177,11 @@ def assemble(em: EmitterView, main_rows: list[Row]) -> GlslModule:
                           tuple(constants), tuple(baked), tuple(samplers), tuple(inputs),
                           tuple(outputs), tuple(extra), em.emulate, em.numerics_name,
                           tuple(notes))
+    table = em.shader.constant_table
+    if table is not None:
+        named = tuple(NamedConstant(c.name, c.register, c.register_count,
+                                    interface.name_of(c.register)) for c in table.constants)
+        interface = replace(interface, named_constants=named)
     return GlslModule(source, interface, stage, t.name, line_map, spans, em.filename)
 
 

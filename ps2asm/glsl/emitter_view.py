@@ -9,6 +9,7 @@ from typing import NoReturn, Protocol
 
 from ..ir import Definition, Instruction, Program, Register, SamplerType
 from ..numerics import Format, HardwareProfile
+from ..shader import Shader
 from ..validate.info import ProgramInfo
 from .resources import Resources
 from .targets import Target
@@ -19,6 +20,7 @@ class EmitterView(Protocol):
     numerics: HardwareProfile
     full_format: Format | None  # None: float32, no rounding
     filename: str
+    shader: Shader
     program: Program
     info: ProgramInfo
     res: Resources

@@ -70,6 +70,17 @@ class ExtraUniform:
 
 
 @dataclass(frozen=True)
+class NamedConstant:
+    """A constant the shader's CTAB names: ``g_fTime`` is c2 (one register), ``g_mWorld``
+    c4-c7; ``glsl`` is the first register's GLSL expression (None when baked or unused)."""
+
+    name: str
+    register: str
+    register_count: int
+    glsl: str | None
+
+
+@dataclass(frozen=True)
 class Interface:
     stage: str  # 'vertex' | 'fragment'
     target: str  # 'glsl110' | 'glsl330' | 'glsl450' | 'es100' | 'es300'
@@ -84,6 +95,7 @@ class Interface:
     emulate: str | None = None  # 'fp16' | 'fp24' when rounding is emulated
     numerics_profile: str = "ieee"
     notes: tuple[str, ...] = field(default=())
+    named_constants: tuple[NamedConstant, ...] = ()  # from the CTAB, when the shader has one
 
     def register_of(self, glsl_name: str) -> str | None:
         """DX9 register (or constant file letter) behind a GLSL name, None if not ours."""
@@ -94,7 +106,11 @@ class Interface:
         return None
 
     def name_of(self, register: str) -> str | None:
-        """GLSL expression for a register: 'ps_c[3]' for c3 (None when baked or unused)."""
+        """GLSL expression for a register: 'ps_c[3]' for c3 (None when baked or unused); a
+        CTAB name (``g_fTime``) stands for its first register."""
+        for named in self.named_constants:
+            if named.name == register:
+                register = named.register
         bound: tuple[SamplerBinding | StageInput | StageOutput, ...] = (
             *self.samplers, *self.inputs, *self.outputs)
         for item in bound:

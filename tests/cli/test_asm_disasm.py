@@ -104,3 +104,19 @@ def test_run_takes_ctab_names(tmp_path, capsys):
     assert main(["run", str(cso), "-c", "c2=1.5,0.25"]) == 0
     assert capsys.readouterr().out.splitlines()[1:] == by_name
     assert "1.5" in "\n".join(by_name) and "0.25" in "\n".join(by_name)
+
+
+def test_the_interface_json_names_ctab_constants(tmp_path, capsys):
+    import ps2asm
+    from ps2asm.bytecode.ctab import Constant, ConstantTable
+
+    shader = ps2asm.parse("ps_2_0\nmov oC0, c2\n")
+    table = ConstantTable((Constant("g_fTime", "float4", 2, 1, "scalar", "float", 1, 1),))
+    cso = tmp_path / "time.pso"
+    cso.write_bytes(shader.to_bytecode(ctab=table))
+    assert main(["glsl", str(cso), "--target", "glsl330", "--interface"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["named_constants"] == [
+        {"name": "g_fTime", "register": "c2", "register_count": 1, "glsl": "ps_c[2]"}]
+    from ps2asm.glsl import emit
+    assert emit(ps2asm.load(cso)).interface.name_of("g_fTime") == "ps_c[2]"
