@@ -40,8 +40,9 @@ def parsed_or_skip(text: str, name: str) -> ps2asm.Shader:
     try:
         return ps2asm.parse(text, name, validate=False)
     except ShaderError as exc:
-        if any(d.rule == "unsupported-profile" for d in exc.diagnostics):
-            pytest.skip(f"the front end does not read this model yet: {exc.diagnostics[0].message}")
+        rules = {d.rule for d in exc.diagnostics}
+        if rules & {"unsupported-profile", "preprocessor"}:  # models / #directives to come
+            pytest.skip(f"the front end does not read this yet: {exc.diagnostics[0].message}")
         raise
 
 

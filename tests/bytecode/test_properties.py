@@ -10,14 +10,25 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ps2asm
-from ps2asm.diagnostics import ShaderError
-from ps2asm.ir import Profile, supports
+from ps2asm.diagnostics import ShaderError, UsageError
+from ps2asm.ir import Profile
 from ps2asm.testing.strategies import programs
 
 DATA = Path(__file__).resolve().parents[1] / "conformance"
 SEEDS = [[int(w, 16) for w in v["dwords"]] for v in json.loads(
     (DATA / "wine_asm" / "cases.json").read_text("utf-8"))["assemble"]]
-DRAWN_PROFILES = [p.value for p in Profile if supports("validator", p)]
+
+
+def _drawn(profile: Profile) -> bool:
+    """Whether ``programs`` draws this profile yet (it grows with the front end)."""
+    try:
+        programs(profile)
+    except UsageError:
+        return False
+    return True
+
+
+DRAWN_PROFILES = [p.value for p in Profile if _drawn(p)]
 
 
 @pytest.mark.parametrize("profile", DRAWN_PROFILES)
