@@ -24,11 +24,14 @@ import math
 import re
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .diagnostics import UsageError
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 MAX_FRAMES_PER_SIDE = 16
 LABEL_REGION = (0.0, 0.0, 0.5, 0.4)  # fractions (x0, y0, x1, y1) of a frame holding the label
@@ -70,8 +73,7 @@ def _rotation(angle: float) -> np.ndarray:
     return turn
 
 
-# a PIL image: PIL is imported only when a frame is drawn (tests/test_layers.py), so not named
-def _draw_frame(k: int, n: int, width: int, height: int) -> Any:
+def _draw_frame(k: int, n: int, width: int, height: int) -> Image.Image:
     from PIL import Image, ImageDraw, ImageFont
 
     img = Image.new("RGB", (width, height), frame_colour(k, n))
