@@ -8,7 +8,8 @@ overruns, an unknown opcode or register type) raises ShaderError located at the 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 from ..diagnostics import Diagnostic, ShaderError
 from ..ir import (
@@ -317,7 +318,8 @@ class _Reader:
             if "relative" not in Dst.__dataclass_fields__:
                 raise self.fail("relative addressing of a destination is not in the IR yet",
                                 "bytecode-unsupported", at)
-            dst = Dst(register, dst.mask, relative=relative)  # type: ignore[call-arg]
+            changes: dict[str, Any] = {"relative": relative}  # a field the SM3 front end adds
+            dst = replace(dst, **changes)
         return (dst, bool(modifiers & T.SATURATE), bool(modifiers & T.PARTIAL),
                 bool(modifiers & T.CENTROID), shift)
 
