@@ -137,9 +137,10 @@ def profile_limits(profile: str, caps: Caps2x | None = None) -> ProfileLimits:
 # Which engines handle which profiles today.  An engine asked for another one says so with
 # ``unsupported_message`` instead of failing somewhere inside.
 SM2 = frozenset({P.VS_2_0, P.PS_2_0})
+SM1 = frozenset({P.VS_1_1, P.PS_1_1, P.PS_1_2, P.PS_1_3, P.PS_1_4})
 ENGINE_SUPPORT: dict[str, frozenset[Profile]] = {
-    "parser": SM2,
-    "validator": SM2,
+    "parser": SM2 | SM1,
+    "validator": SM2 | SM1,
     "interpreter": SM2,
     "glsl": SM2,
     "bytecode": frozenset(),

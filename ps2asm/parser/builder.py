@@ -9,7 +9,7 @@ every bad statement.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from lark import Token, Transformer, v_args
 
@@ -31,7 +31,10 @@ from ..ir import (
     Swizzle,
     WriteMask,
 )
+from ..ir.profiles import ENGINE_SUPPORT
+from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES, SourceModifier
 from .names import (
+    WordPart,
     WordProblem,
     declaration_suffix,
     instruction_modifiers,
@@ -42,6 +45,12 @@ from .names import (
 )
 from .numbers import float32_value, integer_value, is_integer_literal
 
+_SHIFTS = {suffix: value for value, suffix in SHIFT_SUFFIXES.items()}
+# SM1 source-register suffixes (``r0_bx2``, ``t1_dz``; ``_db``/``_da`` are ps_1_4 aliases);
+# which profile allows which is the validator's rule (validate/sm1.py)
+_SOURCE_SUFFIXES = {**{m.value: m for m in SourceModifier
+                       if m not in (SourceModifier.NONE, SourceModifier.COMPLEMENT)},
+                    **MODIFIER_ALIASES}
 _ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
 
 
@@ -90,6 +99,16 @@ class ProgramBuilder(Transformer):
         self.source = source
         self.diagnostics: list[Diagnostic] = []
         self.base = 0  # offset of the parsed line in the source (parse.py parses line by line)
+        self.profile: Profile | None = None  # set by parse.py once the version line is read
+
+    @property
+    def _sm1(self) -> bool:
+        """Whether the program is vs_1_1 or ps_1_x (the SM1 statement forms apply)."""
+        return self.profile is not None and self.profile.major == 1
+
+    @property
+    def _ps1(self) -> bool:
+        return self._sm1 and self.profile is not None and self.profile.is_pixel
 
     # -- helpers -----------------------------------------------------------------------
     def _span(self, meta) -> Span:
@@ -136,9 +155,15 @@ class ProgramBuilder(Transformer):
             self._span(meta), "preprocessor"))
 
     def coissued(self, meta, children):
+        if self._ps1:
+            # ps_1_x: '+' pairs this instruction with the one before (the validator checks
+            # the pairing); a bad instruction has already recorded its diagnostic
+            ins = children[1]
+            return None if ins is None else replace(ins, coissue=True, span=self._span(meta))
+        what = self.profile.value if self.profile is not None else "vs_2_0 and ps_2_0"
         self.diagnostics.append(Diagnostic(
-            "co-issue ('+') exists only in ps_1_x; vs_2_0 and ps_2_0 run one instruction at a "
-            "time", self._tok(children[0]), "coissue"))
+            f"co-issue ('+') exists only in ps_1_x; {what} runs one instruction at a time",
+            self._tok(children[0]), "coissue"))
 
     def predicated(self, meta, children):
         start = self.base + meta.start_pos
@@ -167,19 +192,53 @@ class ProgramBuilder(Transformer):
                 raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
                                   base.end, len(word))
             opcode = opcode_of(base)
+            shift, parts = self._shift(parts)
             modifiers = instruction_modifiers(opcode.value, parts)
         except WordProblem as problem:
             raise self._word_error(word, problem) from None
         info = INSTRUCTIONS[opcode]
-        sources = len(info.roles)
-        roles = (f"(a destination and {plural(sources, 'source')})"
-                 if info.has_dst and sources else "")
-        self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, roles)
+        self._check_model(opcode, word)
+        roles = info.roles if self.profile is None else info.roles_in(self.profile)
+        sources = len(roles)
+        what = (f"(a destination and {plural(sources, 'source')})"
+                if info.has_dst and sources else "")
+        self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, what)
         dst = self._dst(operands[0]) if info.has_dst else None
         srcs = tuple(self._src(op) for op in operands[int(info.has_dst):])
         return Instruction(opcode, dst, srcs, saturate="sat" in modifiers,
                            partial="pp" in modifiers, centroid="centroid" in modifiers,
-                           span=self._span(meta), opcode_span=self._tok(word))
+                           span=self._span(meta), opcode_span=self._tok(word), shift=shift)
+
+    def _check_model(self, opcode, word: Token) -> None:
+        """An instruction of another shader model (texm3x3vspec in ps_2_0, mova in vs_1_1) is
+        refused by name here; one of the same model but another version (cmp in ps_1_1) is
+        the validator's ``instruction-profile``."""
+        profile = self.profile
+        if profile is None or INSTRUCTIONS[opcode].available(profile):
+            return
+        # the profiles this parser reads of the same major version (so SM2 keeps its reading)
+        kin = [p for p in ENGINE_SUPPORT["parser"] if p.major == profile.major]
+        if not any(INSTRUCTIONS[opcode].available(p) for p in kin):
+            raise self._error(f"'{opcode.value}' is not an instruction of {profile} (it belongs "
+                              "to another shader model)", self._tok(word), "foreign-instruction")
+
+    def _shift(self, parts: list[WordPart]) -> tuple[int, list[WordPart]]:
+        """ps_1_x: the result shift (``_x2`` ... ``_d8``, at most one) and the other parts;
+        other profiles keep every part (instruction_modifiers refuses a shift there)."""
+        if not self._ps1:
+            return 0, parts
+        shift, rest = 0, []
+        for part in parts:
+            value = _SHIFTS.get(part.text)
+            if value is None:
+                rest.append(part)
+                continue
+            if shift:
+                raise WordProblem(f"one result shift per instruction: '_{part.text}' follows "
+                                  f"'_{SHIFT_SUFFIXES[shift]}'", "duplicate-modifier",
+                                  part.start - 1, part.end)
+            shift = value
+        return shift, rest
 
     def _check_count(self, name: str, operands: list, expected: int, meta, roles: str) -> None:
         if len(operands) == expected:
@@ -255,10 +314,23 @@ class ProgramBuilder(Transformer):
         return Dst(register, mask if mask is not None else WriteMask(), op.span)
 
     def _src(self, op: RawOperand) -> Src:
+        modifier = SourceModifier.NONE
         if op.complement is not None:
-            raise self._error("the complement modifier '1 - r' exists only in ps_1_x",
-                              op.span, "foreign-modifier")
-        register, relative = self._register(op.register)
+            if not self._ps1:
+                raise self._error("the complement modifier '1 - r' exists only in ps_1_x",
+                                  op.span, "foreign-modifier")
+            if str(op.complement) != "1":
+                raise self._error(f"the complement modifier is written '1 - r', not "
+                                  f"'{op.complement} - r'", self._tok(op.complement),
+                                  "source-modifier")
+            modifier = SourceModifier.COMPLEMENT
+        raw, suffix = self._source_suffix(op.register)
+        if suffix is not None:
+            if modifier is SourceModifier.COMPLEMENT:
+                raise self._error("a source takes one modifier: '1 - r' and a suffix do not "
+                                  "combine", op.span, "source-modifier")
+            modifier = suffix
+        register, relative = self._register(raw)
         negate = op.sign is not None
         if op.sign is not None:
             is_bool = register.file is RegisterFile.CONST_BOOL
@@ -270,7 +342,21 @@ class ProgramBuilder(Transformer):
                                   self._tok(op.sign), "negate")
         swizzle = self._letters(op.swizzle, Swizzle.parse, "swizzle")
         return Src(register, swizzle if swizzle is not None else IDENTITY, negate, relative,
-                   op.span)
+                   op.span, modifier)
+
+    def _source_suffix(self, raw: RawRegister) -> tuple[RawRegister, SourceModifier | None]:
+        """SM1: split ``r0_bx2`` into the register and its modifier (a known suffix only;
+        anything else is left for ``register_name`` to report)."""
+        word = str(raw.word)
+        if not self._sm1 or "_" not in word:
+            return raw, None
+        head, _, tail = word.partition("_")
+        modifier = _SOURCE_SUFFIXES.get(tail.lower())
+        if modifier is None:
+            return raw, None
+        token = Token.new_borrow_pos("NAME", head, raw.word)
+        token.end_pos = token.start_pos + len(head)
+        return RawRegister(token, raw.terms, raw.span), modifier
 
     def _letters(self, token: Token | None, parse, rule: str):
         if token is None:

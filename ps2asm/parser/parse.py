@@ -55,7 +55,7 @@ def _check_profile(source: SourceFile, token: Token, base: int) -> None:
     name = profile_name(str(token))
     if name not in SUPPORTED:
         raise ShaderError(Diagnostic(
-            f"profile '{name}' is not supported yet (ps2asm reads vs_2_0 and ps_2_0)",
+            f"profile '{name}' is not supported yet (ps2asm reads {', '.join(SUPPORTED)})",
             Span(source, base + token.start_pos, base + token.end_pos), "unsupported-profile"))
 
 
@@ -195,6 +195,7 @@ class _Reader:
                 version_end = last
                 if profile is None:
                     break
+                self.builder.profile = Profile(profile)
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break

@@ -119,8 +119,9 @@ def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool
         prof = Profile(str(profile))
     except ValueError:
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
-    if not supports("validator", prof):  # drawn programs must validate
-        raise UsageError("profile", unsupported_message("validator", prof))
+    # drawn programs must validate and run (the SM1 validator came before its engines)
+    if not supports("interpreter", prof):
+        raise UsageError("profile", unsupported_message("interpreter", prof))
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)

@@ -53,6 +53,7 @@ from .operands import Context, check_instruction
 from .outputs import check_outputs, collect_outputs
 from .rules import LENIENT_RULES, RULES, Reporter
 from .setup import check_declaration, check_definition, check_order
+from .sm1 import SM1_PROFILES, validate_sm1
 
 __all__ = ["LENIENT_RULES", "RULES", "ProgramInfo", "validate"]
 
@@ -67,6 +68,8 @@ def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
     if not isinstance(program.profile, Profile):
         raise UsageError("program", f"unknown profile {program.profile!r}")
     require("validator", program)  # the models whose rules are not written yet say so
+    if program.profile in SM1_PROFILES:
+        return validate_sm1(program, lenient)
     profile = program.profile
     rep = Reporter(lenient)
     ctx = Context(profile, rep)

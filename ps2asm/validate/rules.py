@@ -77,6 +77,15 @@ RULES: dict[str, str] = {
     "label-undefined": "a called label is defined",
     "call-forward": "calls go forward (the label comes after the call)",
     "unreachable-code": "nothing but a label follows a routine's ret",
+    # shader model 1 (validate/sm1.py)
+    "constant-range": "ps_1_x def values lie in [-1, 1]",
+    "result-shift": "_x2/_x4/_d2 in ps_1_x, _x8/_d4/_d8 in ps_1_4 only; none in vertex shaders",
+    "coissue": "'+' pairs an .rgb and an .a arithmetic instruction (not dp4), in ps_1_x only",
+    "texture-register": "ps_1_1-1_3: t# written once by a texture instruction, read after, "
+                        "from earlier stages only",
+    "texture-order": "ps_1_x texture instructions come before the arithmetic ones (per phase)",
+    "phase": "ps_1_4: one phase; bem in phase 1, texdepth in phase 2",
+    "cnd-condition": "ps_1_1-1_3 cnd takes r0.a as its condition",
 }
 
 # Rules where Wine's assembler accepts more than the documentation (see RULES for each).
@@ -91,6 +100,9 @@ LENIENT_RULES: tuple[str, ...] = (
     "output-saturate",      # _sat on oC#/oDepth
     "label-range",          # l16..l2047
     "ps-defb",              # defb in ps_2_0
+    "result-shift",         # _x8/_d4/_d8 in ps_1_1-1_3
+    "constant-range",       # ps_1_x def beyond [-1, 1]: the runtime clamps (Wine's visual
+                            # constant_clamp_ps_test creates such a shader)
 )
 assert set(LENIENT_RULES) <= set(RULES)
 

@@ -213,8 +213,10 @@ def test_caps_widen_the_2_x_limits_only():
 
 def test_engine_support_today():
     sm2 = {Profile.VS_2_0, Profile.PS_2_0}
+    sm1 = {Profile.VS_1_1, Profile.PS_1_1, Profile.PS_1_2, Profile.PS_1_3, Profile.PS_1_4}
     assert {e: set(ps) for e, ps in ENGINE_SUPPORT.items()} == {
-        "parser": sm2, "validator": sm2, "interpreter": sm2, "glsl": sm2, "bytecode": set()}
+        "parser": sm2 | sm1, "validator": sm2 | sm1, "interpreter": sm2, "glsl": sm2,
+        "bytecode": set()}
     assert supports("interpreter", "vs_2_0") and not supports("interpreter", Profile.PS_3_0)
     assert unsupported_message("interpreter", "ps_3_0") == \
         "the interpreter does not run ps_3_0 yet (it runs vs_2_0, ps_2_0)"
@@ -231,7 +233,8 @@ def test_engines_refuse_a_model_they_cannot_handle_by_name():
         ps2asm.from_program(prog)
     (diag,) = info.value.diagnostics
     assert diag.rule == "unsupported-profile"
-    assert diag.message == "the validator does not check ps_3_0 yet (it checks vs_2_0, ps_2_0)"
+    assert diag.message == ("the validator does not check ps_3_0 yet (it checks vs_1_1, vs_2_0, "
+                            "ps_1_1, ps_1_2, ps_1_3, ps_1_4, ps_2_0)")
     with pytest.raises(ShaderError, match="the GLSL back end does not translate ps_3_0"):
         require("glsl", prog)
     require("glsl", Program(Profile.PS_2_0))  # SM2 passes
@@ -240,5 +243,5 @@ def test_engines_refuse_a_model_they_cannot_handle_by_name():
 def test_strategies_refuse_models_the_validator_cannot_check():
     from ps2asm.diagnostics import UsageError
     from ps2asm.testing.strategies import programs
-    with pytest.raises(UsageError, match="the validator does not check ps_1_4 yet"):
+    with pytest.raises(UsageError, match="the interpreter does not run ps_1_4 yet"):
         programs("ps_1_4")

@@ -6,7 +6,10 @@ from pathlib import Path
 
 CONFORMANCE = Path(__file__).resolve().parents[1] / "conformance"
 WINE_CASES = CONFORMANCE / "wine_asm" / "cases.json"
-SUPPORTED = ("vs_2_0", "ps_2_0")
+# the profiles the parser reads (ir.profiles.ENGINE_SUPPORT["parser"])
+SUPPORTED = ("vs_1_1", "vs_2_0", "ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4", "ps_2_0")
+# cases of those profiles that need a C preprocessor (#line, #define) first
+NEEDS_PREPROCESSOR = frozenset({"preproc-1", "preproc-2"})
 
 
 def wine_cases() -> dict:
@@ -17,7 +20,8 @@ def wine_cases() -> dict:
 
 
 def wine_assemble(supported: bool) -> list[dict]:
-    return [c for c in wine_cases()["assemble"] if (c["profile"] in SUPPORTED) == supported]
+    return [c for c in wine_cases()["assemble"] if (c["profile"] in SUPPORTED) == supported
+            and c["id"] not in NEEDS_PREPROCESSOR]
 
 
 # Each shows a corner of the syntax; all must parse (validate=False) and round-trip.

@@ -12,7 +12,7 @@ import ps2asm
 BAD_INPUTS = [
     ("empty file", ""),
     ("no version line", "mov r0, c0\n"),
-    ("unsupported profile", "// header\nps_1_4\ntexld r0, t0\n"),
+    ("unsupported profile", "// header\nps_3_0\ntexld r0, t0\n"),
     ("unsupported profile, dotted", "vs.3.0\ndcl_position o0\n"),
     ("statement on the version line", "ps_2_0 mov r0, c0\n"),
     ("missing source", "ps_2_0\nmov r0,\n"),

@@ -32,7 +32,8 @@ def test_supported_cases_parse(case):
     shader = ps2asm.parse(case["text"], validate=False)
     assert shader.profile.value == case["profile"]
     # One IR statement per non-version source statement (each case is one per line).
-    lines = [ln for ln in case["text"].splitlines()[1:] if ln.strip()]
+    lines = [ln for ln in case["text"].splitlines()[1:]
+             if ln.strip() and not ln.lstrip().startswith(("//", ";"))]
     assert len(shader.program.statements) == len(lines)
 
 
@@ -44,7 +45,7 @@ def test_other_profiles_are_refused_by_name(case):
     profile = RECLASSIFIED.get(case["id"], case["profile"])
     assert diag.rule == "unsupported-profile"
     assert diag.message == (f"profile '{profile}' is not supported yet "
-                            "(ps2asm reads vs_2_0 and ps_2_0)")
+                            f"(ps2asm reads {', '.join(SUPPORTED)})")
     written = case["text"][diag.span.start:diag.span.end]
     assert written.lower().replace(".", "_") == profile
 

@@ -129,3 +129,9 @@ CASES: list[tuple[str, str, str]] = [
 def strip_marker(text: str) -> tuple[str, int]:
     at = text.index("@")
     return text[:at] + text[at + 1:], at
+
+
+# the rules of shader model 1 alone (tests/validate/cases_sm1.py has its cases of every rule)
+from .cases_sm1 import SM1_CASES, SM1_RULES  # noqa: E402
+
+CASES += [case for case in SM1_CASES if case[0] in SM1_RULES]
