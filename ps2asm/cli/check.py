@@ -32,11 +32,33 @@ def summary_line(shader) -> str:
     info = shader.info
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
+    if shader.profile.major == 1:
+        return _sm1_summary(shader, name, count)
     if shader.profile.is_pixel:
         return (f"{name}: ok ({shader.profile}, {count}, "
                 f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
                 f"{info.texture_slots}/{PS_TEXTURE_SLOTS} texture slots)")
     return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
+
+
+def _sm1_summary(shader, name: str, count: str) -> str:
+    """The SM1 figures come from the profile's budgets (ps_1_4's are per phase), and the
+    line names the engines that cannot run the shader yet."""
+    from ..ir.profiles import profile_limits, supports
+    info, limits = shader.info, profile_limits(shader.profile)
+    if shader.profile.is_pixel:
+        arithmetic, texture = limits.arithmetic_slots or 0, limits.texture_slots or 0
+        slots = (f"{info.arithmetic_slots}/{arithmetic * limits.phases} arithmetic + "
+                 f"{info.texture_slots}/{texture * limits.phases} texture slots")
+        if limits.phases > 1:
+            slots += f" ({arithmetic} + {texture} per phase)"
+    else:
+        slots = f"{info.arithmetic_slots}/{limits.slots} slots"
+    missing = [what for engine, what in (("interpreter", "the interpreter"),
+                                         ("glsl", "the GLSL back end"))
+               if not supports(engine, shader.profile)]
+    note = f"; {' and '.join(missing)} cannot run {shader.profile} yet" if missing else ""
+    return f"{name}: ok ({shader.profile}, {count}, {slots}){note}"
 
 
 def check_command(args) -> int:

@@ -22,6 +22,7 @@ from ..ir import (
     DefinitionKind,
     Dst,
     Instruction,
+    Opcode,
     Profile,
     Program,
     Register,
@@ -31,8 +32,8 @@ from ..ir import (
     Swizzle,
     WriteMask,
 )
-from ..ir.profiles import ENGINE_SUPPORT
 from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES, SourceModifier
+from ..ir.profiles import ENGINE_SUPPORT
 from .names import (
     WordPart,
     WordProblem,
@@ -209,7 +210,7 @@ class ProgramBuilder(Transformer):
                            partial="pp" in modifiers, centroid="centroid" in modifiers,
                            span=self._span(meta), opcode_span=self._tok(word), shift=shift)
 
-    def _check_model(self, opcode, word: Token) -> None:
+    def _check_model(self, opcode: Opcode, word: Token) -> None:
         """An instruction of another shader model (texm3x3vspec in ps_2_0, mova in vs_1_1) is
         refused by name here; one of the same model but another version (cmp in ps_1_1) is
         the validator's ``instruction-profile``."""
@@ -355,7 +356,7 @@ class ProgramBuilder(Transformer):
         if modifier is None:
             return raw, None
         token = Token.new_borrow_pos("NAME", head, raw.word)
-        token.end_pos = token.start_pos + len(head)
+        token.end_pos = (raw.word.start_pos or 0) + len(head)
         return RawRegister(token, raw.terms, raw.span), modifier
 
     def _letters(self, token: Token | None, parse, rule: str):

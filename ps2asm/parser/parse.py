@@ -26,7 +26,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
-from ..ir.profiles import supports
+from ..ir.profiles import profile_limits, supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -40,6 +40,16 @@ LARGEST_SLOT_LIMIT = 256
 MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
 MAX_STATEMENTS = 16 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are few
 SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
+
+
+def slot_instruction_cap(profile: Profile) -> int:
+    """How many slot-costing instructions are read before the file is given up: four times
+    the profile's budget (every phase of ps_1_4) for shader model 1, whose budgets are a
+    dozen slots; ``MAX_SLOT_INSTRUCTIONS`` for the others."""
+    if profile.major != 1:
+        return MAX_SLOT_INSTRUCTIONS
+    limits = profile_limits(profile)
+    return 4 * limits.slots * limits.phases
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
@@ -186,6 +196,7 @@ class _Reader:
                 "encoding"))
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
+        cap = MAX_SLOT_INSTRUCTIONS
         for start, end in code_lines(self.code):
             line = self.code[start:end]
             if first is None:
@@ -196,6 +207,7 @@ class _Reader:
                 if profile is None:
                     break
                 self.builder.profile = Profile(profile)
+                cap = slot_instruction_cap(Profile(profile))
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
@@ -216,9 +228,9 @@ class _Reader:
             statements.append(stmt)
             if profile is not None and _costs_a_slot(stmt, profile):
                 slot_instructions += 1
-                if slot_instructions > MAX_SLOT_INSTRUCTIONS:
+                if slot_instructions > cap:
                     self.problems.append(Diagnostic(
-                        f"more than {MAX_SLOT_INSTRUCTIONS} instructions: far beyond the slot "
+                        f"more than {cap} instructions: far beyond the slot "
                         f"limits of {profile}; the rest of the file is not read",
                         stmt.span, "slot-limit"))
                     break

@@ -291,8 +291,8 @@ class _Checker:
             self.report("source-modifier", f"_{modifier.value} divides a texld or texcrd "
                         "coordinate only", span, ins, pos)
         elif src.negate and modifier in (M.COMPLEMENT, *_DIVIDES):
-            self.report("source-modifier", f"'{'1 - r' if modifier is M.COMPLEMENT else '_' + modifier.value}'"
-                        " cannot be negated", span, ins, pos)
+            name = "1 - r" if modifier is M.COMPLEMENT else f"_{modifier.value}"
+            self.report("source-modifier", f"'{name}' cannot be negated", span, ins, pos)
         elif src.negate and role in (Role.TEXTURE, Role.COORD, Role.KILL):
             self.report("source-modifier", f"the operand of '{info.mnemonic}' cannot be "
                         "negated", span, ins, pos)
