@@ -6,7 +6,7 @@ import sys
 
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
-from ..shader import load
+from ..shader import Shader, load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
@@ -28,8 +28,9 @@ def configure_fmt(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=fmt_command)
 
 
-def summary_line(shader) -> str:
+def summary_line(shader: Shader) -> str:
     info = shader.info
+    assert info is not None  # load() validates
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
     if shader.profile.major == 1:
@@ -41,11 +42,12 @@ def summary_line(shader) -> str:
     return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
 
 
-def _sm1_summary(shader, name: str, count: str) -> str:
+def _sm1_summary(shader: Shader, name: str, count: str) -> str:
     """The SM1 figures come from the profile's budgets (ps_1_4's are per phase), and the
     line names the engines that cannot run the shader yet."""
     from ..ir.profiles import profile_limits, supports
     info, limits = shader.info, profile_limits(shader.profile)
+    assert info is not None  # load() validates
     if shader.profile.is_pixel:
         arithmetic, texture = limits.arithmetic_slots or 0, limits.texture_slots or 0
         slots = (f"{info.arithmetic_slots}/{arithmetic * limits.phases} arithmetic + "
@@ -61,7 +63,7 @@ def _sm1_summary(shader, name: str, count: str) -> str:
     return f"{name}: ok ({shader.profile}, {count}, {slots}){note}"
 
 
-def check_command(args) -> int:
+def check_command(args: argparse.Namespace) -> int:
     status = 0
     for path in args.files:
         try:
@@ -75,7 +77,7 @@ def check_command(args) -> int:
     return status
 
 
-def fmt_command(args) -> int:
+def fmt_command(args: argparse.Namespace) -> int:
     shader = load(args.file, validate=False)
     write_stdout(shader.text())
     return 0
