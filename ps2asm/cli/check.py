@@ -6,6 +6,7 @@ import sys
 
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
+from ..ir.profiles import profile_limits, supports
 from ..shader import Shader, load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
@@ -45,7 +46,6 @@ def summary_line(shader: Shader) -> str:
 def _sm1_summary(shader: Shader, name: str, count: str) -> str:
     """The SM1 figures come from the profile's budgets (ps_1_4's are per phase), and the
     line names the engines that cannot run the shader yet."""
-    from ..ir.profiles import profile_limits, supports
     info, limits = shader.info, profile_limits(shader.profile)
     assert info is not None  # load() validates
     if shader.profile.is_pixel:
