@@ -8,7 +8,6 @@ from __future__ import annotations
 import errno
 import os
 import sys
-import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -47,10 +46,16 @@ def _pil_errors() -> tuple[type, ...]:
                              getattr(pil, "UnidentifiedImageError", None)) if t is not None)
 
 
+def _bad_zip_errors() -> tuple[type, ...]:
+    # zipfile costs start-up time and only an imported zipfile can have raised BadZipFile
+    zipfile = sys.modules.get("zipfile")
+    return () if zipfile is None else (zipfile.BadZipFile,)
+
+
 def is_file_problem(exc: BaseException) -> bool:
     """True for what bad or unreachable files raise (as opposed to bugs)."""
-    return isinstance(exc, (OSError, UnicodeError, zipfile.BadZipFile, EOFError, MemoryError,
-                            ValueError) + _pil_errors())
+    return isinstance(exc, (OSError, UnicodeError, EOFError, MemoryError, ValueError)
+                      + _bad_zip_errors() + _pil_errors())
 
 
 def reason(exc: BaseException) -> str:
@@ -59,7 +64,7 @@ def reason(exc: BaseException) -> str:
         return _REASONS[exc.errno]
     if isinstance(exc, UnicodeDecodeError):
         return f"not UTF-8 text (byte {exc.start})"
-    if isinstance(exc, zipfile.BadZipFile):
+    if isinstance(exc, _bad_zip_errors()):
         return f"not a valid .npz (zip) archive ({exc})"
     if isinstance(exc, EOFError):
         return "the file ends early (truncated?)"

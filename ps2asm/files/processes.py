@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..diagnostics import Diagnostic, ShaderError
+
+if TYPE_CHECKING:
+    import subprocess
 
 DEFAULT_TIMEOUT = 60.0  # seconds; glslang takes 10-400 ms per shader
 TIMEOUT_ENV = "PS2ASM_TOOL_TIMEOUT"
@@ -72,6 +74,8 @@ def run_tool(argv: list[str], *, timeout: float | None = None) -> ToolResult:
     ``tool_timeout()``) or is killed by a signal (a crash); a non-zero exit status is returned
     for the caller to judge, since tools report bad input that way.
     """
+    import subprocess  # here: `ps2asm check` runs no tool and skips its start-up cost
+
     tool = os.path.basename(argv[0])
     limit = tool_timeout() if timeout is None else timeout
     try:
