@@ -8,7 +8,6 @@ lists kept here are the spellings of *other* shader models, for friendlier diagn
 """
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass
 
@@ -81,6 +80,8 @@ def opcode_of(base: WordPart) -> Opcode:
     except ValueError:
         pass
     known = [op.value for op in Opcode] + sorted(SETUP_KEYWORDS)
+    import difflib  # here: only a misspelt name needs it, and it costs start-up time
+
     close = difflib.get_close_matches(name, known, n=1)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
     raise WordProblem(f"unknown instruction '{name}'{hint}", "unknown-instruction",

@@ -9,14 +9,12 @@ from __future__ import annotations
 
 import math
 import re
-from decimal import Decimal
-from fractions import Fraction
 
 from ..ir import float32_bits, float32_from_bits, to_float32
 
 _INTEGER = re.compile(r"\d+")
 _FLOAT_BITS_INF = 0x7F800000
-_TWO_128 = Fraction(2) ** 128  # where inf would sit if the float32 exponent went on
+_TWO_128 = 2.0 ** 128  # where inf would sit if the float32 exponent went on
 
 
 def is_integer_literal(text: str) -> bool:
@@ -54,10 +52,14 @@ def float32_value(text: str) -> float:
         low, high_bits = single, bits + 1
     else:
         low, high_bits = float32_from_bits(bits - 1), bits
-    high = _TWO_128 if high_bits >= _FLOAT_BITS_INF else Fraction(float32_from_bits(high_bits))
-    middle = (Fraction(low) + high) / 2
-    if Fraction(double) != middle:
+    high = _TWO_128 if high_bits >= _FLOAT_BITS_INF else float32_from_bits(high_bits)
+    middle = (low + high) / 2  # exact in float64: two float32 neighbours' midpoint has 25 bits
+    if double != middle:
         return single  # not a tie: the double's rounding is the decimal's rounding
+    # here, not at module level: only a tie needs exact arithmetic, which costs start-up time
+    from decimal import Decimal
+    from fractions import Fraction
+
     exact = Fraction(Decimal(digits))  # Decimal: no limit on the digit count
     if exact == middle:
         return single  # a true tie: struct's conversion already rounded it to even
