@@ -267,6 +267,7 @@ LAZY_IMPORTS = {
     ("ps2asm", "ps2asm.interp.textures"): "ps2asm.Texture: numpy only when asked for",
     ("ps2asm.shader", "ps2asm.interp"): "Shader.run: numpy only when a shader runs",
     ("ps2asm.testing.plugin", "ps2asm.testing.grid"): "pytest loads the plugin: numpy on use",
+    ("ps2asm.files", "ps2asm.files.processes"): "run_tool: subprocess only when a tool runs",
 }
 
 
