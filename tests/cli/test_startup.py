@@ -123,3 +123,25 @@ def test_public_names_load_on_first_use(root):
     ]))
     assert out[:6] == ["False False", "True True", "False", "ps2asm.interp.textures True", "[]",
                        "module 'ps2asm' has no attribute 'no_such_name'"]
+
+
+# Standard-library modules (and one of the package's) that a valid `check` has no use for:
+# each costs start-up time and loads only on the path that needs it.
+CHECK_SKIPS = ("subprocess", "zipfile", "difflib", "fractions", "decimal",
+               "ps2asm.files.processes")
+
+
+def test_check_skips_what_only_other_paths_need(root):
+    out = fresh_python(root, "import sys, ps2asm.cli\n"
+                             "rc = ps2asm.cli.main(['check', 'shaders/hologram.psh'])\n"
+                             f"print(rc, [m for m in {CHECK_SKIPS!r} if m in sys.modules])\n")
+    assert out[-2] == "0 []"
+
+
+def test_the_lazily_loaded_names_still_load(root):
+    out = fresh_python(root, "import sys, ps2asm.files as files\n"
+                             "print('ps2asm.files.processes' in sys.modules,"
+                             " {'ToolError', 'run_tool'} <= set(dir(files)))\n"
+                             "from ps2asm.files import ToolError, run_tool\n"
+                             "print(ToolError.__module__, run_tool.__module__)\n")
+    assert out[:2] == ["False True", "ps2asm.files.processes ps2asm.files.processes"]
