@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -110,7 +110,18 @@ def from_bytecode(data: bytes | bytearray | Sequence[int], filename: str = "<byt
     table = find_constant_table(decoded.comments, filename)
     # an empty source: the shader's name is the file's, and no span points into it
     shader = Shader(decoded.program, None, SourceFile(filename, ""), decoded.comments, table)
-    return shader.validated(lenient=lenient) if validate else shader
+    return _validated_bytecode(shader, lenient) if validate else shader
+
+
+def _validated_bytecode(shader: Shader, lenient: bool) -> Shader:
+    """Validate a shader read from bytecode: its diagnostics have no span, so they name the
+    file instead."""
+    try:
+        return shader.validated(lenient=lenient)
+    except ShaderError as exc:
+        named = [replace(d, filename=shader.filename) if d.span is None and d.filename is None
+                 else d for d in exc.diagnostics]
+        raise ShaderError(named) from None
 
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
@@ -131,7 +142,7 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
     shader = from_bytecode(contents.dwords, str(path), validate=False)
     if contents.listing is not None:
         _cross_check(shader, contents.listing, str(path))
-    return shader.validated(lenient=lenient) if validate else shader
+    return _validated_bytecode(shader, lenient) if validate else shader
 
 
 def _cross_check(shader: Shader, listing: str, filename: str) -> None:

@@ -53,3 +53,13 @@ def test_bytes_and_dwords_give_the_same_shader():
     shader = ps2asm.from_bytecode(data, validate=False)
     assert shader.program == ps2asm.from_bytecode(MOV, validate=False).program
     assert shader.text() == "vs_2_0\nmov r0, r1\n"
+
+
+def test_validation_errors_of_bytecode_name_the_file(tmp_path):
+    path = tmp_path / "unwritten.vso"
+    path.write_bytes(b"".join(w.to_bytes(4, "little") for w in MOV))  # reads r1, no oPos
+    with pytest.raises(ShaderError) as info:
+        ps2asm.load(path)
+    rules = {d.rule for d in info.value.diagnostics}
+    assert rules == {"uninitialized-temp", "missing-output"}
+    assert all(line.startswith(f"{path}: error: ") for line in str(info.value).splitlines())
