@@ -332,6 +332,9 @@ def gather_inputs(args: argparse.Namespace, shader: Shader) -> RunSetup:
         name, value = parse_constant(item)
         constants[name] = value
     for item in args.texture:
+        given, sep, rest = item.partition("=")
+        if given.strip() in names:  # a CTAB sampler name: -t g_tex=builtin:atlas3x3
+            item = f"{names[given.strip()]}{sep}{rest}"
         name, tex = parse_texture(item, shader)
         textures[name] = tex
     if getattr(args, "demo", False):

@@ -120,3 +120,16 @@ def test_the_interface_json_names_ctab_constants(tmp_path, capsys):
         {"name": "g_fTime", "register": "c2", "register_count": 1, "glsl": "ps_c[2]"}]
     from ps2asm.glsl import emit
     assert emit(ps2asm.load(cso)).interface.name_of("g_fTime") == "ps_c[2]"
+
+
+def test_run_takes_ctab_sampler_names(tmp_path, capsys):
+    import ps2asm
+    from ps2asm.bytecode.ctab import Constant, ConstantTable
+
+    shader = ps2asm.parse(PS)
+    table = ConstantTable((Constant("g_tex", "sampler", 0, 1, "object", "sampler2d", 1, 1),))
+    cso = tmp_path / "tex.pso"
+    cso.write_bytes(shader.to_bytecode(ctab=table))
+    assert main(["run", str(cso), "-t", "g_tex=builtin:cube"]) == 1  # s0 is a 2D sampler
+    assert "s0" in capsys.readouterr().err
+    assert main(["run", str(cso), "-t", "g_tex=builtin:atlas3x3"]) == 0
