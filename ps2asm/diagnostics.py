@@ -26,6 +26,8 @@ class SourceFile:
 
     name: str
     text: str
+    # Preprocessed text: where each of its lines came from (``Origin``), else None.
+    origins: tuple[Origin, ...] | None = field(default=None, compare=False, repr=False)
 
     @cached_property
     def _starts(self) -> list[int]:
@@ -50,6 +52,40 @@ class SourceFile:
         end = starts[line] - 1 if line < len(starts) else len(self.text)
         return self.text[starts[line - 1]:end].rstrip("\r")
 
+    def original(self, offset: int, end: bool = False) -> tuple[SourceFile, int, str, int]:
+        """Where an offset of this text was written: (file, offset there, name to report,
+        line shift of a ``#line``).  Text that was not preprocessed is its own original;
+        ``end`` places an offset inside a macro expansion at the end of the macro's name."""
+        if self.origins is None:
+            return self, offset, self.name, 0
+        offset = max(0, min(offset, len(self.text)))
+        line = bisect_right(self._starts, offset)
+        origin = self.origins[min(line, len(self.origins)) - 1]
+        column = offset - self._starts[line - 1]
+        return origin.file, origin.offset(column, end), origin.name, origin.line_shift
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where one line of preprocessed text came from: ``pieces`` are (column in the line,
+    start and end offsets in ``file``, verbatim).  A verbatim piece maps column by column;
+    a macro expansion maps to the macro's name (and arguments) as written."""
+
+    file: SourceFile
+    pieces: tuple[tuple[int, int, int, bool], ...]
+    name: str  # the file name to report (``#line`` may change it)
+    line_shift: int = 0  # the line to report minus the file's line (``#line``)
+
+    def offset(self, column: int, end: bool = False) -> int:
+        pieces = self.pieces
+        k = bisect_right(pieces, (column, 1 << 62)) - 1
+        if k < 0:
+            return pieces[0][1] if pieces else 0
+        out, start, stop, verbatim = pieces[k]
+        if verbatim:
+            return min(start + column - out, max(start, stop))
+        return max(start, stop - 1) if end else start
+
 
 @dataclass(frozen=True)
 class Span:
@@ -61,11 +97,14 @@ class Span:
 
     @property
     def line(self) -> int:
-        return self.source.location(self.start)[0]
+        """The line as written (in the original file of preprocessed text)."""
+        file, offset, _, shift = self.source.original(self.start)
+        return file.location(offset)[0] + shift
 
     @property
     def column(self) -> int:
-        return self.source.location(self.start)[1]
+        file, offset, _, _ = self.source.original(self.start)
+        return file.location(offset)[1]
 
     def cover(self, other: Span | None) -> Span:
         if other is None or other.source is not self.source:
@@ -122,15 +161,18 @@ def render(diag: Diagnostic) -> str:
     if diag.span is None:
         name = escape_text(diag.filename or "<input>")
         return f"{name}: {diag.severity}: {message}{rule}"
-    src = diag.span.source
-    line, col = src.location(diag.span.start)
-    head = f"{escape_text(src.name)}:{line}:{col}: {diag.severity}: {message}{rule}"
+    # Preprocessed text is reported where it was written (file, line, column, line text).
+    src, start, name, shift = diag.span.source.original(diag.span.start)
+    end_src, end, _, _ = diag.span.source.original(max(diag.span.start, diag.span.end - 1),
+                                                    end=True)
+    line, col = src.location(start)
+    head = f"{escape_text(name)}:{line + shift}:{col}: {diag.severity}: {message}{rule}"
     if not diag.echo:
         return head
     text = src.line_text(line)
-    end_line, end_col = src.location(max(diag.span.start, diag.span.end - 1))
-    if end_line != line:
-        end_col = len(text)
+    end_line, end_col = src.location(end)
+    if end_line != line or end_src is not src or end_col < col:
+        end_col = len(text) if end_line != line or end_src is not src else col
     # Each character is echoed escaped; the caret spans the escaped width of the range.
     shown = [("\t" if ch == "\t" else escape_char(ch)) for ch in text]
     before = shown[: col - 1]

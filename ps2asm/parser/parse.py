@@ -18,8 +18,9 @@ shader at all (binary data, a scene file) gets one diagnostic that does not echo
 from __future__ import annotations
 
 import bisect
+import os
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
@@ -31,6 +32,7 @@ from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
 from .names import SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
+from .preprocess import has_directives, preprocessed
 from .syntax_errors import syntax_problem
 
 MAX_SYNTAX_ERRORS = 20
@@ -256,8 +258,16 @@ def attach_comments(text: str, comments, anchors: list[tuple[int, int]]) -> tupl
     return tuple(attached)
 
 
-def parse_program(source: SourceFile) -> Program:
-    """Parse SM2 assembly (no validation).  Raises ``ShaderError`` with located diagnostics."""
+def parse_program(source: SourceFile,
+                  include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Program:
+    """Parse shader assembly (no validation).  Raises ``ShaderError`` with located
+    diagnostics.  Text with a ``#`` directive at a line start is preprocessed first
+    (``preprocess``; ``#include`` searches the file's folder, then ``include_dirs``), and
+    its diagnostics point at the lines as written."""
     if not isinstance(source.text, str):
         raise UsageError("text", f"shader text must be a str, not {type(source.text).__name__}")
-    return _Reader(source, scan(source.text)).program()
+    scanned = scan(source.text)
+    if has_directives(scanned.code):
+        result = preprocessed(source, scanned, include_dirs)
+        return _Reader(result.source, result.scanned).program()
+    return _Reader(source, scanned).program()

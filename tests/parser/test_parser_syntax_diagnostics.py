@@ -19,7 +19,10 @@ BAD_INPUTS = [
     ("missing comma, then more errors", "ps_2_0\nmov r0, r1 r2\nadd r0, r1\nmvo r0, r1\n"),
     ("bad character", "ps_2_0\nmov r0, r1 @ r2\n"),
     ("unterminated block comment", "ps_2_0\nmov r0, r1 /* never closed\nmov r1, r0\n"),
-    ("preprocessor", "vs_2_0\n#define SCALE c4\nmul r0, v0, SCALE\n"),
+    ("macro expanding to a bad register", "vs_2_0\n#define SCALE q4\nmul r0, v0, SCALE\n"),
+    ("#error, unknown directive, unclosed #if",
+     "vs_2_0\n#if 0\n#else\n#error no fallback\n#endif\n#frobnicate\n#ifdef X\n"),
+    ("#line, then a syntax error", '#line 40 "orig.vsh"\nvs_2_0\nmov r0,, c0\n'),
     ("co-issue", "ps_2_0\nadd r0.rgb, r0, r1\n+add r0.a, r0, v1\n"),
     ("predication", "vs_2_0\n(p0) add r0, r0, v0\n"),
     ("complement source modifier", "ps_2_0\nmov r2, 1 - r0\n"),
@@ -78,8 +81,11 @@ def test_each_diagnostic_is_located_and_named(name, text):
     with pytest.raises(ps2asm.ShaderError) as info:
         ps2asm.parse(text, "bad.asm", validate=False)
     for diag in info.value.diagnostics:
-        assert diag.rule and diag.span is not None and diag.span.source.text == text
-        assert 0 <= diag.span.start <= diag.span.end <= len(text)
+        assert diag.rule and diag.span is not None
+        # preprocessed text: the span maps back into the text as written
+        written, start, _, _ = diag.span.source.original(diag.span.start)
+        assert written.text == text and 0 <= start <= len(text)
+        assert 0 <= diag.span.start <= diag.span.end <= len(diag.span.source.text)
 
 
 def test_every_bad_line_is_reported_up_to_the_cap():
