@@ -32,7 +32,7 @@ from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
 from .names import SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
-from .preprocess import has_directives, preprocessed
+from .preprocess import has_directives, preprocess
 from .syntax_errors import syntax_problem
 
 MAX_SYNTAX_ERRORS = 20
@@ -268,6 +268,13 @@ def parse_program(source: SourceFile,
         raise UsageError("text", f"shader text must be a str, not {type(source.text).__name__}")
     scanned = scan(source.text)
     if has_directives(scanned.code):
-        result = preprocessed(source, scanned, include_dirs)
-        return _Reader(result.source, result.scanned).program()
+        result = preprocess(source, scanned, include_dirs)
+        if not result.problems:
+            return _Reader(result.source, result.scanned).program()
+        try:  # '#' lines of a file that is no shader (a TOML file) get 'not-a-shader'
+            _Reader(source, scanned).program()
+        except ShaderError as exc:
+            if [d.rule for d in exc.diagnostics] == ["not-a-shader"]:
+                raise
+        raise ShaderError(result.problems)
     return _Reader(source, scanned).program()

@@ -153,10 +153,8 @@ def test_thousands_of_bad_statements_are_reported_in_linear_time(tmp_path):
 def test_a_long_continued_preprocessor_line_is_one_statement(tmp_path):
     text = "ps_2_0\n" + "#define X \\\n" * 100_000 + "\nmov oC0, c0\n"
     out = run_cli(["check", _write(tmp_path, "pp.psh", text)], timeout=FAST)
-    assert_handled(out, expect=(1,))
-    assert [e.split(": error: ")[1] for e in _errors(out.stderr)] == [
-        "preprocessor directives are not supported (run a C preprocessor first) "
-        "[preprocessor]"]
+    assert_handled(out, expect=(0,))  # one #define whose body runs 100,000 lines
+    assert ": ok (ps_2_0, 1 instruction" in out.stdout
 
 
 def test_the_largest_slot_limit_matches_the_validator():

@@ -45,7 +45,7 @@ def test_other_profiles_are_refused_by_name(case):
     assert diag.rule == "unsupported-profile"
     assert diag.message == (f"profile '{profile}' is not supported yet "
                             "(ps2asm reads vs_2_0 and ps_2_0)")
-    written = case["text"][diag.span.start:diag.span.end]
+    written = diag.span.source.text[diag.span.start:diag.span.end]  # preprocessed or not
     assert written.lower().replace(".", "_") == profile
 
 
