@@ -26,12 +26,13 @@ from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
-from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
+from ..ir import INSTRUCTIONS, Comment, Instruction, Opcode, Profile, Program
 from ..ir.profiles import supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
-from .names import SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
+from .names import (FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of,
+                    split_mnemonic)
 from .preprocess import has_directives, preprocess
 from .syntax_errors import syntax_problem
 
@@ -45,6 +46,7 @@ SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
+_OPCODE_NAMES = frozenset(op.value for op in Opcode)
 _UTF16_MARKS = ("\udcff\udcfe", "\udcfe\udcff")  # FF FE / FE FF, undecodable as UTF-8
 
 
@@ -85,6 +87,72 @@ def _continued(code: str, end: int) -> bool:
     return code[end - 1] == "\\"
 
 
+# Several statements on one line (Microsoft's conformance sources write
+# ``mov r0.x, t0.x  mov r0.y, t0.y``): a line is cut before an instruction word that
+# follows a complete operand (or a mnemonic that takes none), outside brackets; a '+'
+# (co-issue) or '(' (predicate) before such a word is cut with it.  Operands are separated
+# by commas, so a word after an operand with no comma between is never an operand.
+_PIECE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z]*)?|[0-9.][0-9A-Za-z_.]*|\S")
+
+
+def _is_mnemonic(word: str) -> bool:
+    base, _ = split_mnemonic(word)
+    name = base.text
+    return name in SETUP_KEYWORDS or name in FOREIGN_MNEMONICS or name in _OPCODE_NAMES
+
+
+def _takes_operands(word: str) -> bool:
+    base, _ = split_mnemonic(word)
+    try:
+        return bool(INSTRUCTIONS[Opcode(base.text)].roles)
+    except ValueError:
+        return True  # def/dcl and comparison forms take operands
+
+
+def statement_ranges(code: str, start: int, end: int) -> Iterator[tuple[int, int]]:
+    """``(start, end)`` of each statement of the line ``code[start:end]``: one unless the
+    line holds several instructions one after another (see ``_PIECE`` above)."""
+    line = code[start:end]
+    if "," not in line and " " not in line.strip() and "\t" not in line.strip():
+        yield start, end  # one word: nothing to cut (the common endif/else/nop)
+        return
+    depth, cut = 0, start
+    mnemonic = False  # the current statement's instruction word has been seen
+    after_operand = False  # the last piece ends an operand (or a mnemonic that takes none)
+    pending: int | None = None  # a '+' or '(' that may open the next statement
+    for match in _PIECE.finditer(code, start, end):
+        piece, at = match.group(), match.start()
+        if piece == "[" or piece == "(":
+            if depth == 0:
+                pending = at if piece == "(" and after_operand else None
+            depth += 1
+            after_operand = False
+            continue
+        if piece == "]" or piece == ")":
+            depth = max(0, depth - 1)
+            after_operand = depth == 0
+            continue
+        if depth:
+            continue
+        if piece[0].isalpha() or piece[0] == "_":
+            if not mnemonic:
+                mnemonic, after_operand, pending = True, not _takes_operands(piece), None
+                continue
+            if after_operand and _is_mnemonic(piece.split(".")[0]):
+                at = pending if pending is not None else at
+                if cut < at:
+                    yield cut, at
+                cut, pending, after_operand = at, None, not _takes_operands(piece)
+                continue
+            after_operand, pending = True, None  # an operand word (r0.xyz, oC0, b0)
+        elif piece == "+" and after_operand:
+            pending = at  # co-issue '+': a cut here if an instruction word follows
+        else:
+            after_operand = piece[0].isdigit() or piece[0] == "."  # a number ends an operand
+            pending = None
+    yield cut, end
+
+
 def _costs_a_slot(stmt, profile: Profile) -> bool:
     return isinstance(stmt, Instruction) and (INSTRUCTIONS[stmt.opcode].slots(profile) or 0) > 0
 
@@ -112,6 +180,16 @@ class _Reader:
         self.builder = ProgramBuilder(source)
         self.problems: list[Diagnostic] = []  # syntax and encoding
         self.syntax_errors = 0
+        self.version_read = False  # lines after the version line may hold several statements
+
+    def _statement_ranges(self) -> Iterator[tuple[int, int]]:
+        """The statements of the code: its lines, each after the version line cut where
+        several instructions share it."""
+        for start, end in code_lines(self.code):
+            if self.version_read and not self.code[start:end].lstrip().startswith("#"):
+                yield from statement_ranges(self.code, start, end)
+            else:
+                yield start, end
 
     def _parse(self, start: int, end: int, rule: str) -> Tree | None:
         try:
@@ -188,11 +266,12 @@ class _Reader:
                 "encoding"))
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
-        for start, end in code_lines(self.code):
+        for start, end in self._statement_ranges():
             line = self.code[start:end]
             if first is None:
                 first = start + len(line) - len(line.lstrip())
             if profile is None and not line.lstrip().startswith("#"):
+                self.version_read = True
                 profile, last = self._version(start, end)
                 version_end = last
                 if profile is None:
