@@ -31,8 +31,7 @@ from ..ir.profiles import supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
-from .names import (FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of,
-                    split_mnemonic)
+from .names import FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
 from .preprocess import has_directives, preprocess
 from .syntax_errors import syntax_problem
 
