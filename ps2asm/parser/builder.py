@@ -40,7 +40,8 @@ from .names import (
     register_name,
     split_mnemonic,
 )
-from .numbers import float32_value, integer_value, is_integer_literal
+from .numbers import (float32_of_bits, float32_value, hex_bits, int32_of_bits, integer_value,
+                      is_hex_literal, is_integer_literal)
 
 _ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
 
@@ -217,7 +218,9 @@ class ProgramBuilder(Transformer):
     def _float_value(self, value: RawValue) -> float:
         text = str(value.token)
         negative = value.sign is not None
-        if value.token.type == "NUMBER":
+        if value.token.type == "NUMBER" and is_hex_literal(text):
+            number = float32_of_bits(self._hex_bits(value))  # float32 bits (preprocess.md)
+        elif value.token.type == "NUMBER":
             number = float32_value(text)
         elif text.lower() == "inf":
             number = math.inf
@@ -227,8 +230,17 @@ class ProgramBuilder(Transformer):
             raise self._error(f"'def' takes numbers, found '{text}'", value.span, "number")
         return -number if negative else number
 
+    def _hex_bits(self, value: RawValue) -> int:
+        bits = hex_bits(str(value.token))
+        if bits is None:
+            raise self._error(f"'{value.token}' has more than 32 bits", value.span, "number")
+        return bits
+
     def _int_value(self, value: RawValue) -> int:
         text = str(value.token)
+        if value.token.type == "NUMBER" and is_hex_literal(text):
+            number = int32_of_bits(self._hex_bits(value))
+            return -number if value.sign is not None and number != -(2 ** 31) else number
         if value.token.type != "NUMBER" or not is_integer_literal(text):
             raise self._error(f"'defi' takes integers, found '{text}'", value.span, "number")
         number = integer_value(text, negative=value.sign is not None)

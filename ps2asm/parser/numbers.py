@@ -1,5 +1,9 @@
 """Number literals of def/defi and of relative-address offsets.
 
+A hexadecimal literal (``0xbf000000``, as Microsoft's sources write) is a bit pattern: in
+``def`` the float32 with those bits (-0.5), in ``defi`` the 32-bit integer (``0xffffffff``
+is -1).  A minus before it negates the value, as before a decimal.
+
 A ``def`` value is what the float32 token stream holds, so decimal text is rounded to the
 nearest float32 (ties to even) directly.  Going through a Python float first would round
 twice; that differs from direct rounding only when the double lands exactly halfway between
@@ -15,6 +19,7 @@ from fractions import Fraction
 from ..ir import float32_bits, float32_from_bits, to_float32
 
 _INTEGER = re.compile(r"\d+")
+_HEX = re.compile(r"0[xX][0-9A-Fa-f]+")
 _FLOAT_BITS_INF = 0x7F800000
 _TWO_128 = Fraction(2) ** 128  # where inf would sit if the float32 exponent went on
 
@@ -34,6 +39,27 @@ def integer_value(text: str, negative: bool = False) -> int | None:
         return None
     value = -int(digits) if negative else int(digits)
     return value if INT32_MIN <= value <= INT32_MAX else None
+
+
+def is_hex_literal(text: str) -> bool:
+    return _HEX.fullmatch(text) is not None
+
+
+def hex_bits(text: str) -> int | None:
+    """The 32-bit pattern of ``0x...``, or None when it needs more than 32 bits."""
+    value = int(text, 16)
+    return value if value < 1 << 32 else None
+
+
+def float32_of_bits(bits: int) -> float:
+    """The float32 whose bit pattern is ``bits`` (a NaN pattern is the canonical NaN)."""
+    value = float32_from_bits(bits)
+    return math.nan if math.isnan(value) else value
+
+
+def int32_of_bits(bits: int) -> int:
+    """The signed 32-bit integer with the bit pattern ``bits`` (two's complement)."""
+    return bits - (1 << 32) if bits >= 1 << 31 else bits
 
 
 def decimal_text(text: str) -> str:
