@@ -7,6 +7,7 @@ shaders never pays for numpy kernels or moderngl.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -60,10 +61,12 @@ class Shader:
 
 
 def parse(text: str, filename: str = "<string>", *, validate: bool = True,
-          lenient: bool = False) -> Shader:
-    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``."""
+          lenient: bool = False,
+          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
+    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``.
+    ``#include "x"`` looks beside ``filename``, then in ``include_dirs``."""
     source = SourceFile(filename, text)
-    program = parse_program(source)
+    program = parse_program(source, include_dirs)
     shader = Shader(program, None, source)
     return shader.validated(lenient=lenient) if validate else shader
 
@@ -75,7 +78,8 @@ def from_program(program: Program, *, validate: bool = True, lenient: bool = Fal
 
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
-         lenient: bool = False) -> Shader:
+         lenient: bool = False,
+         include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
     UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
     parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""
@@ -86,4 +90,5 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
         raise ShaderError(Diagnostic(f"cannot read file: {exc.strerror or exc}",
                                      filename=str(path), rule="io")) from None
     text = data.removeprefix(b"\xef\xbb\xbf").decode("utf-8", errors="surrogateescape")
-    return parse(text, str(path), validate=validate, lenient=lenient)
+    return parse(text, str(path), validate=validate, lenient=lenient,
+                 include_dirs=include_dirs)

@@ -17,6 +17,8 @@ def configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lenient", action="store_true",
                    help="accept what Wine's assembler accepts beyond the D3D9 docs")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing for valid files")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
+                   help="search DIR for #include files (after the including file's folder)")
     p.set_defaults(func=check_command)
 
 
@@ -43,7 +45,7 @@ def check_command(args) -> int:
     status = 0
     for path in args.files:
         try:
-            shader = load(path, lenient=args.lenient)
+            shader = load(path, lenient=args.lenient, include_dirs=args.include_dirs)
         except ShaderError as exc:
             print(str(exc), file=sys.stderr)
             status = 1
