@@ -40,8 +40,15 @@ from .names import (
     register_name,
     split_mnemonic,
 )
-from .numbers import (float32_of_bits, float32_value, hex_bits, int32_of_bits, integer_value,
-                      is_hex_literal, is_integer_literal)
+from .numbers import (
+    float32_of_bits,
+    float32_value,
+    hex_bits,
+    int32_of_bits,
+    integer_value,
+    is_hex_literal,
+    is_integer_literal,
+)
 
 _ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
 

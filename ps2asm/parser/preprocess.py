@@ -25,6 +25,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -88,13 +89,13 @@ class _Line:
     starts: list[tuple[int, int]]
     file: SourceFile
 
+    def piece(self, pos: int) -> int:
+        """The index of the physical piece that holds ``pos``."""
+        return max(0, bisect_right(self.starts, (pos, 1 << 62)) - 1)
+
     def offset(self, pos: int) -> int:
-        best = self.starts[0]
-        for piece in self.starts:  # few pieces: a line is continued rarely
-            if piece[0] > pos:
-                break
-            best = piece
-        return best[1] + pos - best[0]
+        start, offset = self.starts[self.piece(pos)]
+        return offset + pos - start
 
     def span(self, start: int, end: int) -> Span:
         return Span(self.file, self.offset(start), self.offset(max(start, end - 1)) + 1)
@@ -243,7 +244,7 @@ class _Preprocessor:
             folders = [Path("/")]
         for folder in folders:
             candidate = folder / wanted
-            if candidate.is_file():
+            if candidate.exists():  # _read refuses what is not a regular file
                 return candidate
         return None
 
@@ -292,7 +293,10 @@ class _Preprocessor:
         def verbatim(a: int, b: int) -> None:
             nonlocal size
             # one piece per physical line, so continued lines map column by column
-            for k, (pos, offset) in enumerate(line.starts):
+            for k in range(line.piece(a), len(line.starts)):
+                pos, offset = line.starts[k]
+                if pos >= b:
+                    break
                 end = line.starts[k + 1][0] if k + 1 < len(line.starts) else len(text)
                 lo, hi = max(a, pos), min(b, end)
                 if lo < hi:
@@ -332,6 +336,9 @@ class _Preprocessor:
         if self.expansions > MAX_EXPANSIONS:
             raise _ExpansionError(f"more than {MAX_EXPANSIONS} macro expansions",
                                   after, after)
+        if len(disabled) >= MAX_NESTING:  # a chain A -> B -> C ... (each one level deeper)
+            raise _ExpansionError(f"macros expand inside each other more than {MAX_NESTING} "
+                                  "levels deep", after, after)
         if macro.params is None:
             body, end = macro.body, after
         else:
@@ -454,8 +461,8 @@ def _read(path: Path) -> tuple[str, str]:
     """An include file's text (UTF-8; other bytes kept as lone surrogates) and "", or ""
     and why it cannot be read.  Only regular files of bounded size are read, so a device
     or FIFO cannot hang the reader."""
-    try:
-        with open(path, "rb") as handle:
+    try:  # O_NONBLOCK: opening a FIFO does not wait for a writer
+        with open(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as handle:
             info = os.fstat(handle.fileno())
             if not stat.S_ISREG(info.st_mode):
                 return "", "not a regular file"
