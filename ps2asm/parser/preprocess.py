@@ -346,7 +346,7 @@ class _Preprocessor:
             if parsed is None:
                 return "", None
             args, end = parsed
-            if args == [""] and not macro.params:
+            if len(args) == 1 and not args[0].strip() and not macro.params:
                 args = []
             if len(args) != len(macro.params):
                 raise _ExpansionError(
