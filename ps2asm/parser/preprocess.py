@@ -102,9 +102,16 @@ class _Line:
 
 
 class _ExpansionError(Exception):
-    def __init__(self, message: str, start: int, end: int):
+    """A macro call that cannot be expanded; ``fatal`` when a cap is reached (the rest of
+    the text is not read), else only its line is dropped."""
+
+    def __init__(self, message: str, start: int, end: int, fatal: bool = True):
         super().__init__(message)
-        self.message, self.start, self.end = message, start, end
+        self.message, self.start, self.end, self.fatal = message, start, end, fatal
+
+
+class _SkipLine(Exception):
+    """The line had an error (already recorded): it is left out."""
 
 
 class _Preprocessor:
@@ -137,69 +144,80 @@ class _Preprocessor:
         name, shift = source.name, 0
         groups: list[tuple[bool, bool, bool, Span]] = []  # active, taken, seen_else, at
         for line in _logical_lines(source, scanned.code):
-            active = all(g[0] for g in groups)
-            directive = _DIRECTIVE.match(line.text)
-            if directive is None:
-                if active and line.text.strip():
-                    self.emit(line, name, shift)
+            try:
+                name, shift = self.line(line, groups, source, stack, name, shift)
+            except _SkipLine:
                 continue
-            word = directive.group(1) or ""
-            rest_at = directive.end()
-            rest = line.text[rest_at:]
-            at = line.span(0, len(line.text.rstrip()))
-            if word in ("if", "ifdef", "ifndef"):
-                if len(groups) >= MAX_NESTING:
-                    self.error(f"more than {MAX_NESTING} nested #if groups", at)
-                    raise _Stop
-                value = active and self.condition(word, line, rest_at)
-                groups.append((value, value, False, at))
-            elif word in ("elif", "else"):
-                if not groups:
-                    self.error(f"#{word} without #if", at)
-                    continue
-                _, taken, seen_else, opened = groups[-1]
-                if seen_else:
-                    self.error(f"#{word} after #else", at)
-                outer = all(g[0] for g in groups[:-1])
-                value = outer and not taken and (
-                    word == "else" or self.condition("if", line, rest_at))
-                groups[-1] = (value, taken or value, word == "else", opened)
-            elif word == "endif":
-                if not groups:
-                    self.error("#endif without #if", at)
-                else:
-                    groups.pop()
-            elif not active:
-                continue  # any other directive of a skipped group is not read
-            elif word == "define":
-                self.define(line, rest_at)
-            elif word == "undef":
-                ident = _MACRO_HEAD.match(rest)
-                if ident is None:
-                    self.error("#undef takes a macro name", at)
-                else:
-                    self.macros.pop(ident.group(1), None)
-            elif word == "include":
-                self.include(line, rest_at, source, stack)
-            elif word == "line":
-                text, _ = self.expand_text(line, rest_at)
-                match = _LINE.match(text)
-                if match is None:
-                    self.error('#line takes a line number and an optional "file name"', at)
-                    continue
-                real_next = source.location(line.offset(len(line.text)))[0] + 1
-                shift = int(match.group(1)) - real_next
-                name = match.group(2) if match.group(2) is not None else name
-            elif word == "error":
-                self.error(f"#error{rest.rstrip()}" if rest.strip() else "#error", at,
-                           "preprocessor-error")
-            elif word == "pragma" or word == "":
-                continue  # no pragma changes how ps2asm reads a shader; '#' alone is null
-            else:
-                self.error(f"unknown preprocessor directive '#{word}'",
-                           line.span(directive.start(1), directive.end(1)))
         for *_, opened in groups:
             self.error("this #if is never closed with #endif", opened)
+
+    def line(self, line: _Line, groups: list[tuple[bool, bool, bool, Span]],
+             source: SourceFile, stack: tuple[str, ...], name: str,
+             shift: int) -> tuple[str, int]:
+        """Read one logical line: a directive, or program text if its group is active.
+        Returns the file name and line shift to report from here on (``#line``)."""
+        active = all(g[0] for g in groups)
+        directive = _DIRECTIVE.match(line.text)
+        if directive is None:
+            if active and line.text.strip():
+                self.emit(line, name, shift)
+            return name, shift
+        word = directive.group(1) or ""
+        rest_at = directive.end()
+        rest = line.text[rest_at:]
+        at = line.span(0, len(line.text.rstrip()))
+        if word in ("if", "ifdef", "ifndef"):
+            if len(groups) >= MAX_NESTING:
+                self.error(f"more than {MAX_NESTING} nested #if groups", at)
+                raise _Stop
+            value = active and self.condition(word, line, rest_at)
+            groups.append((value, value, False, at))
+        elif word in ("elif", "else"):
+            if not groups:
+                self.error(f"#{word} without #if", at)
+                return name, shift
+            _, taken, seen_else, opened = groups[-1]
+            if seen_else:
+                self.error(f"#{word} after #else", at)
+            outer = all(g[0] for g in groups[:-1])
+            value = outer and not taken and (
+                word == "else" or self.condition("if", line, rest_at))
+            groups[-1] = (value, taken or value, word == "else", opened)
+        elif word == "endif":
+            if not groups:
+                self.error("#endif without #if", at)
+            else:
+                groups.pop()
+        elif not active:
+            return name, shift  # any other directive of a skipped group is not read
+        elif word == "define":
+            self.define(line, rest_at)
+        elif word == "undef":
+            ident = _MACRO_HEAD.match(rest)
+            if ident is None:
+                self.error("#undef takes a macro name", at)
+            else:
+                self.macros.pop(ident.group(1), None)
+        elif word == "include":
+            self.include(line, rest_at, source, stack)
+        elif word == "line":
+            text, _ = self.expand_text(line, rest_at)
+            match = _LINE.match(text)
+            if match is None:
+                self.error('#line takes a line number and an optional "file name"', at)
+                return name, shift
+            real_next = source.location(line.offset(len(line.text)))[0] + 1
+            shift = int(match.group(1)) - real_next
+            name = match.group(2) if match.group(2) is not None else name
+        elif word == "error":
+            self.error(f"#error{rest.rstrip()}" if rest.strip() else "#error", at,
+                       "preprocessor-error")
+        elif word == "pragma" or word == "":
+            return name, shift  # no pragma changes how ps2asm reads a shader; '#' alone is null
+        else:
+            self.error(f"unknown preprocessor directive '#{word}'",
+                       line.span(directive.start(1), directive.end(1)))
+        return name, shift
 
     def include(self, line: _Line, rest_at: int, source: SourceFile,
                 stack: tuple[str, ...]) -> None:
@@ -217,8 +235,9 @@ class _Preprocessor:
                        f"{'its folder, ' if quoted else ''}{where})", at, "include")
             return
         key = os.path.realpath(path)
-        if len(stack) >= MAX_INCLUDE_DEPTH:
-            chain = stack[stack.index(key):] + (key,) if key in stack else ()
+        if len(stack) >= MAX_INCLUDE_DEPTH:  # a guarded cycle never gets this deep
+            last = len(stack) - 1 - stack[::-1].index(key) if key in stack else -1
+            chain = stack[last:] + (key,) if last >= 0 else ()
             what = ("an include cycle: " + " -> ".join(os.path.basename(p) for p in chain)
                     if chain else f"includes nested deeper than {MAX_INCLUDE_DEPTH}")
             self.error(what, at, "include")
@@ -317,7 +336,7 @@ class _Preprocessor:
                 result, end = self.invoke(macro, text, match.end(), frozenset())
             except _ExpansionError as exc:
                 self.error(exc.message, line.span(match.start(), max(exc.end, match.end())))
-                raise _Stop from None
+                raise (_Stop if exc.fatal else _SkipLine) from None
             if end is None:
                 continue  # a macro with arguments, not called
             verbatim(pos, match.start())
@@ -351,7 +370,7 @@ class _Preprocessor:
             if len(args) != len(macro.params):
                 raise _ExpansionError(
                     f"macro '{macro.name}' takes {len(macro.params)} argument(s), "
-                    f"found {len(args)}", after, end)
+                    f"found {len(args)}", after, end, fatal=False)
             values = {p: self.rescan(a.strip(), disabled) for p, a in zip(macro.params, args)}
             body = _IDENT.sub(lambda m: values.get(m.group(), m.group()), macro.body)
         return self.rescan(body, disabled | {macro.name}), end
@@ -428,7 +447,7 @@ def _arguments(text: str, after: int) -> tuple[list[str], int] | None:
             args.append(text[start:k])
             start = k + 1
     raise _ExpansionError("the arguments of this macro call are not closed on its line",
-                          after, len(text))
+                          after, len(text), fatal=False)
 
 
 def _logical_lines(source: SourceFile, code: str) -> list[_Line]:
@@ -462,10 +481,12 @@ def _read(path: Path) -> tuple[str, str]:
     and why it cannot be read.  Only regular files of bounded size are read, so a device
     or FIFO cannot hang the reader."""
     try:  # O_NONBLOCK: opening a FIFO does not wait for a writer
-        with open(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as handle:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            return "", "not a regular file"
+        with open(fd, "rb") as handle:
             info = os.fstat(handle.fileno())
-            if not stat.S_ISREG(info.st_mode):
-                return "", "not a regular file"
             if info.st_size > MAX_FILE_BYTES:
                 return "", f"larger than {MAX_FILE_BYTES >> 20} MiB"
             data = handle.read(MAX_FILE_BYTES + 1)
