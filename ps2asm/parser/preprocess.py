@@ -16,7 +16,8 @@ file, the columns of what was written verbatim and of each macro expansion, ``#l
 shift), so every later diagnostic points at the original file, line and column.
 
 Hostile input stays bounded: a macro is not expanded again inside its own expansion (so
-recursion ends), the text an expansion makes is capped (``MAX_EXPANDED``), as are the
+recursion ends), the text an expansion makes is capped (``MAX_EXPANDED`` a line,
+``MAX_TOTAL_EXPANDED`` in all; the count of expansions too), as are the
 include depth (``MAX_INCLUDE_DEPTH``, a cycle is named as such), the number of includes,
 the nesting of ``#if`` and of parentheses in an expression.
 """
@@ -35,8 +36,12 @@ from .comments import BOM, ScannedText, scan, undecodable_byte
 
 MAX_INCLUDE_DEPTH = 32
 MAX_INCLUDES = 256
-MAX_EXPANDED = 1 << 20  # characters an expansion may make, in all
-MAX_EXPANSIONS = 100_000  # macro expansions in all
+# Expansion work: per line (a bomb is stopped where it is used) and in all (many lines
+# just under the line caps); characters count at every level of a nested expansion.
+MAX_EXPANDED = 1 << 20  # characters the expansions of one line may make
+MAX_EXPANSIONS = 100_000  # macro expansions in one line
+MAX_TOTAL_EXPANDED = 16 << 20
+MAX_TOTAL_EXPANSIONS = 250_000
 MAX_NESTING = 256  # open #if groups, parentheses in an expression
 MAX_FILE_BYTES = 16 << 20
 MAX_ERRORS = 20
@@ -122,8 +127,8 @@ class _Preprocessor:
         self.out: list[str] = []
         self.origins: list[Origin] = []
         self.includes = 0
-        self.expanded = 0
-        self.expansions = 0
+        self.expanded = self.expansions = 0  # this line's
+        self.total_expanded = self.total_expansions = 0  # earlier lines'
 
     # -- diagnostics -----------------------------------------------------------------
     def error(self, message: str, span: Span, rule: str = "preprocessor") -> None:
@@ -268,6 +273,12 @@ class _Preprocessor:
         return None
 
     # -- macros ----------------------------------------------------------------------
+    def next_line(self) -> None:
+        """Start the per-line expansion counts afresh (the totals keep counting)."""
+        self.total_expanded += self.expanded
+        self.total_expansions += self.expansions
+        self.expanded = self.expansions = 0
+
     def define(self, line: _Line, rest_at: int) -> None:
         head = _MACRO_HEAD.match(line.text, rest_at)
         if head is None:
@@ -326,6 +337,7 @@ class _Preprocessor:
         if not self.macros:
             verbatim(start, len(text))
             return "".join(out), pieces
+        self.next_line()
         pos = start
         for match in _TOKEN.finditer(text, start):
             word = match.group()
@@ -333,7 +345,7 @@ class _Preprocessor:
             if macro is None:
                 continue
             try:
-                result, end = self.invoke(macro, text, match.end(), frozenset())
+                result, end = self.invoke(macro, text, match.end(), set())
             except _ExpansionError as exc:
                 self.error(exc.message, line.span(match.start(), max(exc.end, match.end())))
                 raise (_Stop if exc.fatal else _SkipLine) from None
@@ -348,13 +360,16 @@ class _Preprocessor:
         return "".join(out), pieces
 
     def invoke(self, macro: Macro, text: str, after: int,
-               disabled: frozenset[str]) -> tuple[str, int | None]:
+               disabled: set[str]) -> tuple[str, int | None]:
         """Expand ``macro`` named just before ``after`` in ``text``: (result, end of the
         call), or end None when a macro with arguments is not followed by '('."""
         self.expansions += 1
-        if self.expansions > MAX_EXPANSIONS:
-            raise _ExpansionError(f"more than {MAX_EXPANSIONS} macro expansions",
-                                  after, after)
+        if self.expansions > MAX_EXPANSIONS or \
+                self.total_expansions + self.expansions > MAX_TOTAL_EXPANSIONS:
+            total = self.expansions <= MAX_EXPANSIONS
+            raise _ExpansionError(
+                f"more than {MAX_TOTAL_EXPANSIONS if total else MAX_EXPANSIONS} macro "
+                f"expansions{' in the whole text' if total else ' in one line'}", after, after)
         if len(disabled) >= MAX_NESTING:  # a chain A -> B -> C ... (each one level deeper)
             raise _ExpansionError(f"macros expand inside each other more than {MAX_NESTING} "
                                   "levels deep", after, after)
@@ -373,9 +388,13 @@ class _Preprocessor:
                     f"found {len(args)}", after, end, fatal=False)
             values = {p: self.rescan(a.strip(), disabled) for p, a in zip(macro.params, args)}
             body = _IDENT.sub(lambda m: values.get(m.group(), m.group()), macro.body)
-        return self.rescan(body, disabled | {macro.name}), end
+        disabled.add(macro.name)  # while its own expansion is rescanned (O(1), not a copy)
+        try:
+            return self.rescan(body, disabled), end
+        finally:
+            disabled.discard(macro.name)
 
-    def rescan(self, text: str, disabled: frozenset[str]) -> str:
+    def rescan(self, text: str, disabled: set[str]) -> str:
         """``text`` with its macros expanded; those in ``disabled`` (being expanded) stay."""
         out, pos = [], 0
         for match in _TOKEN.finditer(text):
@@ -393,6 +412,9 @@ class _Preprocessor:
         out.append(text[pos:])
         result = "".join(out)
         self.expanded += len(result)
+        if self.total_expanded + self.expanded > MAX_TOTAL_EXPANDED:
+            raise _ExpansionError(f"macro expansions make more than {MAX_TOTAL_EXPANDED} "
+                                  "characters in the whole text", 0, 0)
         if self.expanded > MAX_EXPANDED:
             raise _ExpansionError(f"macro expansion makes more than {MAX_EXPANDED} "
                                   "characters", 0, 0)
@@ -410,8 +432,9 @@ class _Preprocessor:
             return (ident.group(1) in self.macros) == (word == "ifdef")
         replaced = _DEFINED.sub(lambda m: "1" if (m.group(1) or m.group(2)) in self.macros
                                 else "0", rest)
+        self.next_line()
         try:
-            expanded = self.rescan(replaced, frozenset())
+            expanded = self.rescan(replaced, set())
         except _ExpansionError as exc:
             self.error(exc.message, at)
             raise _Stop from None
