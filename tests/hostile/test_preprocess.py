@@ -147,3 +147,15 @@ def test_a_huge_continued_program_line_with_macros_is_linear(tmp_path):
     out = run_cli(["check", _write(tmp_path, "cont.vsh", text)], timeout=FAST)
     assert_handled(out, expect=(1,))
     assert out.seconds < FAST
+
+
+def test_many_lines_each_just_under_the_line_cap_meet_the_total_cap(tmp_path):
+    # A13 makes 8,192 words: under the per-line cap, but 3,000 such lines would be 1e9 chars
+    lines = ["vs_2_0", "#define A0 r0"] + [f"#define A{k} A{k - 1} A{k - 1}"
+                                           for k in range(1, 14)] + ["mov oPos, A13"] * 3000
+    out = run_cli(["check", _write(tmp_path, "wide.vsh", "\n".join(lines) + "\n")],
+                  timeout=FAST)
+    assert_handled(out, expect=(1,))
+    (error,) = _errors(out.stderr)
+    assert error.endswith(" in the whole text [preprocessor]")  # a total cap, not a line cap
+    assert out.seconds < FAST
