@@ -6,8 +6,12 @@ swizzle letter, an unknown word) and the constructs of other shader models by na
 
 Choices where the sources leave room (sm2-reference.md §1):
 
-* one statement per line, the version line included (``ps_2_0 mov r0, c0`` is an error);
-  a ``/* */`` comment may span lines but does not separate statements;
+* the version line stands alone (``ps_2_0 mov r0, c0`` is an error); a later line may hold
+  several instructions one after another (``mov r0.x, t0.x  mov r0.y, t0.y``, cut where an
+  instruction word follows a complete operand); a ``/* */`` comment may span lines but does
+  not separate statements;
+* text with a ``#`` directive at a line start is run through a C-style preprocessor first
+  (``preprocess``); its diagnostics point at the file and line as written;
 * words are case-insensitive (``MOV``, ``OPOS``, ``TRUE``); printing is canonical;
 * a ``def`` value is the float32 nearest to the decimal text (ties to even); ``nan`` is the
   one canonical quiet NaN, with or without a sign; ``inf`` and ``-0`` keep their signs;
