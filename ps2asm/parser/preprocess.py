@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Origin, ShaderError, SourceFile, Span
+from ..diagnostics import Diagnostic, Origin, SourceFile, Span
 from .comments import BOM, ScannedText, scan, undecodable_byte
 
 MAX_INCLUDE_DEPTH = 32
@@ -59,7 +59,7 @@ _LINE = re.compile(r'[ \t\f\v]*(\d+)(?:[ \t\f\v]+"([^"\n]*)")?[ \t\f\v]*$')
 def has_directives(code: str) -> bool:
     """Whether comment-free code text holds a line that starts with ``#`` (else the
     preprocessor is skipped entirely)."""
-    return _DIRECTIVE_LINE.search(code) is not None
+    return "#" in code and _DIRECTIVE_LINE.search(code) is not None
 
 
 @dataclass(frozen=True)
@@ -532,15 +532,6 @@ def preprocess(source: SourceFile, scanned: ScannedText | None = None,
     end = len(source.text.rstrip())
     origins = (*pre.origins, Origin(source, ((0, end, end, False),), source.name))
     return Preprocessed(SourceFile(source.name, text, origins), pre.problems)
-
-
-def preprocessed(source: SourceFile, scanned: ScannedText,
-                 include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Preprocessed:
-    """``preprocess``, raising ``ShaderError`` when a directive was wrong."""
-    result = preprocess(source, scanned, include_dirs)
-    if result.problems:
-        raise ShaderError(result.problems)
-    return result
 
 
 # -- #if expressions: precedence climbing over C's integer operators ---------------------
