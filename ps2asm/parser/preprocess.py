@@ -206,8 +206,8 @@ class _Preprocessor:
         elif word == "include":
             self.include(line, rest_at, source, stack)
         elif word == "line":
-            text, _ = self.expand_text(line, rest_at)
-            match = _LINE.match(text)
+            match = _LINE.match(line.text, rest_at) or _LINE.match(
+                self.expand_text(line, rest_at)[0])
             if match is None:
                 self.error('#line takes a line number and an optional "file name"', at)
                 return name, shift
@@ -227,8 +227,9 @@ class _Preprocessor:
     def include(self, line: _Line, rest_at: int, source: SourceFile,
                 stack: tuple[str, ...]) -> None:
         at = line.span(0, len(line.text.rstrip()))
-        text, _ = self.expand_text(line, rest_at)
-        match = _INCLUDE.match(text)
+        match = _INCLUDE.match(line.text, rest_at)  # no macro expands inside "x" or <x>
+        if match is None:
+            match = _INCLUDE.match(self.expand_text(line, rest_at)[0])
         if match is None:
             self.error('#include takes "file" or <file>', at)
             return

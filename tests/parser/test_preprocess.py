@@ -281,3 +281,13 @@ def test_bad_hex_literals_are_located(text, rule):
         ps2asm.parse(text, validate=False)
     assert [d.rule for d in info.value.diagnostics] == [rule]
     assert info.value.diagnostics[0].span.line == 2
+
+
+def test_no_macro_expands_inside_an_include_name(tmp_path):
+    (tmp_path / "colors.h").write_text("#define OUT oC0\n")
+    shader = tmp_path / "s.psh"
+    shader.write_text('ps_2_0\n#define colors nothing\n#include "colors.h"\n'
+                      "#define NAME <colors.h>\nmov OUT, c0\n")
+    assert len(ps2asm.load(shader).program.instructions) == 1
+    shader.write_text('ps_2_0\n#define HEADER "colors.h"\n#include HEADER\nmov OUT, c0\n')
+    assert len(ps2asm.load(shader).program.instructions) == 1  # a macro naming the file
