@@ -27,7 +27,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Opcode, Profile, Program
-from ..ir.profiles import supports
+from ..ir.profiles import profile_limits, supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -42,6 +42,16 @@ LARGEST_SLOT_LIMIT = 256
 MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
 MAX_STATEMENTS = 16 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are few
 SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
+
+
+def slot_instruction_cap(profile: Profile) -> int:
+    """How many slot-costing instructions are read before the file is given up: four times
+    the profile's budget (every phase of ps_1_4) for shader model 1, whose budgets are a
+    dozen slots; ``MAX_SLOT_INSTRUCTIONS`` for the others."""
+    if profile.major != 1:
+        return MAX_SLOT_INSTRUCTIONS
+    limits = profile_limits(profile)
+    return 4 * limits.slots * limits.phases
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
@@ -58,7 +68,7 @@ def _check_profile(source: SourceFile, token: Token, base: int) -> None:
     name = profile_name(str(token))
     if name not in SUPPORTED:
         raise ShaderError(Diagnostic(
-            f"profile '{name}' is not supported yet (ps2asm reads vs_2_0 and ps_2_0)",
+            f"profile '{name}' is not supported yet (ps2asm reads {', '.join(SUPPORTED)})",
             Span(source, base + token.start_pos, base + token.end_pos), "unsupported-profile"))
 
 
@@ -265,6 +275,7 @@ class _Reader:
                 "encoding"))
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
+        cap = MAX_SLOT_INSTRUCTIONS
         for start, end in self._statement_ranges():
             line = self.code[start:end]
             if first is None:
@@ -275,6 +286,8 @@ class _Reader:
                 version_end = last
                 if profile is None:
                     break
+                self.builder.profile = Profile(profile)
+                cap = slot_instruction_cap(Profile(profile))
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
@@ -295,9 +308,9 @@ class _Reader:
             statements.append(stmt)
             if profile is not None and _costs_a_slot(stmt, profile):
                 slot_instructions += 1
-                if slot_instructions > MAX_SLOT_INSTRUCTIONS:
+                if slot_instructions > cap:
                     self.problems.append(Diagnostic(
-                        f"more than {MAX_SLOT_INSTRUCTIONS} instructions: far beyond the slot "
+                        f"more than {cap} instructions: far beyond the slot "
                         f"limits of {profile}; the rest of the file is not read",
                         stmt.span, "slot-limit"))
                     break
