@@ -86,3 +86,14 @@ def test_an_error_in_the_second_instruction_is_located_there():
 def test_the_version_line_still_stands_alone():
     with pytest.raises(ps2asm.ShaderError):
         ps2asm.parse("ps_2_0 mov oC0, c0\n")
+
+
+def test_shader_model_1_lines_with_co_issue_and_phase():
+    several = ps2asm.parse("ps.1.1\ntex t0 tex t1\nmul r0.rgb, t0, v0 +mov r0.a, t1\n")
+    single = ps2asm.parse("ps.1.1\ntex t0\ntex t1\nmul r0.rgb, t0, v0\n+mov r0.a, t1\n")
+    assert several.program.statements == single.program.statements
+    assert several.program.statements[-1].coissue
+    phased = ps2asm.parse("ps.1.4\ntexld r0, t0 phase texld r1, t1 mov r0, r1\n",
+                          validate=False)
+    assert [s.opcode.value for s in phased.program.statements] == [
+        "texld", "phase", "texld", "mov"]
