@@ -27,8 +27,9 @@ import os
 import re
 import stat
 from bisect import bisect_right
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Origin, SourceFile, Span
@@ -580,6 +581,7 @@ def _tokens(text: str) -> list[tuple[str, int | str]]:
 class _Evaluator:
     def __init__(self, tokens: list[tuple[str, int | str]]):
         self.tokens, self.pos, self.depth = tokens, 0, 0
+        self.unevaluated = 0  # inside the operand C does not evaluate (0 && x, 1 || x, ?:)
 
     def peek(self) -> str | None:
         if self.pos < len(self.tokens) and self.tokens[self.pos][0] == "op":
@@ -597,11 +599,19 @@ class _Evaluator:
             return condition
         self.pos += 1
         self.enter()
-        yes = self.conditional()
+        yes = self.operand(self.conditional, skipped=not condition)
         self.expect(":")
-        no = self.conditional()
+        no = self.operand(self.conditional, skipped=bool(condition))
         self.depth -= 1
         return yes if condition else no
+
+    def operand(self, parse: Callable[[], int], skipped: bool) -> int:
+        """Parse an operand; one C does not evaluate raises no error (``0 && 1 / 0``)."""
+        self.unevaluated += skipped
+        try:
+            return parse()
+        finally:
+            self.unevaluated -= skipped
 
     def enter(self) -> None:
         self.depth += 1
@@ -612,8 +622,10 @@ class _Evaluator:
         left = self.unary()
         while (op := self.peek()) in _BINARY and _BINARY[op] >= lowest:
             self.pos += 1
-            right = self.binary(_BINARY[op] + 1)
-            left = _apply(op, left, right)
+            level = _BINARY[op] + 1
+            skipped = (op == "&&" and not left) or (op == "||" and bool(left))
+            right = self.operand(partial(self.binary, level), skipped)
+            left = _apply(op, left, right, self.unevaluated > 0 or skipped)
         return left
 
     def unary(self) -> int:
@@ -638,7 +650,10 @@ class _Evaluator:
             self.depth -= 1
 
 
-def _apply(op: str, a: int, b: int) -> int:
+def _apply(op: str, a: int, b: int, unevaluated: bool = False) -> int:
+    if unevaluated and ((op in ("/", "%") and b == 0) or (op in ("<<", ">>")
+                                                          and not 0 <= b < 64)):
+        return 0  # C never computes it
     if op in ("/", "%"):
         if b == 0:
             raise ExpressionError("division by zero")

@@ -129,6 +129,9 @@ EXPRESSIONS = [
     ("1 ? 2 : 3 ? 4 : 5", 2), ("0 ? 2 : 0 ? 4 : 5", 5), ("!0 + ~0", 0), ("0x10 + 010", 24),
     ("10 - 2 - 3", 5), ("100 / 10 / 5", 2), ("-(-3)", 3), ("1u + 2L", 3), ("UNDEFINED + 1", 1),
     ("9223372036854775807 + 1", -9223372036854775808), ("3 > 2 > 1", 0), ("- - 4", 4),
+    # C does not evaluate these operands, so they raise nothing
+    ("0 && 1 / 0", 0), ("1 || 1 % 0", 1), ("1 ? 2 : 1 / 0", 2), ("0 ? 1 << 99 : 3", 3),
+    ("0 && (1 / 0 || 1)", 0),
 ]
 
 
@@ -137,7 +140,8 @@ def test_if_expressions_follow_c(text, value):
     assert pp.evaluate(text) == value
 
 
-@pytest.mark.parametrize("text", ["1 / 0", "(1", "1 +", "", "1 2", "1 << 64", "@",
+@pytest.mark.parametrize("text", ["1 / 0", "1 && 1 / 0", "0 || 1 % 0", "(1", "1 +", "", "1 2",
+                                  "1 << 64", "@",
                                   "(" * 10_000 + "1" + ")" * 10_000, "!" * 10_000 + "1"])
 def test_bad_expressions_are_errors(text):
     with pytest.raises(pp.ExpressionError):
