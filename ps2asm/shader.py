@@ -83,10 +83,12 @@ class Shader:
 
 
 def parse(text: str, filename: str = "<string>", *, validate: bool = True,
-          lenient: bool = False) -> Shader:
-    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``."""
+          lenient: bool = False,
+          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
+    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``.
+    ``#include "x"`` looks beside ``filename``, then in ``include_dirs``."""
     source = SourceFile(filename, text)
-    program = parse_program(source)
+    program = parse_program(source, include_dirs)
     shader = Shader(program, None, source)
     return shader.validated(lenient=lenient) if validate else shader
 
@@ -125,7 +127,8 @@ def _validated_bytecode(shader: Shader, lenient: bool) -> Shader:
 
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
-         lenient: bool = False) -> Shader:
+         lenient: bool = False,
+         include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
     UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
     parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""
@@ -138,7 +141,8 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
     contents = containers.read_contents(data, str(path))
     if contents.dwords is None:
         assert contents.text is not None
-        return parse(contents.text, str(path), validate=validate, lenient=lenient)
+        return parse(contents.text, str(path), validate=validate, lenient=lenient,
+                     include_dirs=include_dirs)
     shader = from_bytecode(contents.dwords, str(path), validate=False)
     if contents.listing is not None:
         _cross_check(shader, contents.listing, str(path))

@@ -28,7 +28,7 @@ from ps2asm.ir.registers import REGISTER_TYPE
 
 CONFORMANCE = Path(__file__).resolve().parents[1] / "conformance"
 SM1 = ("vs_1_1", "ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4")
-NEEDS_PREPROCESSOR = {"preproc-1", "preproc-2"}  # #line / #define: parser/preprocess.py
+NEEDS_PREPROCESSOR: set[str] = set()  # preproc-1/-2 (#line, #define) parse since preprocess.py
 
 
 def _wine() -> dict:
@@ -145,15 +145,6 @@ def test_assemble_vectors_parse_to_the_expected_tokens(case):
     again = ps2asm.parse(printed, "<printed>", validate=False).program
     assert again == shader.program, printed
     assert print_program(again) == printed
-
-
-def test_the_preprocessor_cases_wait_for_the_preprocessor():
-    # until parser/preprocess.py lands, #line and #define are refused with a located error
-    for case in ASSEMBLE:
-        if case["id"] in NEEDS_PREPROCESSOR:
-            with pytest.raises(ps2asm.ShaderError) as err:
-                ps2asm.parse(case["text"], validate=False)
-            assert "preprocessor" in [d.rule for d in err.value.diagnostics]
 
 
 # Which rule refuses each must_fail case, from its stated reason.
