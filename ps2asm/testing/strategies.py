@@ -68,8 +68,8 @@ from ..ir import (
     to_float32,
     undefined_after,
 )
-from ..ir.profiles import supports, unsupported_message
-from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
+from ..ir.profiles import SM1, profile_limits, supports, unsupported_message
+from .sm1_programs import pixel_sm1_programs
 
 R = RegisterFile
 BODY_CONSTANTS = 8  # c0..c7
@@ -83,8 +83,17 @@ _PS_SWIZZLES = [IDENTITY] + [Swizzle.replicate(c) for c in range(4)] + \
     [Swizzle((1, 2, 0, 3)), Swizzle((2, 0, 1, 3)), Swizzle((3, 2, 1, 0))]
 # (arithmetic, texture) slots the body may use: the validator's limits less room for the
 # output moves (ps: one mov oC0; vs: oPos and up to four more, with a wide margin)
-_LIMITS = {Profile.PS_2_0: (PS_ARITHMETIC_SLOTS - 1, PS_TEXTURE_SLOTS),
-           Profile.VS_2_0: (VS_SLOTS - 56, 0)}
+
+
+def _body_limits(profile: Profile) -> tuple[int, int]:
+    limits = profile_limits(profile)
+    if profile.is_pixel:
+        arith = limits.arithmetic_slots if limits.arithmetic_slots is not None else \
+            limits.slots - (limits.texture_slots or 0)
+        return arith - 1, limits.texture_slots or limits.slots
+    return limits.slots - 56, 0
+
+
 _FLOW_BLOCKS = 4
 
 # opcode -> the _Generator method that draws one instruction of it (``_builds``); flow
@@ -115,6 +124,12 @@ def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, 
     return tuple(out)
 
 
+def engine_profiles(engine: str) -> tuple[str, ...]:
+    """The profiles ``engine`` ("interpreter", "glsl", "validator", ...) handles, in the
+    order of ``Profile``: what its properties draw programs for."""
+    return tuple(p.value for p in Profile if supports(engine, p))
+
+
 def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
              allow_texture: bool = True, allow_flow: bool = True,
              ops: Iterable[str | Opcode] | None = None) -> st.SearchStrategy[Program]:
@@ -123,9 +138,9 @@ def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
         prof = Profile(str(profile))
     except ValueError:
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
-    # drawn programs must validate and run (the SM1 validator came before its engines)
-    if not supports("interpreter", prof):
-        raise UsageError("profile", unsupported_message("interpreter", prof))
+    # drawn programs must validate; the engine properties pass engine_profiles(...) themselves
+    if not supports("validator", prof):
+        raise UsageError("profile", unsupported_message("validator", prof))
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)
@@ -135,7 +150,10 @@ def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
         except ValueError as exc:
             raise UsageError("ops", str(exc)) from None
         usable = tuple(op for op in usable if op in wanted)
-    return _programs(prof, max_instructions, allow_texture, allow_flow and prof.is_vertex,
+    if prof.is_pixel and prof in SM1:
+        return pixel_sm1_programs(prof, max_instructions)
+    return _programs(prof, max_instructions, allow_texture, allow_flow and prof.is_vertex and
+                     profile_limits(prof).loop_depth > 0,
                      usable)
 
 
@@ -287,7 +305,7 @@ class _Generator:
 
     def _fits(self, op: Opcode) -> bool:
         info = INSTRUCTIONS[op]
-        arith_limit, tex_limit = _LIMITS[self.profile]
+        arith_limit, tex_limit = _body_limits(self.profile)
         cost = info.slots(self.profile)
         assert cost is not None  # the body draws only ops the profile has
         if info.kind is Kind.TEXTURE:
@@ -381,8 +399,10 @@ class _Generator:
                     return None
         avoid = {s.register.index for j in info.dst_not_src
                  if (s := srcs[j]) is not None and s.register.file is R.TEMP}
-        if op is Opcode.MOVA:
-            dst = Register(R.ADDR, 0)
+        if op is Opcode.MOVA or (op is Opcode.MOV and mask.bits == 1 and self.profile.is_vertex
+                                 and not INSTRUCTIONS[Opcode.MOVA].available(self.profile)
+                                 and self.draw(st.booleans())):
+            dst = Register(R.ADDR, 0)  # vs_1_1 writes a0.x with mov
         else:
             dst = self._temp(avoid)
         if info.clobbers_srcs:  # sgn: two distinct scratch temps, neither the destination
