@@ -173,8 +173,11 @@ class _PixelSM1:
             self.body.append(Instruction(op, None, (Src(coord),)))
         elif op is Opcode.TEXCRD:
             mask = draw(st.sampled_from([FULL_MASK, WriteMask(0b0111), WriteMask(0b0011)]))
-            swz = draw(st.sampled_from(_COORD_SWIZZLES))
-            self.body.append(Instruction(op, Dst(dst, mask), (Src(coord, swz),)))
+            # texcrd: _dz divides by .z (selector .xyz), _dw by .w (.xyw)
+            mod, swz = draw(st.sampled_from([(M.NONE, s) for s in _COORD_SWIZZLES] +
+                                            [(M.DZ, _COORD_SWIZZLES[1]),
+                                             (M.DW, _COORD_SWIZZLES[2])]))
+            self.body.append(Instruction(op, Dst(dst, mask), (Src(coord, swz, modifier=mod),)))
         else:
             # phase 2 reads a phase-1 r# (a dependent read) or a t#
             if self.phase == 2 and self._phase_1_temps() and draw(st.booleans()):

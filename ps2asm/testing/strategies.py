@@ -68,7 +68,7 @@ from ..ir import (
     to_float32,
     undefined_after,
 )
-from ..ir.profiles import SM1, profile_limits, supports, unsupported_message
+from ..ir.profiles import SM1, SM2, profile_limits, supports, unsupported_message
 from .sm1_programs import pixel_sm1_programs
 
 R = RegisterFile
@@ -124,6 +124,10 @@ def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, 
     return tuple(out)
 
 
+# the models a generator exists for: SM2 and vs_1_1 (_Generator), ps_1_x (sm1_programs)
+DRAWN_PROFILES = SM1 | SM2
+
+
 def engine_profiles(engine: str) -> tuple[str, ...]:
     """The profiles ``engine`` ("interpreter", "glsl", "validator", ...) handles, in the
     order of ``Profile``: what its properties draw programs for."""
@@ -141,6 +145,9 @@ def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
     # drawn programs must validate; the engine properties pass engine_profiles(...) themselves
     if not supports("validator", prof):
         raise UsageError("profile", unsupported_message("validator", prof))
+    if prof not in DRAWN_PROFILES:
+        drawn = ", ".join(p.value for p in Profile if p in DRAWN_PROFILES)
+        raise UsageError("profile", f"programs() does not draw {prof} yet (it draws {drawn})")
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)
@@ -377,7 +384,11 @@ class _Generator:
                if info.kind is Kind.ARITHMETIC and op is not Opcode.NOP))
     def _arithmetic(self, op: Opcode) -> Instruction | None:
         info = INSTRUCTIONS[op]
-        mask = self._mask(info)
+        # vs_1_1 has no mova: a0.x is written with mov
+        to_addr = op is Opcode.MOV and self.profile.is_vertex and not self.a0 and \
+            not INSTRUCTIONS[Opcode.MOVA].available(self.profile) and \
+            self.draw(st.integers(0, 2)) == 0
+        mask = WriteMask(1) if to_addr else self._mask(info)
         ports: dict = {}
         srcs: list[Src | None] = [None] * len(info.roles)
         order = sorted(range(len(info.roles)), key=lambda i: info.roles[i] is not Role.MATRIX)
@@ -399,10 +410,8 @@ class _Generator:
                     return None
         avoid = {s.register.index for j in info.dst_not_src
                  if (s := srcs[j]) is not None and s.register.file is R.TEMP}
-        if op is Opcode.MOVA or (op is Opcode.MOV and mask.bits == 1 and self.profile.is_vertex
-                                 and not INSTRUCTIONS[Opcode.MOVA].available(self.profile)
-                                 and self.draw(st.booleans())):
-            dst = Register(R.ADDR, 0)  # vs_1_1 writes a0.x with mov
+        if op is Opcode.MOVA or to_addr:
+            dst = Register(R.ADDR, 0)
         else:
             dst = self._temp(avoid)
         if info.clobbers_srcs:  # sgn: two distinct scratch temps, neither the destination

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 import ps2asm
 from ps2asm import UsageError
 from ps2asm.interp import format_trace
-from ps2asm.testing.strategies import program_inputs, programs
+from ps2asm.testing.strategies import engine_profiles, program_inputs, programs
 
 HOLOGRAM = "shaders/hologram.psh"
 
@@ -212,7 +212,7 @@ def test_tiles_do_not_change_results():
     assert np.array_equal(big[100:102], small)
 
 
-@pytest.mark.parametrize("model", ["ps_2_0", "vs_2_0"])
+@pytest.mark.parametrize("model", engine_profiles("interpreter"))
 @given(data=st.data())
 def test_random_programs_run_in_every_format(model, data):
     prog = data.draw(programs(model))

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import ps2asm
 from ps2asm.interp import engine
-from ps2asm.testing.strategies import program_inputs, programs
+from ps2asm.testing.strategies import engine_profiles, program_inputs, programs
 
 
 def _run_with_temps(sh, args, precision, fill):
@@ -35,7 +35,7 @@ def _bits(a):
     return a.view(np.uint64 if a.dtype == np.float64 else np.uint32)
 
 
-@pytest.mark.parametrize("model", ["ps_2_0", "vs_2_0"])
+@pytest.mark.parametrize("model", engine_profiles("interpreter"))
 @given(data=st.data())
 def test_temp_contents_never_reach_results(model, data):
     prog = data.draw(programs(model))
