@@ -1,29 +1,40 @@
-"""Public Hypothesis strategies: valid SM2 programs and inputs to run them with.
+"""Public Hypothesis strategies: valid programs of every model the validator checks, and
+inputs to run the SM2 ones with.
 
 ``programs(profile="ps_2_0", *, max_instructions=8, allow_texture=True, allow_flow=True,
-ops=None)`` draws a ``ps2asm.ir.Program`` that ``ps2asm.validate.validate`` accepts (strict
-mode), built constructively so that no draw is rejected:
+ops=None, allow_subroutines=True, more_outputs=True)`` draws a ``ps2asm.ir.Program`` that
+``ps2asm.validate.validate`` accepts (strict mode), built constructively so that no draw is
+rejected.  Every profile in ``DRAWN_PROFILES`` (the validator's, once a generator exists) is
+drawn; engine properties pass ``engine_profiles("interpreter")`` (or "glsl") for the
+profiles that engine runs.  ps_1_1-1_4 come from ``sm1_programs`` (its docstring); vs_1_1,
+vs_2_0 and ps_2_0 from the generator here, which reads slot budgets and flow depths from
+``ir.profiles.profile_limits``:
 
 * declarations: ps ``dcl t#`` (full or partial masks), ``dcl v#``, ``dcl_2d/_cube/_volume s#``;
   vs ``dcl_position v0``, ``dcl_normal v1``, ``dcl_texcoordN v#``;
 * ``def`` of some of c0-c7 (float32 values in [-2, 2]); c0-c7 are the constants the body
   reads, so callers pass c0-c7 (``program_inputs`` does); ``sincos`` uses c8/c9 defined as
   D3DSINCOSCONST1/2; vs flow control uses ``defi``/``defb``;
-* a straight-line body of up to ``max_instructions`` instructions from the profile's
+* a body of up to ``max_instructions`` instructions from the profile's
   arithmetic set (macros, ``sincos``, ``dp2add``, ``cmp``, ``lrp``, scalar ops with
   replicate swizzles ...), texture lookups on declared samplers (at most 3 per program, which
   keeps the dependent-read order <= 3), ``texkill``; legal swizzles (the ps_2_0 whitelist),
   masks, negate, ``_sat``/``_pp`` (ps), reading only temp components written before;
-* vs only: ``rep``/``loop``/``if``(``else``) blocks one level deep with ``allow_flow``,
-  relative addressing ``c#[a0.c + n]`` after ``mova`` and ``c#[aL + n]`` inside loops
-  (indices may leave the constant file: such reads return 0);
-* the outputs, always with ``mov``: ps ``mov oC0, src``; vs ``mov oPos, src``, then oT0..oTn-1
-  (masks .x/.xy/.xyz/.xyzw) and maybe oD0/oD1.
+* vs_2_0 only, with ``allow_flow``: ``rep``/``loop``/``if``(``else``) blocks, ``if`` nested up
+  to 3 deep inside them (rep/loop as deep as the profile's loop depth), relative addressing
+  ``c#[a0.c + n]`` after ``mova`` and ``c#[aL + n]`` inside loops (indices may leave the
+  constant file: such reads return 0); vs_1_1 writes a0.x with ``mov`` and reads ``c#[a0.x]``;
+* subroutines (``allow_subroutines`` and ``allow_flow``, where the profile has ``call``):
+  ``call l#`` / ``callnz l#, b#`` in main, then main's ``ret`` and each ``label l#`` with a
+  body that reads constants, inputs and its own writes, and its ``ret``;
+* the outputs, always with ``mov``: ps ``mov oC0, src`` and, with ``more_outputs``, oC1..oC3
+  in order and ``oDepth`` (replicated scalar); vs ``mov oPos, src``, then oT0..oTn-1 (masks
+  .x/.xy/.xyz/.xyzw), maybe oD0/oD1 and, with ``more_outputs``, ``oFog.x``/``oPts.x``.
 
 ``ops`` restricts the body to a set of Opcodes (e.g. the exactly rounded ones); the output
 writes still use ``mov``.  ``allow_texture=False`` leaves out samplers, lookups and texkill.
-Not drawn: subroutines (call/label), oDepth, oC1-3, oFog/oPts.  ``sincos`` arguments are not
-range-reduced to [-pi, pi].
+Not drawn yet: vs_2_x/ps_2_x/vs_3_0/ps_3_0.  ``sincos`` arguments are not range-reduced to
+[-pi, pi].
 
 ``program_inputs(program, lanes=4)`` draws ``{"inputs", "constants", "textures"}`` for
 ``Shader.run(**drawn)``: float32 arrays of shape (lanes, 4) in [-2, 2] for every declared
@@ -69,6 +80,7 @@ from ..ir import (
     undefined_after,
 )
 from ..ir.profiles import SM1, SM2, profile_limits, supports, unsupported_message
+from ..ir.registers import register_count
 from .sm1_programs import pixel_sm1_programs
 
 R = RegisterFile
@@ -95,6 +107,8 @@ def _body_limits(profile: Profile) -> tuple[int, int]:
 
 
 _FLOW_BLOCKS = 4
+_IF_NESTING = 3  # if blocks nest this deep at most in a draw (the profiles allow 24)
+_ROUTINES = 2
 
 # opcode -> the _Generator method that draws one instruction of it (``_builds``); flow
 # control is drawn by ``flow_block`` instead (``tests/ir/test_registries.py`` checks both)
@@ -136,7 +150,8 @@ def engine_profiles(engine: str) -> tuple[str, ...]:
 
 def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
              allow_texture: bool = True, allow_flow: bool = True,
-             ops: Iterable[str | Opcode] | None = None) -> st.SearchStrategy[Program]:
+             ops: Iterable[str | Opcode] | None = None, allow_subroutines: bool = True,
+             more_outputs: bool = True) -> st.SearchStrategy[Program]:
     """A strategy of valid programs; see the module docstring."""
     try:
         prof = Profile(str(profile))
@@ -161,31 +176,42 @@ def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
         return pixel_sm1_programs(prof, max_instructions)
     return _programs(prof, max_instructions, allow_texture, allow_flow and prof.is_vertex and
                      profile_limits(prof).loop_depth > 0,
-                     usable)
+                     usable, allow_subroutines and allow_flow, more_outputs)
 
 
 @st.composite
-def _programs(draw, profile, max_instructions, allow_texture, allow_flow, usable):
-    gen = _Generator(draw, profile, usable, allow_texture)
+def _programs(draw, profile, max_instructions, allow_texture, allow_flow, usable,
+              allow_subroutines, more_outputs):
+    gen = _Generator(draw, profile, usable, allow_texture, more_outputs)
     gen.declare()
     count = draw(st.integers(0, max_instructions))
     blocks = 0
+    calls = allow_subroutines and gen.limits.call_depth > 0 and \
+        INSTRUCTIONS[Opcode.CALL].available(profile)
     while count > 0:
         if allow_flow and blocks < _FLOW_BLOCKS and count >= 2 and draw(st.integers(0, 3)) == 0:
-            count -= gen.flow_block(min(count - 1, 3))
+            count -= gen.flow_block(min(count - 1, 4))
             blocks += 1
+        elif calls and len(gen.routines) < _ROUTINES and draw(st.integers(0, 4)) == 0:
+            gen.call()
+            count -= 1
         else:
             gen.emit_one()
             count -= 1
     gen.outputs()
+    gen.subroutines()
     return gen.program()
 
 
 class _Generator:
     """The state of one draw: what is declared, defined and written so far."""
 
-    def __init__(self, draw, profile: Profile, usable, allow_texture: bool):
+    def __init__(self, draw, profile: Profile, usable, allow_texture: bool,
+                 more_outputs: bool = True):
         self.draw, self.profile, self.usable = draw, profile, usable
+        self.limits = profile_limits(profile)
+        self.more_outputs = more_outputs
+        self.routines: list[Register] = []  # l# called so far, bodies drawn after main
         self.allow_texture = allow_texture and profile.is_pixel
         self.written: dict[int, frozenset[int]] = {}  # temp -> components written
         self.a0: frozenset[int] = frozenset()
@@ -303,12 +329,18 @@ class _Generator:
             # next pass's earlier reads
             ops = [op for op in ops if not INSTRUCTIONS[op].leaves_undefined]
         ins = None
+        if self._writes_a0_with_mov() and Opcode.MOV in ops and not self.a0 and \
+                self.draw(st.integers(0, 3)) == 0:
+            ops = [Opcode.MOV]  # vs_1_1: give mov a0.x (and so c[a0.x]) a fair share
         if ops:
             ins = self._instruction(self.draw(st.sampled_from(ops)))
         if ins is None and Opcode.MOV in self.usable and self._fits(Opcode.MOV):
             ins = self._instruction(Opcode.MOV)
         if ins is not None:
             self._append(ins)
+
+    def _writes_a0_with_mov(self) -> bool:
+        return self.profile.is_vertex and not INSTRUCTIONS[Opcode.MOVA].available(self.profile)
 
     def _fits(self, op: Opcode) -> bool:
         info = INSTRUCTIONS[op]
@@ -385,9 +417,8 @@ class _Generator:
     def _arithmetic(self, op: Opcode) -> Instruction | None:
         info = INSTRUCTIONS[op]
         # vs_1_1 has no mova: a0.x is written with mov
-        to_addr = op is Opcode.MOV and self.profile.is_vertex and not self.a0 and \
-            not INSTRUCTIONS[Opcode.MOVA].available(self.profile) and \
-            self.draw(st.integers(0, 2)) == 0
+        to_addr = op is Opcode.MOV and self._writes_a0_with_mov() and not self.a0 and \
+            self.draw(st.booleans())
         mask = WriteMask(1) if to_addr else self._mask(info)
         ports: dict = {}
         srcs: list[Src | None] = [None] * len(info.roles)
@@ -441,19 +472,20 @@ class _Generator:
                            **mods)
 
     # -- vs flow control --------------------------------------------------------------------
-    def flow_block(self, inner: int) -> int:
-        """Emit one rep/loop/if block with up to ``inner`` instructions; returns how many
-        instructions of the budget it used."""
+    def flow_block(self, inner: int, loops: int = 0, ifs: int = 0) -> int:
+        """Emit one rep/loop/if block with up to ``inner`` instructions, inside ``loops``
+        rep/loop and ``ifs`` if blocks; returns how many instructions of the budget it used."""
         draw = self.draw
-        kind = draw(st.sampled_from([Opcode.REP, Opcode.LOOP, Opcode.IF]))
+        kinds = ([Opcode.REP, Opcode.LOOP] if loops < self.limits.loop_depth else []) + \
+            ([Opcode.IF] if ifs < min(self.limits.if_depth, _IF_NESTING) else [])
+        kind = draw(st.sampled_from(kinds))
         n = draw(st.integers(1, inner))
-        saved = (dict(self.written), self.a0, self.in_loop)
+        saved = (dict(self.written), self.a0, self.in_loop, self.in_repeat)
         if kind is Opcode.IF:
             reg = Register(R.CONST_BOOL, draw(st.integers(0, 3)))
             self._define(DefinitionKind.BOOL, reg, (draw(st.booleans()),))
             self.body.append(Instruction(kind, None, (Src(reg, negate=draw(st.booleans())),)))
-            for _ in range(n):
-                self.emit_one()
+            self._block_body(n, loops, ifs + 1)
             if draw(st.booleans()):
                 then = (self.written, self.a0)
                 self.written, self.a0 = dict(saved[0]), saved[1]
@@ -476,15 +508,51 @@ class _Generator:
                 self.body.append(Instruction(kind, None, (Src(reg),)))
             self._define(DefinitionKind.INT, reg, values)
             self.in_repeat = True
-            for _ in range(n):
-                self.emit_one()
-            self.in_repeat = False
+            self._block_body(n, loops + 1, ifs)
+            self.in_repeat = saved[3]
             self.body.append(Instruction(FLOW_CLOSER[kind]))
         # a loop body may not run, and an if without else may be skipped: keep what held
         # before and still holds after
         self._meet(saved[0], saved[1])
         self.in_loop = saved[2]
         return n
+
+    def _block_body(self, n: int, loops: int, ifs: int) -> None:
+        """``n`` instructions of a block's body; some of them an inner block (nesting)."""
+        while n > 0:
+            nest = (loops < self.limits.loop_depth or
+                    ifs < min(self.limits.if_depth, _IF_NESTING))
+            if nest and n >= 2 and self.draw(st.integers(0, 3)) == 0:
+                n -= self.flow_block(n - 1, loops, ifs)
+            else:
+                self.emit_one()
+                n -= 1
+
+    # -- subroutines (call/callnz l#, label l# ... ret after main's ret) ---------------------
+    def call(self) -> None:
+        """A call (or callnz on a b#) to a new subroutine; its body comes after main."""
+        label = Register(R.LABEL, len(self.routines))
+        self.routines.append(label)
+        if self.draw(st.booleans()):
+            self.body.append(Instruction(Opcode.CALL, None, (Src(label),)))
+            return
+        reg = Register(R.CONST_BOOL, self.draw(st.integers(0, 3)))
+        self._define(DefinitionKind.BOOL, reg, (self.draw(st.booleans()),))
+        self.body.append(Instruction(Opcode.CALLNZ, None,
+                                     (Src(label), Src(reg, negate=self.draw(st.booleans())))))
+
+    def subroutines(self) -> None:
+        """Main's ret, then each called routine: its body reads constants, inputs and what
+        it wrote itself (a routine may run from any call site)."""
+        if not self.routines:
+            return
+        self.body.append(Instruction(Opcode.RET))
+        for label in self.routines:
+            self.body.append(Instruction(Opcode.LABEL, None, (Src(label),)))
+            self.written, self.a0, self.in_loop, self.in_repeat = {}, frozenset(), False, True
+            for _ in range(self.draw(st.integers(0, 3))):
+                self.emit_one()
+            self.body.append(Instruction(Opcode.RET))
 
     def _meet(self, written: dict, a0: frozenset) -> None:
         self.written = {k: v & self.written[k] for k, v in written.items() if k in self.written}
@@ -498,6 +566,21 @@ class _Generator:
             assert src is not None, _NO_SOURCE
             self.body.append(Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET, 0)), (src,),
                                          partial=draw(st.booleans())))
+            if not self.more_outputs:
+                return
+            # oC1..oCn follow oC0 in order; oDepth takes a replicated scalar
+            targets = register_count(self.profile, R.RENDER_TARGET)
+            for n in range(1, draw(st.integers(1, targets))):
+                src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
+                assert src is not None, _NO_SOURCE
+                self.body.append(Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET, n)),
+                                             (src,)))
+            if register_count(self.profile, R.DEPTH_OUT) and draw(st.booleans()):
+                src = self._source(Role.SCALAR, (0,), {})
+                assert src is not None, _NO_SOURCE
+                # oDepth's source: a replicate swizzle, no modifier (validate/operands.py)
+                self.body.append(Instruction(Opcode.MOV, Dst(Register(R.DEPTH_OUT)),
+                                             (Src(src.register, src.swizzle),)))
             return
         src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
         assert src is not None, _NO_SOURCE
@@ -507,6 +590,10 @@ class _Generator:
             self._output(Register(R.TEXCOORD_OUT, n), mask)
         for n in range(draw(st.integers(0, 2))):
             self._output(Register(R.COLOR_OUT, n), draw(st.sampled_from(_MASKS)))
+        if self.more_outputs:
+            for file in (R.FOG_OUT, R.POINT_SIZE_OUT):  # scalars: written .x
+                if register_count(self.profile, file) and draw(st.booleans()):
+                    self._output(Register(file), WriteMask(1))
 
     def _output(self, reg: Register, mask: WriteMask) -> None:
         src = self._source(Role.VALUE, mask.components, {})

@@ -107,7 +107,7 @@ def test_program_strategies_draw_every_body_instruction():
     # flow control comes from flow_block: rep/loop/if blocks with their closers and else
     drawn = set(FLOW_CLOSER) | set(FLOW_CLOSER.values()) | {Opcode.IF, Opcode.ELSE,
                                                             Opcode.ENDIF}
-    # not drawn: subroutines (the ops taking a label operand) and the ret that ends them
+    # subroutines (the ops taking a label operand) and ret come from call() and subroutines()
     flow = needed("interpreter", kind=Kind.FLOW)
     subroutines = {op for op in flow if Role.LABEL in INSTRUCTIONS[op].roles}
     assert drawn | subroutines | {Opcode.RET} == flow

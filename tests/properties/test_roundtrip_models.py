@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ps2asm
-from ps2asm.ir import Opcode, Profile, print_program
+from ps2asm.ir import Opcode, Profile, RegisterFile, print_program
 from ps2asm.ir.nodes import SourceModifier
 from ps2asm.testing.strategies import DRAWN_PROFILES, engine_profiles, programs
 from ps2asm.validate import validate
@@ -50,7 +50,19 @@ def test_draws_validate_and_round_trip(profile):
 
 def _features(program) -> set[str]:
     out = set()
+    depth = 0
     for ins in program.instructions:
+        if ins.opcode in (Opcode.REP, Opcode.LOOP, Opcode.IF):
+            depth += 1
+            if depth >= 2:
+                out.add("nested")
+        elif ins.opcode in (Opcode.ENDREP, Opcode.ENDLOOP, Opcode.ENDIF):
+            depth -= 1
+        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL):
+            out.add(ins.opcode.value)
+        if ins.dst is not None and ins.dst.register.file is RegisterFile.RENDER_TARGET and \
+                ins.dst.register.index > 0:
+            out.add("oC1-3")
         if ins.shift:
             out.add("shift")
         if ins.coissue:
@@ -78,8 +90,9 @@ EXPECTED = {
     "ps_1_4": {"shift", "coissue", "phase", "texture", "modifier X2", "modifier DZ",
                "modifier DW"},
     "vs_1_1": {"relative", "writes ADDR", "writes TEXCOORD_OUT", "writes COLOR_OUT"},
-    "ps_2_0": {"texture", "saturate", "writes RENDER_TARGET"},
-    "vs_2_0": {"flow", "relative", "writes ADDR"},
+    "ps_2_0": {"texture", "saturate", "writes RENDER_TARGET", "oC1-3", "writes DEPTH_OUT"},
+    "vs_2_0": {"flow", "relative", "writes ADDR", "nested", "call", "callnz", "label",
+               "writes FOG_OUT", "writes POINT_SIZE_OUT"},
 }
 
 
