@@ -56,6 +56,7 @@ from ..ir import (
     IDENTITY,
     INSTRUCTIONS,
     TEXTURE_LOOKUPS,
+    Comparison,
     Declaration,
     Definition,
     DefinitionKind,
@@ -63,6 +64,7 @@ from ..ir import (
     Instruction,
     Kind,
     Opcode,
+    Predicate,
     Profile,
     Program,
     Register,
@@ -138,8 +140,8 @@ def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, 
     return tuple(out)
 
 
-# the models a generator exists for: SM2 and vs_1_1 (_Generator), ps_1_x (sm1_programs)
-DRAWN_PROFILES = SM1 | SM2
+# the models a generator exists for: SM2, 2_x and vs_1_1 (_Generator), ps_1_x (sm1_programs)
+DRAWN_PROFILES = SM1 | SM2 | {Profile.VS_2_X, Profile.PS_2_X}
 
 
 def engine_profiles(engine: str) -> tuple[str, ...]:
@@ -174,8 +176,9 @@ def programs(profile: str | Profile = "ps_2_0", *, max_instructions: int = 8,
         usable = tuple(op for op in usable if op in wanted)
     if prof.is_pixel and prof in SM1:
         return pixel_sm1_programs(prof, max_instructions)
-    return _programs(prof, max_instructions, allow_texture, allow_flow and prof.is_vertex and
-                     profile_limits(prof).loop_depth > 0,
+    limits = profile_limits(prof)
+    return _programs(prof, max_instructions, allow_texture,
+                     allow_flow and (limits.loop_depth > 0 or limits.if_depth > 0),
                      usable, allow_subroutines and allow_flow, more_outputs)
 
 
@@ -212,6 +215,7 @@ class _Generator:
         self.limits = profile_limits(profile)
         self.more_outputs = more_outputs
         self.routines: list[Register] = []  # l# called so far, bodies drawn after main
+        self.predicate = False  # p0 written (by setp): later writes may be predicated
         self.allow_texture = allow_texture and profile.is_pixel
         self.written: dict[int, frozenset[int]] = {}  # temp -> components written
         self.a0: frozenset[int] = frozenset()
@@ -375,6 +379,8 @@ class _Generator:
         comps = frozenset(dst.mask.components)
         if dst.register.file is R.ADDR:
             self.a0 |= comps
+        elif dst.register.file is R.PREDICATE:
+            self.predicate = True
         elif dst.register.file is R.TEMP:
             old = self.written.get(dst.register.index, frozenset())
             self.written[dst.register.index] = old | comps
@@ -441,7 +447,11 @@ class _Generator:
                     return None
         avoid = {s.register.index for j in info.dst_not_src
                  if (s := srcs[j]) is not None and s.register.file is R.TEMP}
-        if op is Opcode.MOVA or to_addr:
+        extra: dict = {}
+        if info.compares:  # setp_comp writes p0
+            dst = Register(R.PREDICATE, 0)
+            extra["comparison"] = self.draw(st.sampled_from(list(Comparison)))
+        elif op is Opcode.MOVA or to_addr:
             dst = Register(R.ADDR, 0)
         else:
             dst = self._temp(avoid)
@@ -450,8 +460,12 @@ class _Generator:
             second = self._temp({dst.index, first.index})
             srcs[1], srcs[2] = Src(first), Src(second)
         # every operand is drawn by now (sgn's scratch ones just above)
+        if self.predicate and dst.file is R.TEMP and self.draw(st.integers(0, 3)) == 0:
+            extra["predicate"] = Predicate(Register(R.PREDICATE, 0),
+                                           Swizzle.replicate(self.draw(st.integers(0, 3))),
+                                           self.draw(st.booleans()))
         return Instruction(op, Dst(dst, mask), cast("tuple[Src, ...]", tuple(srcs)),
-                           **self._modifiers(info, dst))
+                           **self._modifiers(info, dst), **extra)
 
     def _sincos_constant(self, i: int) -> Src:
         reg = Register(R.CONST, SINCOS_CONSTANTS[i - 1])
@@ -468,8 +482,14 @@ class _Generator:
             return None
         mods = self._modifiers(info, None)
         mods["centroid"] = self.draw(st.booleans())
-        return Instruction(op, Dst(self._temp()), (coord, Src(Register(R.SAMPLER, sampler))),
-                           **mods)
+        srcs = [coord, Src(Register(R.SAMPLER, sampler))]
+        ports: dict = {}
+        for _ in info.roles_in(self.profile)[2:]:  # texldd: the x and y gradients
+            grad = self._source(Role.VALUE, need, ports, files=(R.TEMP, R.CONST))
+            if grad is None:
+                return None
+            srcs.append(grad)
+        return Instruction(op, Dst(self._temp()), tuple(srcs), **mods)
 
     # -- vs flow control --------------------------------------------------------------------
     def flow_block(self, inner: int, loops: int = 0, ifs: int = 0) -> int:
@@ -478,6 +498,10 @@ class _Generator:
         draw = self.draw
         kinds = ([Opcode.REP, Opcode.LOOP] if loops < self.limits.loop_depth else []) + \
             ([Opcode.IF] if ifs < min(self.limits.if_depth, _IF_NESTING) else [])
+        kinds = [k for k in kinds if INSTRUCTIONS[k].available(self.profile)]
+        if not kinds:
+            self.emit_one()
+            return 1
         kind = draw(st.sampled_from(kinds))
         n = draw(st.integers(1, inner))
         saved = (dict(self.written), self.a0, self.in_loop, self.in_repeat)

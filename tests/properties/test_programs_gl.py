@@ -81,7 +81,9 @@ def exact_cases(draw):
     profile = draw(st.sampled_from(sorted(STAGES)))
     stage = STAGES[profile]
     target = draw(st.sampled_from(targets_where(stage, _KEY_OUTPUT[stage], True)))
-    return draw(strategies.programs(profile=profile, ops=EXACT_OPS)), target
+    # no oDepth (GL clamps it to [0, 1]; ES 1.00 has none), oC1-3, oFog, oPts: the bounds
+    # here are for the outputs this property was built around
+    return draw(strategies.programs(profile=profile, ops=EXACT_OPS, more_outputs=False)), target
 
 
 @given(case=exact_cases(), seed=st.integers(0, 2**32 - 1))
@@ -135,7 +137,7 @@ def factoring_cases(draw):
     stage = STAGES[profile]
     key = "oC0" if stage == "fragment" else "oT0"
     target = draw(st.sampled_from(targets_where(stage, key, False)))
-    program = draw(strategies.programs(profile=profile, ops=POSITIVE_OPS,
+    program = draw(strategies.programs(profile=profile, ops=POSITIVE_OPS, more_outputs=False,
                                        allow_texture=False, allow_flow=False))
     # a vs without varyings (1 in 9) has nothing unprotected but on glsl110
     assume(any(ins.dst is not None and ins.dst.register.file.is_output
