@@ -33,8 +33,11 @@ vs_2_0 and ps_2_0 from the generator here, which reads slot budgets and flow dep
 
 ``ops`` restricts the body to a set of Opcodes (e.g. the exactly rounded ones); the output
 writes still use ``mov``.  ``allow_texture=False`` leaves out samplers, lookups and texkill.
-Not drawn yet: vs_2_x/ps_2_x/vs_3_0/ps_3_0.  ``sincos`` arguments are not range-reduced to
-[-pi, pi].
+2_x/3_0 draws add ``setp_comp`` and predicated writes ``(p0.c)``/``(!p0.c)``, ``texldd``
+gradients, ps flow control where the profile has it, ps_3_0 ``dcl_texcoordN``/``dcl_color``
+v# inputs and vs_3_0 ``dcl_position o0`` plus texcoord/colour o# outputs.  Not drawn yet:
+``if_comp``, ``break_comp``, ``breakp``, ``_abs``, relative v#/o#, vFace/vPos, ``texldl``
+lods from v#.  ``sincos`` arguments are not range-reduced to [-pi, pi].
 
 ``program_inputs(program, lanes=4)`` draws ``{"inputs", "constants", "textures"}`` for
 ``Shader.run(**drawn)``: float32 arrays of shape (lanes, 4) in [-2, 2] for every declared
@@ -140,8 +143,8 @@ def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, 
     return tuple(out)
 
 
-# the models a generator exists for: SM2, 2_x and vs_1_1 (_Generator), ps_1_x (sm1_programs)
-DRAWN_PROFILES = SM1 | SM2 | {Profile.VS_2_X, Profile.PS_2_X}
+# the models a generator exists for: ps_1_x (sm1_programs), the rest (_Generator)
+DRAWN_PROFILES = SM1 | SM2 | {Profile.VS_2_X, Profile.PS_2_X, Profile.VS_3_0, Profile.PS_3_0}
 
 
 def engine_profiles(engine: str) -> tuple[str, ...]:
@@ -231,7 +234,14 @@ class _Generator:
     # -- declarations and definitions -------------------------------------------------------
     def declare(self) -> None:
         draw = self.draw
-        if self.profile.is_pixel:
+        if self.profile.is_pixel and not register_count(self.profile, R.TEXCOORD):
+            # ps_3_0: every input is a v# with a usage (dcl_texcoordN, dcl_color)
+            usages = [(Usage.TEXCOORD, n) for n in range(draw(st.integers(0, 3)))] + \
+                [(Usage.COLOR, n) for n in range(draw(st.integers(0, 2)))]
+            for n, (usage, index) in enumerate(usages):
+                mask = draw(st.sampled_from([FULL_MASK, WriteMask(3), WriteMask(7)]))
+                self._declare(Register(R.INPUT, n), mask, usage, index)
+        elif self.profile.is_pixel:
             for n in range(draw(st.integers(0, 3))):
                 mask = draw(st.sampled_from([FULL_MASK, WriteMask(3), WriteMask(7), WriteMask(1)]))
                 self._declare(Register(R.TEXCOORD, n), mask)
@@ -343,6 +353,12 @@ class _Generator:
         if ins is not None:
             self._append(ins)
 
+    def _coordinate_files(self) -> tuple[RegisterFile, ...]:
+        """Where texture coordinates come from: r# and t#, or r# and v# in ps_3_0."""
+        if register_count(self.profile, R.TEXCOORD):
+            return (R.TEMP, R.TEXCOORD)
+        return (R.TEMP, R.INPUT)
+
     def _writes_a0_with_mov(self) -> bool:
         return self.profile.is_vertex and not INSTRUCTIONS[Opcode.MOVA].available(self.profile)
 
@@ -394,7 +410,8 @@ class _Generator:
     def _mask(self, info) -> WriteMask:
         if info.dst_masks is not None:
             return WriteMask.parse(self.draw(st.sampled_from(list(info.dst_masks))))
-        scalar_op = info.result is Result.REPLICATE and all(r is Role.SCALAR for r in info.roles)
+        scalar_op = info.result is Result.REPLICATE and \
+            all(r is Role.SCALAR for r in info.roles_in(self.profile))
         if self.profile.is_vertex and scalar_op:
             return WriteMask(1 << self.draw(st.integers(0, 3)))
         return self.draw(st.sampled_from(_MASKS))
@@ -412,7 +429,7 @@ class _Generator:
 
     @_builds(Opcode.TEXKILL)
     def _kill(self, op: Opcode) -> Instruction | None:
-        src = self._source(Role.KILL, (0, 1, 2, 3), {}, files=(R.TEMP, R.TEXCOORD))
+        src = self._source(Role.KILL, (0, 1, 2, 3), {}, files=self._coordinate_files())
         if src is None:
             return None
         return Instruction(op, None, (src,), **self._modifiers(INSTRUCTIONS[op], None))
@@ -422,15 +439,16 @@ class _Generator:
                if info.kind is Kind.ARITHMETIC and op is not Opcode.NOP))
     def _arithmetic(self, op: Opcode) -> Instruction | None:
         info = INSTRUCTIONS[op]
+        roles = info.roles_in(self.profile)  # sincos: one source in 3_0
         # vs_1_1 has no mova: a0.x is written with mov
         to_addr = op is Opcode.MOV and self._writes_a0_with_mov() and not self.a0 and \
             self.draw(st.booleans())
         mask = WriteMask(1) if to_addr else self._mask(info)
         ports: dict = {}
-        srcs: list[Src | None] = [None] * len(info.roles)
-        order = sorted(range(len(info.roles)), key=lambda i: info.roles[i] is not Role.MATRIX)
+        srcs: list[Src | None] = [None] * len(roles)
+        order = sorted(range(len(roles)), key=lambda i: roles[i] is not Role.MATRIX)
         for i in order:
-            role = info.roles[i]
+            role = roles[i]
             if role is Role.MATRIX:
                 base = self.draw(st.integers(0, BODY_CONSTANTS - info.matrix_rows))
                 matrix = Src(Register(R.CONST, base))
@@ -477,7 +495,7 @@ class _Generator:
         info = INSTRUCTIONS[op]
         sampler = self.draw(st.sampled_from(sorted(self.samplers)))
         need = components_read(info, 0, (0, 1, 2, 3), self.samplers[sampler].coordinate_count)
-        coord = self._source(Role.COORD, need, {}, files=(R.TEMP, R.TEXCOORD))
+        coord = self._source(Role.COORD, need, {}, files=self._coordinate_files())
         if coord is None:
             return None
         mods = self._modifiers(info, None)
@@ -606,6 +624,9 @@ class _Generator:
                 self.body.append(Instruction(Opcode.MOV, Dst(Register(R.DEPTH_OUT)),
                                              (Src(src.register, src.swizzle),)))
             return
+        if register_count(self.profile, R.OUTPUT):
+            self._sm3_outputs()
+            return
         src = self._source(Role.VALUE, (0, 1, 2, 3), {}, plain=True)
         assert src is not None, _NO_SOURCE
         self.body.append(Instruction(Opcode.MOV, Dst(Register(R.POSITION_OUT)), (src,)))
@@ -618,6 +639,19 @@ class _Generator:
             for file in (R.FOG_OUT, R.POINT_SIZE_OUT):  # scalars: written .x
                 if register_count(self.profile, file) and draw(st.booleans()):
                     self._output(Register(file), WriteMask(1))
+
+    def _sm3_outputs(self) -> None:
+        """vs_3_0: o0 declared as the position, then texcoord/colour o# (each declared)."""
+        draw = self.draw
+        usages = [(Usage.POSITION, 0)] + \
+            [(Usage.TEXCOORD, n) for n in range(draw(st.integers(0, 2)))] + \
+            [(Usage.COLOR, n) for n in range(draw(st.integers(0, 2)))]
+        for n, (usage, index) in enumerate(usages):
+            reg = Register(R.OUTPUT, n)
+            self.decls.append(Declaration(Dst(reg), usage=usage, usage_index=index))
+            mask = FULL_MASK if usage is Usage.POSITION else \
+                WriteMask(draw(st.sampled_from([1, 3, 7, 15])))
+            self._output(reg, mask)
 
     def _output(self, reg: Register, mask: WriteMask) -> None:
         src = self._source(Role.VALUE, mask.components, {})

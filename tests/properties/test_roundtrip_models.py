@@ -58,7 +58,9 @@ def _features(program) -> set[str]:
                 out.add("nested")
         elif ins.opcode in (Opcode.ENDREP, Opcode.ENDLOOP, Opcode.ENDIF):
             depth -= 1
-        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL):
+        if ins.predicate is not None:
+            out.add("predicated")
+        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ, Opcode.LABEL, Opcode.SETP, Opcode.LOOP):
             out.add(ins.opcode.value)
         if ins.dst is not None and ins.dst.register.file is RegisterFile.RENDER_TARGET and \
                 ins.dst.register.index > 0:
@@ -93,6 +95,11 @@ EXPECTED = {
     "ps_2_0": {"texture", "saturate", "writes RENDER_TARGET", "oC1-3", "writes DEPTH_OUT"},
     "vs_2_0": {"flow", "relative", "writes ADDR", "nested", "call", "callnz", "label",
                "writes FOG_OUT", "writes POINT_SIZE_OUT"},
+    # checked once the SM3 validator lands (VALIDATED holds only what it checks)
+    "vs_2_x": {"flow", "setp", "predicated"},
+    "ps_2_x": {"flow", "texture", "setp", "predicated", "call"},
+    "vs_3_0": {"writes OUTPUT", "nested", "loop", "setp", "predicated", "call"},
+    "ps_3_0": {"texture", "loop", "nested", "setp", "predicated", "writes DEPTH_OUT"},
 }
 
 
