@@ -371,6 +371,7 @@ class Dst:
     register: Register
     mask: WriteMask = FULL_MASK
     span: Span | None = field(default=None, compare=False, repr=False)
+    relative: RelativeAddress | None = None  # vs_3_0 'o[a0.x + 2]' (after span: SM2 code unchanged)
 
 
 @dataclass(frozen=True)

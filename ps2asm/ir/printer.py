@@ -46,6 +46,9 @@ def format_src(src: Src) -> str:
 
 
 def format_dst(dst: Dst) -> str:
+    if dst.relative is not None:
+        reg = dst.register
+        return f"{reg.file.value}{reg.index}[{dst.relative.text()}]{dst.mask}"
     return f"{dst.register}{dst.mask}"
 
 

@@ -53,7 +53,18 @@ CAPS_PRESETS: dict[str, Caps2x] = {c.name: c for c in (
     Caps2x("ps_2_b", "ps", no_texture_instruction_limit=True, temps=32, instruction_slots=512),
     Caps2x("vs_2_a", "vs", predication=True, dynamic_flow_depth=24, static_flow_depth=4,
            temps=13, instruction_slots=256),
+    # the most a 2_x device may report (every cap bit, the top of each documented range):
+    # what a vs_2_x/ps_2_x shader is checked against when no caps are named, as Wine's
+    # assembler takes every 2_x instruction (docs/shader-models.md, "SM3 and 2_x front end")
+    Caps2x("ps_2_max", "ps", predication=True, arbitrary_swizzle=True,
+           gradient_instructions=True, no_dependent_read_limit=True,
+           no_texture_instruction_limit=True, dynamic_flow_depth=24, static_flow_depth=4,
+           temps=32, instruction_slots=512),
+    Caps2x("vs_2_max", "vs", predication=True, dynamic_flow_depth=24, static_flow_depth=4,
+           temps=32, instruction_slots=256),
 )}
+# The caps a 2_x program is checked against when none are named.
+DEFAULT_CAPS = {P.PS_2_X: "ps_2_max", P.VS_2_X: "vs_2_max"}
 
 
 def caps_preset(name: str) -> Caps2x:
@@ -120,6 +131,23 @@ LIMITS: dict[Profile, ProfileLimits] = {
 }
 
 
+# vs_3_0/ps_3_0: 512 slots guaranteed (LIMITS' figure), up to 32768 where the device says so
+# (D3DCAPS9.MaxVertexShader30InstructionSlots / MaxPixelShader30InstructionSlots, "Supporting
+# Additional Instruction Slots for Shader 3", learn.microsoft.com windows/drivers/display)
+SM3_MOST_SLOTS = 32768
+
+
+def most_slots(profile: str) -> int:
+    """The most instruction slots any device gives ``profile`` (2_x: the widest caps)."""
+    prof = Profile(str(profile))
+    if prof.major == 3:
+        return SM3_MOST_SLOTS
+    if prof.is_2_x:
+        return max(c.instruction_slots for c in CAPS_PRESETS.values()
+                   if c.stage == prof.value[:2])
+    return LIMITS[prof].slots
+
+
 def profile_limits(profile: str, caps: Caps2x | None = None) -> ProfileLimits:
     """The profile's limits; for vs_2_x/ps_2_x, ``caps`` (a preset or a device's) widens them."""
     prof = Profile(str(profile))
@@ -137,9 +165,10 @@ def profile_limits(profile: str, caps: Caps2x | None = None) -> ProfileLimits:
 # Which engines handle which profiles today.  An engine asked for another one says so with
 # ``unsupported_message`` instead of failing somewhere inside.
 SM2 = frozenset({P.VS_2_0, P.PS_2_0})
+SM3_2X = frozenset({P.VS_2_X, P.PS_2_X, P.VS_3_0, P.PS_3_0})  # the sm3 front end's models
 ENGINE_SUPPORT: dict[str, frozenset[Profile]] = {
-    "parser": SM2,
-    "validator": SM2,
+    "parser": SM2 | SM3_2X,
+    "validator": SM2 | SM3_2X,
     "interpreter": SM2,
     "glsl": SM2,
     "bytecode": frozenset(),

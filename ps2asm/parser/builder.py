@@ -9,7 +9,7 @@ every bad statement.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from lark import Token, Transformer, v_args
 
@@ -22,17 +22,21 @@ from ..ir import (
     DefinitionKind,
     Dst,
     Instruction,
+    Predicate,
     Profile,
     Program,
     Register,
     RegisterFile,
     RelativeAddress,
+    SourceModifier,
     Src,
     Swizzle,
     WriteMask,
 )
+from ..ir.profiles import SM2, SM3_2X
 from .names import (
     WordProblem,
+    comparison_of,
     declaration_suffix,
     instruction_modifiers,
     is_version_word,
@@ -90,6 +94,12 @@ class ProgramBuilder(Transformer):
         self.source = source
         self.diagnostics: list[Diagnostic] = []
         self.base = 0  # offset of the parsed line in the source (parse.py parses line by line)
+        self.profile: Profile | None = None  # set by parse.py once the version line is read
+
+    @property
+    def sm3(self) -> bool:
+        """Whether the program is a vs_2_x/ps_2_x/vs_3_0/ps_3_0 one (the SM3 syntax)."""
+        return self.profile in SM3_2X
 
     # -- helpers -----------------------------------------------------------------------
     def _span(self, meta) -> Span:
@@ -141,11 +151,36 @@ class ProgramBuilder(Transformer):
             "time", self._tok(children[0]), "coissue"))
 
     def predicated(self, meta, children):
+        if self.sm3:
+            return self._statement(lambda: self._predicated(meta, children[0], children[1]))
         start = self.base + meta.start_pos
         end = children[0].span.end + 1 if isinstance(children[0], RawOperand) else start + 1
         self.diagnostics.append(Diagnostic(
             "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",
             Span(self.source, start, end), "predication"))
+
+    def _predicated(self, meta, guard, ins: Instruction | None) -> Instruction | None:
+        """``(p0) add ...`` / ``(!p0.x) ...`` (2_x and SM3): the instruction with its guard."""
+        if not isinstance(guard, RawOperand) or guard.complement is not None:
+            raise self._error("a predicate is p0, !p0 or p0 with a swizzle",
+                              Span(self.source, self.base + meta.start_pos,
+                                   self.base + meta.start_pos + 1), "predication")
+        if guard.sign is not None and str(guard.sign) != "!":
+            raise self._error("a predicate is negated with '!', not '-'",
+                              self._tok(guard.sign), "predication")
+        if guard.register.terms is not None:
+            raise self._error("a predicate cannot be indexed", guard.register.span,
+                              "predication")
+        register, _ = self._register(guard.register)
+        if register.file is not RegisterFile.PREDICATE:
+            raise self._error(f"an instruction is predicated on p0, not '{register}'",
+                              guard.register.span, "predication")
+        if ins is None:  # the instruction's own problem is already recorded
+            return None
+        swizzle = self._letters(guard.swizzle, Swizzle.parse, "swizzle")
+        predicate = Predicate(register, swizzle if swizzle is not None else IDENTITY,
+                              guard.sign is not None, guard.span)
+        return replace(ins, predicate=predicate, span=self._span(meta))
 
     # -- statements --------------------------------------------------------------------
     def instruction(self, meta, children):
@@ -167,11 +202,18 @@ class ProgramBuilder(Transformer):
                 raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
                                   base.end, len(word))
             opcode = opcode_of(base)
+            comparison = comparison_of(base)
+            if self.profile in SM2 and (comparison is not None or not any(
+                    INSTRUCTIONS[opcode].available(p) for p in SM2)):
+                raise WordProblem(f"'{base.text}' is not an instruction of vs_2_0 or ps_2_0 "
+                                  "(it belongs to another shader model)",
+                                  "foreign-instruction", base.start, base.end)
             modifiers = instruction_modifiers(opcode.value, parts)
         except WordProblem as problem:
             raise self._word_error(word, problem) from None
         info = INSTRUCTIONS[opcode]
-        sources = len(info.roles)
+        roles_of = info.roles_in(self.profile) if self.profile is not None else info.roles
+        sources = len(roles_of)
         roles = (f"(a destination and {plural(sources, 'source')})"
                  if info.has_dst and sources else "")
         self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, roles)
@@ -179,7 +221,8 @@ class ProgramBuilder(Transformer):
         srcs = tuple(self._src(op) for op in operands[int(info.has_dst):])
         return Instruction(opcode, dst, srcs, saturate="sat" in modifiers,
                            partial="pp" in modifiers, centroid="centroid" in modifiers,
-                           span=self._span(meta), opcode_span=self._tok(word))
+                           span=self._span(meta), opcode_span=self._tok(word),
+                           comparison=comparison)
 
     def _check_count(self, name: str, operands: list, expected: int, meta, roles: str) -> None:
         if len(operands) == expected:
@@ -247,12 +290,14 @@ class ProgramBuilder(Transformer):
     def _dst(self, op: RawOperand) -> Dst:
         if op.complement is not None or op.sign is not None:
             raise self._error("a destination takes no source modifier", op.span, "destination")
-        if op.register.terms is not None:
+        if op.register.terms is not None and not self.sm3:
             raise self._error("a destination cannot be indexed or relatively addressed",
                               op.register.span, "destination")
-        register, _ = self._register(op.register)
+        register, relative = self._register(op.register)
+        if self._name(op.register.word).absolute:
+            raise self._error("a destination takes no source modifier", op.span, "destination")
         mask = self._letters(op.swizzle, WriteMask.parse, "write-mask")
-        return Dst(register, mask if mask is not None else WriteMask(), op.span)
+        return Dst(register, mask if mask is not None else WriteMask(), op.span, relative)
 
     def _src(self, op: RawOperand) -> Src:
         if op.complement is not None:
@@ -260,8 +305,11 @@ class ProgramBuilder(Transformer):
                               op.span, "foreign-modifier")
         register, relative = self._register(op.register)
         negate = op.sign is not None
+        modifier = (SourceModifier.ABS if self._name(op.register.word).absolute
+                    else SourceModifier.NONE)
         if op.sign is not None:
-            is_bool = register.file is RegisterFile.CONST_BOOL
+            # '!' negates a boolean: b#, and p0 (if p0 / callnz on a predicate)
+            is_bool = register.file in (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)
             if str(op.sign) == "!" and not is_bool:
                 raise self._error("'!' negates a boolean register (b#); use '-' here",
                                   self._tok(op.sign), "negate")
@@ -270,7 +318,7 @@ class ProgramBuilder(Transformer):
                                   self._tok(op.sign), "negate")
         swizzle = self._letters(op.swizzle, Swizzle.parse, "swizzle")
         return Src(register, swizzle if swizzle is not None else IDENTITY, negate, relative,
-                   op.span)
+                   op.span, modifier)
 
     def _letters(self, token: Token | None, parse, rule: str):
         if token is None:
@@ -286,7 +334,7 @@ class ProgramBuilder(Transformer):
 
     def _name(self, token: Token):
         try:
-            return register_name(str(token))
+            return register_name(str(token), self.sm3)
         except WordProblem as problem:
             raise self._word_error(token, problem) from None
 
@@ -297,9 +345,14 @@ class ProgramBuilder(Transformer):
                 raise self._error(f"'{raw.word}' needs a register number",
                                   self._tok(raw.word), "register-index")
             return Register(name.file, name.index), None
-        if name.index is None and name.file is not RegisterFile.CONST:
-            raise self._error(f"'{raw.word}[...]' needs a register number; only the constant "
-                              "file may be written c[...]", raw.span, "relative-address")
+        # SM3 indexes the input and output files too: v[aL + 2] (ps_3_0), o[a0.x] (vs_3_0)
+        unnumbered = (RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.OUTPUT) \
+            if self.sm3 else (RegisterFile.CONST,)
+        if name.index is None and name.file not in unnumbered:
+            only = ("the constant, input and output files may be written c[...], v[...], "
+                    "o[...]") if self.sm3 else "the constant file may be written c[...]"
+            raise self._error(f"'{raw.word}[...]' needs a register number; only {only}",
+                              raw.span, "relative-address")
         index, address = name.index or 0, None
         for term in raw.terms:
             if term.number is not None:

@@ -16,12 +16,16 @@ from ..ir import Comparison, Opcode, RegisterFile, SamplerType, Usage
 from ..ir.opcodes import COMPARISON_STEMS, INSTRUCTIONS
 from ..ir.profiles import ENGINE_SUPPORT
 
-# Until the SM1/SM3 front end reads them: the table's instructions that no profile this
-# parser reads has, and the comparison spellings (if_gt ...), refused by name.
+# Until the SM1 front end reads them: the table's instructions that no profile this parser
+# reads has, refused by name.
 FOREIGN_MNEMONICS = frozenset(
     {op.value for op, info in INSTRUCTIONS.items()
-     if not any(info.available(p) for p in ENGINE_SUPPORT["parser"])} |
-    {f"{stem}_{c.value}" for stem in COMPARISON_STEMS.values() for c in Comparison})
+     if not any(info.available(p) for p in ENGINE_SUPPORT["parser"])})
+# if_gt, break_le, setp_ne: the stem and the comparison; IFC/BREAKC are the IR's names for
+# them, never written
+_COMPARISON_OPCODES = {stem: op for op, stem in COMPARISON_STEMS.items()}
+_COMPARISONS = frozenset(c.value for c in Comparison)
+_INTERNAL_NAMES = frozenset({Opcode.IFC.value, Opcode.BREAKC.value})
 
 INSTRUCTION_MODIFIERS = ("sat", "pp", "centroid")
 SHIFT_MODIFIERS = frozenset({"x2", "x4", "x8", "d2", "d4", "d8"})  # ps_1_x result shifts
@@ -62,8 +66,12 @@ def split_word(word: str) -> list[WordPart]:
 
 
 def split_mnemonic(word: str) -> tuple[WordPart, list[WordPart]]:
-    """``add_pp_sat`` → (``add``, [``pp``, ``sat``]); foreign names with ``_`` stay whole."""
+    """``add_pp_sat`` → (``add``, [``pp``, ``sat``]); foreign names with ``_`` and the
+    comparison spellings (``if_gt``) stay whole."""
     parts = split_word(word)
+    if len(parts) > 1 and parts[0].text in _COMPARISON_OPCODES and \
+            parts[1].text in _COMPARISONS:
+        return WordPart(f"{parts[0].text}_{parts[1].text}", 0, parts[1].end), parts[2:]
     for n in range(len(parts), 1, -1):
         joined = "_".join(p.text for p in parts[:n])
         if joined in FOREIGN_MNEMONICS:
@@ -71,8 +79,26 @@ def split_mnemonic(word: str) -> tuple[WordPart, list[WordPart]]:
     return parts[0], parts[1:]
 
 
+def comparison_of(base: WordPart) -> Comparison | None:
+    """The comparison of ``if_gt`` / ``break_le`` / ``setp_ne``; None for other words."""
+    stem, _, tail = base.text.partition("_")
+    if stem in _COMPARISON_OPCODES and tail in _COMPARISONS:
+        return Comparison(tail)
+    return None
+
+
 def opcode_of(base: WordPart) -> Opcode:
     name = base.text
+    comparison = comparison_of(base)
+    if comparison is not None:
+        return _COMPARISON_OPCODES[name.partition("_")[0]]
+    if name == Opcode.SETP.value:
+        raise WordProblem("'setp' needs a comparison: setp_gt, setp_eq, setp_ge, setp_lt, "
+                          "setp_ne or setp_le", "unknown-instruction", base.start, base.end)
+    if name in _INTERNAL_NAMES:
+        raise WordProblem(f"unknown instruction '{name}' (comparisons are written "
+                          f"{name[:-1]}_gt, {name[:-1]}_eq ...)", "unknown-instruction",
+                          base.start, base.end)
     if name in FOREIGN_MNEMONICS:
         raise WordProblem(f"'{name}' is not an instruction of vs_2_0 or ps_2_0 (it belongs to "
                           "another shader model)", "foreign-instruction", base.start, base.end)
@@ -156,12 +182,21 @@ def declaration_suffix(parts: list[WordPart]) -> DeclarationSuffix:
 class RegisterName:
     file: RegisterFile
     index: int | None  # None: 'c' written without a number (only before [...])
+    absolute: bool = False  # '_abs' (vs_3_0, ps_3_0)
 
 
-def register_name(word: str) -> RegisterName:
-    """``r0``, ``oPos``, ``aL``, ``oC1``, ``c`` → register file and index."""
+_SM3_REGISTERS = {f.value.lower(): f for f in RegisterFile}
+
+
+def register_name(word: str, sm3: bool = False) -> RegisterName:
+    """``r0``, ``oPos``, ``aL``, ``oC1``, ``c`` → register file and index.  ``sm3``: the
+    program is vs_2_x/ps_2_x/vs_3_0/ps_3_0, which name o#, p0, vPos and vFace, and 3_0's
+    ``_abs`` (the validator checks which profile has which)."""
     parts = split_word(word)
     head = parts[0]
+    if sm3 and len(parts) == 2 and parts[1].text == "abs":
+        plain = register_name(word[:parts[1].start - 1], sm3)
+        return RegisterName(plain.file, plain.index, absolute=True)
     if len(parts) > 1:
         mod = parts[1]
         at = (mod.start - 1, len(word))
@@ -175,7 +210,7 @@ def register_name(word: str) -> RegisterName:
                           "unknown-register", 0, len(word))
     match = _REGISTER_WORD.fullmatch(head.text)
     prefix, digits = (match.group(1), match.group(2)) if match else (head.text, "")
-    file = _REGISTER_FILES.get(prefix) if match else None
+    file = (_SM3_REGISTERS if sm3 else _REGISTER_FILES).get(prefix) if match else None
     if file is None:
         foreign = _FOREIGN_REGISTERS.get(prefix) if match else None
         if foreign:

@@ -7,9 +7,10 @@ The cost is bounded by construction:
   grammar's ``start`` rule and every later line alone with ``statement_line``: a syntax error
   costs that line only, and parsing goes on with the next line (the errors of up to
   ``MAX_SYNTAX_ERRORS`` lines are reported, with every bad statement before the last);
-* reading stops once the program certainly breaks the profile's limits: more than
-  ``MAX_SLOT_INSTRUCTIONS`` instructions that each cost a slot (several times the largest
-  slot limit of any profile), or more than ``MAX_STATEMENTS`` statements in all.
+* reading stops once the program certainly breaks the profile's limits: more slot-costing
+  instructions than ``slot_instruction_cap(profile)`` (several times the SM2 slot limits,
+  the most a device may give for the others: ``profiles.most_slots``), or more than
+  ``statement_cap(profile)`` statements in all.
 
 The version line is checked before anything after it, because text for another profile
 (``ps_1_4``, ``vs_3_0``) is not expected to follow this grammar at all.  Text that is not a
@@ -26,7 +27,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
-from ..ir.profiles import supports
+from ..ir.profiles import most_slots, supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -40,6 +41,24 @@ LARGEST_SLOT_LIMIT = 256
 MAX_SLOT_INSTRUCTIONS = 4 * LARGEST_SLOT_LIMIT
 MAX_STATEMENTS = 16 * LARGEST_SLOT_LIMIT  # def/dcl/label lines cost no slot but are few
 SUPPORTED = tuple(p.value for p in Profile if supports("parser", p))
+_SM2 = (Profile.VS_2_0, Profile.PS_2_0)
+
+
+def slot_instruction_cap(profile: Profile) -> int:
+    """Slot-costing instructions read before giving up: SM2 keeps MAX_SLOT_INSTRUCTIONS; the
+    others follow the profile's limits (``most_slots``: 32768 for vs_3_0/ps_3_0, so a long
+    fxc listing loads; 4x the widest caps' slots for 2_x)."""
+    if profile in _SM2:
+        return MAX_SLOT_INSTRUCTIONS
+    slots = most_slots(profile)
+    return slots if profile.major == 3 else 4 * slots
+
+
+def statement_cap(profile: Profile | None) -> int:
+    """Statements read in all (dcl/def/label lines cost no slot but are few)."""
+    if profile is None or profile in _SM2:
+        return MAX_STATEMENTS
+    return 4 * slot_instruction_cap(profile)
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
@@ -55,7 +74,7 @@ def _check_profile(source: SourceFile, token: Token, base: int) -> None:
     name = profile_name(str(token))
     if name not in SUPPORTED:
         raise ShaderError(Diagnostic(
-            f"profile '{name}' is not supported yet (ps2asm reads vs_2_0 and ps_2_0)",
+            f"profile '{name}' is not supported yet (ps2asm reads {', '.join(SUPPORTED)})",
             Span(source, base + token.start_pos, base + token.end_pos), "unsupported-profile"))
 
 
@@ -195,14 +214,15 @@ class _Reader:
                 version_end = last
                 if profile is None:
                     break
+                self.builder.profile = Profile(profile)
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
             lines_read += 1
-            if lines_read > MAX_STATEMENTS:
+            if lines_read > statement_cap(self.builder.profile):
                 self.problems.append(Diagnostic(
-                    f"more than {MAX_STATEMENTS} statements: far more than any vs_2_0 or "
-                    "ps_2_0 program holds; the rest of the file is not read",
+                    f"more than {statement_cap(self.builder.profile)} statements: far more "
+                    f"than any {profile} program holds; the rest of the file is not read",
                     Span(source, start, end), "size-limit"))
                 break
             tree = self._parse(start, end, "statement_line")
@@ -215,9 +235,10 @@ class _Reader:
             statements.append(stmt)
             if profile is not None and _costs_a_slot(stmt, profile):
                 slot_instructions += 1
-                if slot_instructions > MAX_SLOT_INSTRUCTIONS:
+                cap = slot_instruction_cap(Profile(profile))
+                if slot_instructions > cap:
                     self.problems.append(Diagnostic(
-                        f"more than {MAX_SLOT_INSTRUCTIONS} instructions: far beyond the slot "
+                        f"more than {cap} instructions: far beyond the slot "
                         f"limits of {profile}; the rest of the file is not read",
                         stmt.span, "slot-limit"))
                     break
