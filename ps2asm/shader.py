@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from .diagnostics import Diagnostic, ShaderError, SourceFile
 from .ir import Profile, Program, print_program
+from .ir.profiles import Caps2x
 from .parser import parse_program
 from .validate import validate as validate_program
 from .validate.info import ProgramInfo
@@ -41,12 +42,13 @@ class Shader:
         """Canonical assembly text of the program."""
         return print_program(self.program)
 
-    def validated(self, *, lenient: bool = False) -> Shader:
-        """This shader with ``info`` filled in (raises ShaderError if invalid)."""
+    def validated(self, *, lenient: bool = False, caps: str | Caps2x | None = None) -> Shader:
+        """This shader with ``info`` filled in (raises ShaderError if invalid); ``caps``: what
+        a vs_2_x/ps_2_x shader is checked against (a preset name: ps_2_a, ps_2_b, vs_2_a ...)."""
         if self.info is not None:
             return self
-        return Shader(self.program, validate_program(self.program, lenient=lenient),
-                      self.source)
+        return Shader(self.program,
+                      validate_program(self.program, lenient=lenient, caps=caps), self.source)
 
     def run(self, inputs: RunInputs | None = None, constants: RunInputs | None = None,
             textures: RunTextures | None = None, *, precision: str | Format | None = None,
@@ -60,12 +62,14 @@ class Shader:
 
 
 def parse(text: str, filename: str = "<string>", *, validate: bool = True,
-          lenient: bool = False) -> Shader:
-    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``."""
+          lenient: bool = False, caps: str | Caps2x | None = None) -> Shader:
+    """Parse (and by default validate) assembly text.  ``caps`` names the 2_x caps a
+    vs_2_x/ps_2_x shader is checked against (``ps_2_a``, ``ps_2_b``, ``vs_2_a``, ``ps_2_x``
+    for the minimum; default the widest).  Raises ``ShaderError``."""
     source = SourceFile(filename, text)
     program = parse_program(source)
     shader = Shader(program, None, source)
-    return shader.validated(lenient=lenient) if validate else shader
+    return shader.validated(lenient=lenient, caps=caps) if validate else shader
 
 
 def from_program(program: Program, *, validate: bool = True, lenient: bool = False) -> Shader:
@@ -75,7 +79,7 @@ def from_program(program: Program, *, validate: bool = True, lenient: bool = Fal
 
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
-         lenient: bool = False) -> Shader:
+         lenient: bool = False, caps: str | Caps2x | None = None) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
     UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
     parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""
@@ -86,4 +90,4 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
         raise ShaderError(Diagnostic(f"cannot read file: {exc.strerror or exc}",
                                      filename=str(path), rule="io")) from None
     text = data.removeprefix(b"\xef\xbb\xbf").decode("utf-8", errors="surrogateescape")
-    return parse(text, str(path), validate=validate, lenient=lenient)
+    return parse(text, str(path), validate=validate, lenient=lenient, caps=caps)

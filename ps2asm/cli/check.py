@@ -6,16 +6,22 @@ import sys
 
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
+from ..ir.profiles import CAPS_PRESETS, supports
 from ..shader import load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
 def configure_check(p: argparse.ArgumentParser) -> None:
-    p.description = ("Parse and validate vs_2_0/ps_2_0 shaders. Exit 0 when all are valid; 1 "
-                     "with located diagnostics on stderr.")
+    p.description = ("Parse and validate vs_2_0/ps_2_0, vs_2_x/ps_2_x and vs_3_0/ps_3_0 "
+                     "shaders. Exit 0 when all are valid; 1 with located diagnostics on "
+                     "stderr.")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--lenient", action="store_true",
                    help="accept what Wine's assembler accepts beyond the D3D9 docs")
+    p.add_argument("--caps", choices=sorted(CAPS_PRESETS), metavar="PRESET",
+                   help="the caps vs_2_x/ps_2_x shaders are checked against: "
+                        f"{', '.join(sorted(CAPS_PRESETS))} (ps_2_x/vs_2_x: the least a device "
+                        "may have; default ps_2_max/vs_2_max, the most)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing for valid files")
     p.set_defaults(func=check_command)
 
@@ -28,10 +34,23 @@ def configure_fmt(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=fmt_command)
 
 
+def _engines_note(shader) -> str:
+    """'; the interpreter, the GLSL back end do not run it yet' for models they lack."""
+    missing = [what for engine, what in (("interpreter", "the interpreter"),
+                                         ("glsl", "the GLSL back end"))
+               if not supports(engine, shader.profile)]
+    return f"; {' and '.join(missing)} cannot run it yet" if missing else ""
+
+
 def summary_line(shader) -> str:
     info = shader.info
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
+    profile = shader.profile
+    if profile.is_2_x or profile.major == 3:
+        limit = info.slot_limit
+        return (f"{name}: ok ({profile}, {count}, {info.total_slots}/{limit} slots"
+                f"{_engines_note(shader)})")
     if shader.profile.is_pixel:
         return (f"{name}: ok ({shader.profile}, {count}, "
                 f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
@@ -43,7 +62,7 @@ def check_command(args) -> int:
     status = 0
     for path in args.files:
         try:
-            shader = load(path, lenient=args.lenient)
+            shader = load(path, lenient=args.lenient, caps=args.caps)
         except ShaderError as exc:
             print(str(exc), file=sys.stderr)
             status = 1

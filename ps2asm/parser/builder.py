@@ -112,6 +112,8 @@ class ProgramBuilder(Transformer):
         return _Located(Diagnostic(message, span, rule))
 
     def _word_error(self, token: Token, problem: WordProblem) -> _Located:
+        if self.sm3:  # names.py words its messages for the SM2 profiles
+            problem.message = problem.message.replace("vs_2_0 or ps_2_0", str(self.profile))
         start = self.base + token.start_pos
         end = self.base + (token.end_pos if problem.end is None else token.start_pos + problem.end)
         return self._error(problem.message, Span(self.source, start + problem.start, end),

@@ -33,6 +33,8 @@ Decisions on points the reference leaves unconfirmed are commented where each ru
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 from ..diagnostics import ShaderError, UsageError
 from ..ir import (
     Declaration,
@@ -44,7 +46,7 @@ from ..ir import (
     RegisterFile,
     Role,
 )
-from ..ir.profiles import require
+from ..ir.profiles import SM3_2X, Caps2x, require
 from .dataflow import DataFlow
 from .flow import build_routines
 from .info import ProgramInfo
@@ -53,15 +55,19 @@ from .operands import Context, check_instruction
 from .outputs import check_outputs, collect_outputs
 from .rules import LENIENT_RULES, RULES, Reporter
 from .setup import check_declaration, check_definition, check_order
+from .sm3 import check_sm3, resolve_caps
 
 __all__ = ["LENIENT_RULES", "RULES", "ProgramInfo", "validate"]
 
 R = RegisterFile
 
 
-def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
+def validate(program: Program, *, lenient: bool = False,
+             caps: str | Caps2x | None = None) -> ProgramInfo:
     """Check ``program``; return what validation learned, or raise ShaderError with every
-    violation found."""
+    violation found.  ``caps`` (a preset name such as ``ps_2_b``, or a ``Caps2x``) is what a
+    vs_2_x/ps_2_x program is checked against (default: the widest 2_x caps); other profiles
+    ignore it."""
     if not isinstance(program, Program):
         raise UsageError("program", f"expected a ps2asm.ir.Program, got {type(program).__name__}")
     if not isinstance(program.profile, Profile):
@@ -70,6 +76,8 @@ def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
     profile = program.profile
     rep = Reporter(lenient)
     ctx = Context(profile, rep)
+    if profile in SM3_2X:
+        return _validate_sm3(program, rep, ctx, resolve_caps(profile, caps), lenient)
     statements = program.statements
     check_order(statements, rep)
     definitions: dict[Register, Definition] = {}
@@ -98,6 +106,18 @@ def validate(program: Program, *, lenient: bool = False) -> ProgramInfo:
         raise ShaderError(errors)
     return _info(program, ctx, steps, definitions, masks, arithmetic, texture, depth,
                  tuple(rep.warnings), lenient)
+
+
+def _validate_sm3(program: Program, rep: Reporter, ctx: Context, caps: Caps2x | None,
+                  lenient: bool) -> ProgramInfo:
+    result = check_sm3(program.statements, program.profile, rep, caps)
+    if rep.errors:
+        raise ShaderError(rep.errors)
+    ctx.declared.update(result.declared)
+    masks, _writes = collect_outputs(result.steps)
+    info = _info(program, ctx, result.steps, result.definitions, masks, result.arithmetic,
+                 result.texture, 0, tuple(rep.warnings), lenient)
+    return replace(info, slot_limit=result.slot_limit)
 
 
 def _info(program, ctx, steps, definitions, masks, arithmetic, texture, depth, warnings,

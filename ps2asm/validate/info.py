@@ -28,6 +28,7 @@ class ProgramInfo:
     labels: dict[int, int] = field(default_factory=dict)  # label# -> statement index
     warnings: tuple = ()  # Diagnostics (severity warning) of rules relaxed by lenient=True
     lenient: bool = False  # validated with lenient=True
+    slot_limit: int = 0  # vs_2_x..ps_3_0: the slots checked against (2_x: the caps'; 3_0: 32768)
 
     @property
     def total_slots(self) -> int:

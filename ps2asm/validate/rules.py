@@ -77,6 +77,11 @@ RULES: dict[str, str] = {
     "label-undefined": "a called label is defined",
     "call-forward": "calls go forward (the label comes after the call)",
     "unreachable-code": "nothing but a label follows a routine's ret",
+    # vs_2_x, ps_2_x, vs_3_0, ps_3_0 (validate/sm3.py)
+    "caps": "2_x: the instruction or feature is within the caps checked against (--caps)",
+    "predication": "an instruction is predicated on p0 where the profile has predication; "
+                   "flow instructions are not predicated",
+    "flow-depth": "if / if_comp / if p0 blocks nest no deeper than the profile allows",
 }
 
 # Rules where Wine's assembler accepts more than the documentation (see RULES for each).
