@@ -171,10 +171,12 @@ ENGINE_SUPPORT: dict[str, frozenset[Profile]] = {
     "validator": SM2 | SM3_2X,
     "interpreter": SM2,
     "glsl": SM2,
+    "passes": SM2,  # specialize/fold: their range facts cover the SM2 instructions
     "bytecode": frozenset(),
 }
 _ENGINES = {"parser": ("the parser", "read"), "validator": ("the validator", "check"),
             "interpreter": ("the interpreter", "run"), "glsl": ("the GLSL back end", "translate"),
+            "passes": ("the specializer", "specialize"),
             "bytecode": ("the bytecode writer", "write")}
 
 

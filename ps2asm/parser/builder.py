@@ -97,7 +97,7 @@ class ProgramBuilder(Transformer):
         self.profile: Profile | None = None  # set by parse.py once the version line is read
 
     @property
-    def sm3(self) -> bool:
+    def _sm3(self) -> bool:
         """Whether the program is a vs_2_x/ps_2_x/vs_3_0/ps_3_0 one (the SM3 syntax)."""
         return self.profile in SM3_2X
 
@@ -112,7 +112,7 @@ class ProgramBuilder(Transformer):
         return _Located(Diagnostic(message, span, rule))
 
     def _word_error(self, token: Token, problem: WordProblem) -> _Located:
-        if self.sm3:  # names.py words its messages for the SM2 profiles
+        if self._sm3:  # names.py words its messages for the SM2 profiles
             problem.message = problem.message.replace("vs_2_0 or ps_2_0", str(self.profile))
         start = self.base + token.start_pos
         end = self.base + (token.end_pos if problem.end is None else token.start_pos + problem.end)
@@ -153,7 +153,7 @@ class ProgramBuilder(Transformer):
             "time", self._tok(children[0]), "coissue"))
 
     def predicated(self, meta, children):
-        if self.sm3:
+        if self._sm3:
             return self._statement(lambda: self._predicated(meta, children[0], children[1]))
         start = self.base + meta.start_pos
         end = children[0].span.end + 1 if isinstance(children[0], RawOperand) else start + 1
@@ -292,7 +292,7 @@ class ProgramBuilder(Transformer):
     def _dst(self, op: RawOperand) -> Dst:
         if op.complement is not None or op.sign is not None:
             raise self._error("a destination takes no source modifier", op.span, "destination")
-        if op.register.terms is not None and not self.sm3:
+        if op.register.terms is not None and not self._sm3:
             raise self._error("a destination cannot be indexed or relatively addressed",
                               op.register.span, "destination")
         register, relative = self._register(op.register)
@@ -336,7 +336,7 @@ class ProgramBuilder(Transformer):
 
     def _name(self, token: Token):
         try:
-            return register_name(str(token), self.sm3)
+            return register_name(str(token), self._sm3)
         except WordProblem as problem:
             raise self._word_error(token, problem) from None
 
@@ -349,10 +349,10 @@ class ProgramBuilder(Transformer):
             return Register(name.file, name.index), None
         # SM3 indexes the input and output files too: v[aL + 2] (ps_3_0), o[a0.x] (vs_3_0)
         unnumbered = (RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.OUTPUT) \
-            if self.sm3 else (RegisterFile.CONST,)
+            if self._sm3 else (RegisterFile.CONST,)
         if name.index is None and name.file not in unnumbered:
             only = ("the constant, input and output files may be written c[...], v[...], "
-                    "o[...]") if self.sm3 else "the constant file may be written c[...]"
+                    "o[...]") if self._sm3 else "the constant file may be written c[...]"
             raise self._error(f"'{raw.word}[...]' needs a register number; only {only}",
                               raw.span, "relative-address")
         index, address = name.index or 0, None

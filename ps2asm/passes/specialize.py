@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from ..diagnostics import UsageError
 from ..ir import Program, RegisterFile, print_program
+from ..ir.profiles import require
 from ..numerics.profiles import PROFILES
 from ..validate import validate
 from . import options
@@ -97,6 +98,7 @@ def specialize(program_or_shader, *, constants=None, consume=None, textures=None
     if not isinstance(program, Program):
         raise UsageError("program_or_shader", f"expected a Shader or an ir.Program, got "
                                               f"{type(program_or_shader).__name__}")
+    require("passes", program)  # their range facts are written for the SM2 instructions
     info = getattr(program_or_shader, "info", None) or _validate(program)
     floats, ints, bools = options.scene_constants(constants, program.profile)
     for reg, d in info.definitions.items():  # def overrides the API value

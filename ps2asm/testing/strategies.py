@@ -121,6 +121,8 @@ def programs(profile="ps_2_0", *, max_instructions: int = 8, allow_texture: bool
         raise UsageError("profile", f"expected 'ps_2_0' or 'vs_2_0', got {profile!r}") from None
     if not supports("validator", prof):  # drawn programs must validate
         raise UsageError("profile", unsupported_message("validator", prof))
+    if prof not in _LIMITS:  # the validator checks more models than are drawn yet
+        raise UsageError("profile", f"programs are drawn for vs_2_0 and ps_2_0, not {prof}")
     if not isinstance(max_instructions, int) or max_instructions < 0:
         raise UsageError("max_instructions", f"expected an int >= 0, got {max_instructions!r}")
     usable = body_opcodes(prof, allow_texture)

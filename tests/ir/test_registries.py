@@ -75,8 +75,8 @@ def test_glsl_rules_cover_every_opcode():
 
 def test_range_transfer_covers_every_instruction_with_a_destination():
     # the ones without a destination write no register, so have no result facts; the passes
-    # run on what the validator accepted
-    covers(TRANSFERS, "validator", with_dst=True)
+    # run on the models ENGINE_SUPPORT["passes"] names (specialize refuses the others)
+    covers(TRANSFERS, "passes", with_dst=True)
 
 
 def test_exact_replay_covers_every_instruction_with_a_destination():
@@ -101,13 +101,15 @@ def test_exact_replay_docstring_names_the_modelled_instructions():
 
 
 def test_program_strategies_draw_every_body_instruction():
-    body = needed("validator", kind=Kind.ARITHMETIC) | needed("validator", kind=Kind.TEXTURE)
+    # programs are drawn for the models every engine runs (the interpreter's)
+    body = needed("interpreter", kind=Kind.ARITHMETIC) | \
+        needed("interpreter", kind=Kind.TEXTURE)
     assert body <= set(BUILDERS) <= ALL
     # flow control comes from flow_block: rep/loop/if blocks with their closers and else
     drawn = set(FLOW_CLOSER) | set(FLOW_CLOSER.values()) | {Opcode.IF, Opcode.ELSE,
                                                             Opcode.ENDIF}
     # not drawn: subroutines (the ops taking a label operand) and the ret that ends them
-    flow = needed("validator", kind=Kind.FLOW)
+    flow = needed("interpreter", kind=Kind.FLOW)
     subroutines = {op for op in flow if Role.LABEL in INSTRUCTIONS[op].roles}
     assert drawn | subroutines | {Opcode.RET} == flow
     assert not drawn & subroutines

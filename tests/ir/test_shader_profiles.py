@@ -213,8 +213,10 @@ def test_caps_widen_the_2_x_limits_only():
 
 def test_engine_support_today():
     sm2 = {Profile.VS_2_0, Profile.PS_2_0}
+    sm3 = sm2 | {Profile.VS_2_X, Profile.PS_2_X, Profile.VS_3_0, Profile.PS_3_0}
     assert {e: set(ps) for e, ps in ENGINE_SUPPORT.items()} == {
-        "parser": sm2, "validator": sm2, "interpreter": sm2, "glsl": sm2, "bytecode": set()}
+        "parser": sm3, "validator": sm3, "interpreter": sm2, "glsl": sm2, "passes": sm2,
+        "bytecode": set()}
     assert supports("interpreter", "vs_2_0") and not supports("interpreter", Profile.PS_3_0)
     assert unsupported_message("interpreter", "ps_3_0") == \
         "the interpreter does not run ps_3_0 yet (it runs vs_2_0, ps_2_0)"
@@ -224,14 +226,16 @@ def test_engine_support_today():
 
 def test_engines_refuse_a_model_they_cannot_handle_by_name():
     import ps2asm
-    from ps2asm.ir import Dst, Instruction, Opcode, Register, Src
-    prog = Program(Profile.PS_3_0, (Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET)),
-                                                (Src(Register(R.FACE_IN)),)),))
+    from ps2asm.ir import Declaration, Dst, Instruction, Opcode, Register, Src
+    prog = Program(Profile.PS_3_0, (Declaration(Dst(Register(R.FACE_IN))),
+                                    Instruction(Opcode.MOV, Dst(Register(R.RENDER_TARGET)),
+                                                (Src(Register(R.FACE_IN)),))))
+    shader = ps2asm.from_program(prog)  # the validator checks ps_3_0
     with pytest.raises(ShaderError) as info:
-        ps2asm.from_program(prog)
+        shader.run()
     (diag,) = info.value.diagnostics
     assert diag.rule == "unsupported-profile"
-    assert diag.message == "the validator does not check ps_3_0 yet (it checks vs_2_0, ps_2_0)"
+    assert diag.message == "the interpreter does not run ps_3_0 yet (it runs vs_2_0, ps_2_0)"
     with pytest.raises(ShaderError, match="the GLSL back end does not translate ps_3_0"):
         require("glsl", prog)
     require("glsl", Program(Profile.PS_2_0))  # SM2 passes

@@ -6,7 +6,7 @@ from pathlib import Path
 
 CONFORMANCE = Path(__file__).resolve().parents[1] / "conformance"
 WINE_CASES = CONFORMANCE / "wine_asm" / "cases.json"
-SUPPORTED = ("vs_2_0", "ps_2_0")
+SUPPORTED = ("vs_2_0", "ps_2_0", "vs_2_x", "ps_2_x", "vs_3_0", "ps_3_0")
 
 
 def wine_cases() -> dict:

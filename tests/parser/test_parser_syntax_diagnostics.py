@@ -13,7 +13,7 @@ BAD_INPUTS = [
     ("empty file", ""),
     ("no version line", "mov r0, c0\n"),
     ("unsupported profile", "// header\nps_1_4\ntexld r0, t0\n"),
-    ("unsupported profile, dotted", "vs.3.0\ndcl_position o0\n"),
+    ("unsupported profile, dotted", "vs.4.0\ndcl_position o0\n"),
     ("statement on the version line", "ps_2_0 mov r0, c0\n"),
     ("missing source", "ps_2_0\nmov r0,\n"),
     ("missing comma, then more errors", "ps_2_0\nmov r0, r1 r2\nadd r0, r1\nmvo r0, r1\n"),

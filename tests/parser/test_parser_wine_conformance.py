@@ -2,7 +2,7 @@
 
 Every ``assemble`` case of vs_2_0/ps_2_0 is text the native assembler takes, so it must parse
 (validation off: Wine assembles with D3DCOMPILE_SKIP_VALIDATION, and vs_2_0-9/-10/-11 would
-not validate).  Every case of another profile must give the unsupported-profile diagnostic,
+not validate); the SM3/2_x ones are checked further in test_sm3_conformance.py.  Every case of another profile must give the unsupported-profile diagnostic,
 located on its version line, and nothing else (never a crash or a syntax error).
 """
 from __future__ import annotations
@@ -15,6 +15,8 @@ import ps2asm
 # Cases whose profile field we read differently: none.  (The preproc-* cases are tagged
 # vs_1_1 by their version line; ours is the same reading, so they count as vs_1_1.)
 RECLASSIFIED: dict[str, str] = {}
+ORDER = ("vs_1_1", "vs_2_0", "vs_2_x", "vs_3_0", "ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4",
+         "ps_2_0", "ps_2_x", "ps_3_0")  # the listing order of the refusal message
 
 
 def test_the_vectors_are_there(conformance):
@@ -44,7 +46,7 @@ def test_other_profiles_are_refused_by_name(case):
     profile = RECLASSIFIED.get(case["id"], case["profile"])
     assert diag.rule == "unsupported-profile"
     assert diag.message == (f"profile '{profile}' is not supported yet "
-                            "(ps2asm reads vs_2_0 and ps_2_0)")
+                            f"(ps2asm reads {', '.join(p for p in ORDER if p in SUPPORTED)})")
     written = case["text"][diag.span.start:diag.span.end]
     assert written.lower().replace(".", "_") == profile
 
