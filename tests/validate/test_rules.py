@@ -8,6 +8,7 @@ import ps2asm
 from ps2asm.validate import LENIENT_RULES, RULES
 
 from .cases import CASES, strip_marker
+from .sm3_cases import SM3_CASES
 
 # Rules that text cannot reach because the parser already refuses the form; they are
 # tested on programs built in code (test_ir_rules.py).
@@ -15,7 +16,8 @@ IR_ONLY = {"operand-count", "definition-values"}
 
 
 def test_every_rule_has_a_case():
-    covered = {rule for rule, _, _ in CASES}
+    # the SM3/2_x rules have their cases in sm3_cases.py (test_sm3_rules.py runs them)
+    covered = {rule for rule, _, _ in CASES + SM3_CASES}
     assert covered | IR_ONLY == set(RULES), sorted(set(RULES) - covered - IR_ONLY)
 
 
