@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, replace
 
 from lark import Token, Transformer, v_args
+from lark.tree import Meta
 
 from ..diagnostics import Diagnostic, SourceFile, Span, plural
 from ..ir import (
@@ -161,7 +162,8 @@ class ProgramBuilder(Transformer):
             "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",
             Span(self.source, start, end), "predication"))
 
-    def _predicated(self, meta, guard, ins: Instruction | None) -> Instruction | None:
+    def _predicated(self, meta: Meta, guard: object,
+                    ins: Instruction | None) -> Instruction | None:
         """``(p0) add ...`` / ``(!p0.x) ...`` (2_x and SM3): the instruction with its guard."""
         if not isinstance(guard, RawOperand) or guard.complement is not None:
             raise self._error("a predicate is p0, !p0 or p0 with a swizzle",

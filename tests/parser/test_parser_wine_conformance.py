@@ -1,9 +1,10 @@
 """Wine's assembler vectors (tests/conformance/wine_asm): what must parse, what is refused.
 
-Every ``assemble`` case of vs_2_0/ps_2_0 is text the native assembler takes, so it must parse
-(validation off: Wine assembles with D3DCOMPILE_SKIP_VALIDATION, and vs_2_0-9/-10/-11 would
-not validate); the SM3/2_x ones are checked further in test_sm3_conformance.py.  Every case of another profile must give the unsupported-profile diagnostic,
-located on its version line, and nothing else (never a crash or a syntax error).
+Every ``assemble`` case of a profile the parser reads is text the native assembler takes, so
+it must parse (validation off: Wine assembles with D3DCOMPILE_SKIP_VALIDATION, and
+vs_2_0-9/-10/-11 would not validate; the SM3/2_x ones are checked further in
+test_sm3_parse.py).  Every case of another profile must give the unsupported-profile
+diagnostic, located on its version line, and nothing else (never a crash or a syntax error).
 """
 from __future__ import annotations
 
