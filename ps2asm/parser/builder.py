@@ -163,7 +163,7 @@ class ProgramBuilder(Transformer):
             Span(self.source, start, end), "predication"))
 
     def _predicated(self, meta: Meta, guard: object,
-                    ins: Instruction | None) -> Instruction | None:
+                    ins: Instruction | Declaration | None) -> Instruction | None:
         """``(p0) add ...`` / ``(!p0.x) ...`` (2_x and SM3): the instruction with its guard."""
         if not isinstance(guard, RawOperand) or guard.complement is not None:
             raise self._error("a predicate is p0, !p0 or p0 with a swizzle",
@@ -181,6 +181,9 @@ class ProgramBuilder(Transformer):
                               guard.register.span, "predication")
         if ins is None:  # the instruction's own problem is already recorded
             return None
+        if not isinstance(ins, Instruction):  # dcl: the builder made a Declaration
+            raise self._error("only an instruction can be predicated, not a declaration",
+                              self._span(meta), "predication")
         swizzle = self._letters(guard.swizzle, Swizzle.parse, "swizzle")
         predicate = Predicate(register, swizzle if swizzle is not None else IDENTITY,
                               guard.sign is not None, guard.span)
