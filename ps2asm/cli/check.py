@@ -7,7 +7,7 @@ import sys
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
 from ..ir.profiles import CAPS_PRESETS, supports
-from ..shader import load
+from ..shader import Shader, load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
 
@@ -34,7 +34,7 @@ def configure_fmt(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=fmt_command)
 
 
-def _engines_note(shader) -> str:
+def _engines_note(shader: Shader) -> str:
     """'; the interpreter, the GLSL back end do not run it yet' for models they lack."""
     missing = [what for engine, what in (("interpreter", "the interpreter"),
                                          ("glsl", "the GLSL back end"))
@@ -42,8 +42,9 @@ def _engines_note(shader) -> str:
     return f"; {' and '.join(missing)} cannot run it yet" if missing else ""
 
 
-def summary_line(shader) -> str:
+def summary_line(shader: Shader) -> str:
     info = shader.info
+    assert info is not None  # load() validates
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
     profile = shader.profile
@@ -58,7 +59,7 @@ def summary_line(shader) -> str:
     return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
 
 
-def check_command(args) -> int:
+def check_command(args: argparse.Namespace) -> int:
     status = 0
     for path in args.files:
         try:
@@ -72,7 +73,7 @@ def check_command(args) -> int:
     return status
 
 
-def fmt_command(args) -> int:
+def fmt_command(args: argparse.Namespace) -> int:
     shader = load(args.file, validate=False)
     write_stdout(shader.text())
     return 0
