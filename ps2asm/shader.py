@@ -72,10 +72,11 @@ def parse(text: str, filename: str = "<string>", *, validate: bool = True,
     return shader.validated(lenient=lenient, caps=caps) if validate else shader
 
 
-def from_program(program: Program, *, validate: bool = True, lenient: bool = False) -> Shader:
-    """Wrap an IR program (e.g. one built by a pass) as a Shader."""
+def from_program(program: Program, *, validate: bool = True, lenient: bool = False,
+                 caps: str | Caps2x | None = None) -> Shader:
+    """Wrap an IR program (e.g. one built by a pass) as a Shader; ``caps`` as for parse."""
     shader = Shader(program)
-    return shader.validated(lenient=lenient) if validate else shader
+    return shader.validated(lenient=lenient, caps=caps) if validate else shader
 
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
