@@ -333,6 +333,10 @@ class _Checker:
             self._relative(ins, reg, dst.relative, span, pos)
         elif not self.in_range(reg, span, ins, pos):
             return
+        elif reg.file is R.OUTPUT and reg not in self.result.declared:
+            # vs_3_0 outputs carry their usage in a dcl ("dcl_usage output register")
+            self.report("undeclared-register", f"{reg} is written without a dcl (dcl_position "
+                        f"{reg}, dcl_texcoord0 {reg}, ...)", span, ins, pos)
         # vs_3_0 texldl may write an output: Wine's test_vertex_texture does (texldl o1, ...)
         # and the runtime's validator took it on real hardware
         vs_fetch = profile is P.VS_3_0 and ins.opcode is Opcode.TEXLDL and reg.file is R.OUTPUT
@@ -433,6 +437,7 @@ class _Checker:
 
     # -- flow control ----------------------------------------------------------------------
     _in_loop = False
+    _previous: Opcode | None = None  # the instruction before this one
 
     def flow(self, ins: Instruction, pos: int, stack: list[tuple[Instruction, int]],
              labels: dict[int, int], calls: list[tuple[Instruction, int]]) -> None:
@@ -454,7 +459,9 @@ class _Checker:
             if not any(o.opcode in _LOOPS for o, _ in stack):
                 self.report("flow-balance", f"'{ins.info.mnemonic}' outside rep/loop", span,
                             ins, pos)
-        elif op is Opcode.RET or op is Opcode.LABEL:
+        if op is Opcode.LABEL and self._previous is not Opcode.RET:
+            self.report("label-placement", "a label directly follows a ret", span, ins, pos)
+        if op is Opcode.RET or op is Opcode.LABEL:
             for opened, at in stack:
                 self.report("flow-balance", f"'{opened.info.mnemonic}' is not closed before "
                             f"'{op}'", op_span(opened), opened, at)
@@ -467,6 +474,7 @@ class _Checker:
                 labels.setdefault(number, pos)
         if op in (Opcode.CALL, Opcode.CALLNZ):
             calls.append((ins, pos))
+        self._previous = op
         # a subroutine may be called from inside a loop: aL is not checked there
         self._in_loop = bool(labels) or any(o.opcode is Opcode.LOOP for o, _ in stack)
 

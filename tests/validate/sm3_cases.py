@@ -50,6 +50,8 @@ SM3_CASES: list[tuple[str, str, str]] = [
      vs3("call @l2", "ret", "label l1", "ret")),
     ("label-duplicate", vs3("call l1", "ret", "label l1", "ret"),
      vs3("call l1", "ret", "label l1", "ret", "@label l1", "ret")),
+    ("label-placement", vs3("call l1", "ret", "label l1", "ret"),
+     vs3("call l1", "mov r0, c0", "@label l1", "ret")),
     # p0 takes a replicate swizzle as a source of if/callnz/breakp
     ("replicate-swizzle", ps3("setp_gt p0, c0, c1", "if p0.x", "endif"),
      ps3("setp_gt p0, c0, c1", "if @p0.xy", "endif")),

@@ -109,6 +109,15 @@ def test_wine_visual_sm3_stages_parse_and_validate(conformance):
     assert failures == []
 
 
+def test_vs_3_0_outputs_are_declared_before_they_are_written():
+    # "dcl_usage output register (sm3 - vs asm)": o# carry their semantics in a dcl
+    assert ps2asm.parse("vs_3_0\ndcl_position o0\nmov o0, c0\n").info is not None
+    with pytest.raises(ps2asm.ShaderError) as err:
+        ps2asm.parse("vs_3_0\ndcl_position o0\nmov o0, c0\nmov o3, c0\n")
+    (diag,) = err.value.diagnostics
+    assert (diag.rule, diag.span.line, diag.span.column) == ("undeclared-register", 4, 5)
+
+
 def test_caps_are_chosen_by_name():
     text = "ps_2_x\ndef c0, 1, 1, 1, 1\nmov r1, c0\ndsx r0, r1\nmov oC0, r0\n"
     for preset in ("ps_2_a", "ps_2_max", None):  # gradient instructions: ps_2_a has them
