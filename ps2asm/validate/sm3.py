@@ -100,6 +100,8 @@ _NO_SWIZZLE = frozenset({Role.COORD, Role.SAMPLER, Role.MATRIX, Role.SINCOS_CONS
                          Role.SCRATCH, Role.INT, Role.LABEL, Role.LOOP, Role.KILL})
 # Instructions that need the dynamic flow-control caps in 2_x (DynamicFlowControlDepth > 0).
 _DYNAMIC = frozenset({Opcode.IFC, Opcode.BREAK, Opcode.BREAKC, Opcode.BREAKP})
+# ... and the static flow-control caps (StaticFlowControlDepth > 0): if b#, rep, loop, call
+_STATIC = frozenset({Opcode.IF, Opcode.REP, Opcode.LOOP, Opcode.CALL, Opcode.CALLNZ})
 _GRADIENTS = frozenset({Opcode.DSX, Opcode.DSY, Opcode.TEXLDD})
 _LOOPS = frozenset({Opcode.REP, Opcode.LOOP})
 _OPENERS = {Opcode.IF: Opcode.ENDIF, Opcode.IFC: Opcode.ENDIF, Opcode.REP: Opcode.ENDREP,
@@ -270,6 +272,11 @@ class _Checker:
             if ins.opcode in _GRADIENTS and profile.is_pixel and not caps.gradient_instructions:
                 self.report("caps", f"'{ins.opcode}' needs the gradient-instruction caps "
                             f"(D3DPS20CAPS_GRADIENTINSTRUCTIONS), which '{caps.name}' lacks",
+                            span, ins, pos)
+            static = ins.opcode in _STATIC and not _is_dynamic(ins)
+            if static and caps.static_flow_depth == 0:
+                self.report("caps", f"'{info.mnemonic}' needs static flow control "
+                            f"(StaticFlowControlDepth > 0), which '{caps.name}' lacks",
                             span, ins, pos)
             if ins.opcode in _DYNAMIC and caps.dynamic_flow_depth == 0:
                 self.report("caps", f"'{info.mnemonic}' needs dynamic flow control "
@@ -483,9 +490,11 @@ class _Checker:
         loops = sum(o.opcode in _LOOPS for o, _ in stack)
         dynamic = sum(_is_dynamic(o) for o, _ in stack)
         static = sum(o.opcode is Opcode.IF and not _is_dynamic(o) for o, _ in stack)
-        if ins.opcode in _LOOPS and loops > max(limits.loop_depth, 1):
+        # 2_x: the caps' static depth (0 is refused as 'caps'); 3_0: the profile's 4
+        loop_limit = max(limits.loop_depth, 1)
+        if ins.opcode in _LOOPS and loops > loop_limit:
             self.report("loop-nesting", f"rep/loop nest {loops} deep; {self.profile} allows "
-                        f"{max(limits.loop_depth, 1)}", span, ins, pos)
+                        f"{loop_limit}", span, ins, pos)
         elif _is_dynamic(ins) and dynamic > limits.dynamic_depth:
             self.report("flow-depth", f"dynamic flow control nests {dynamic} deep; "
                         f"{self.profile} allows {limits.dynamic_depth}", span, ins, pos)

@@ -135,6 +135,11 @@ def test_caps_are_chosen_by_name():
     assert ps2asm.parse(flow, caps="vs_2_a").info is not None
     with pytest.raises(ps2asm.ShaderError, match="dynamic flow control"):
         ps2asm.parse(flow, caps="vs_2_x")
+    # ps_2_x: rep needs static flow control; the minimum caps have StaticFlowControlDepth 0
+    rep = "ps_2_x\ndefi i0, 2, 0, 1, 0\nrep i0\nendrep\nmov oC0, c0\n"
+    assert ps2asm.parse(rep).info is not None
+    with pytest.raises(ps2asm.ShaderError, match="static flow control"):
+        ps2asm.parse(rep, caps="ps_2_x")
 
 
 def test_bad_caps_are_usage_errors():
