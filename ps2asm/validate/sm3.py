@@ -8,6 +8,8 @@ addressing" (vs_3_0: c#, v# and o# by a0 or aL; ps_3_0: c# and v# by aL only), a
 caps (D3DVSHADERCAPS2_0 / D3DPSHADERCAPS2_0, ``ir.profiles.Caps2x``).
 
 Decisions where the docs are silent (docs/shader-models.md, "SM3 and 2_x front end"):
+* vFace is read by any instruction: the reference limits it to setp_comp/if_comp/
+  break_comp, but Wine's test_vface_register reads it with cmp and ran on real hardware;
 * a 2_x program is checked against the caps named (``caps=``), else the widest caps
   (``ir.profiles.DEFAULT_CAPS``), as Wine's assembler takes every 2_x instruction;
 * vs_3_0/ps_3_0 may hold up to 32768 slots (``profiles.SM3_MOST_SLOTS``): 512 is what every
@@ -84,7 +86,8 @@ _FIXED_ROLES = {Role.SAMPLER: frozenset({R.SAMPLER}), Role.SINCOS_CONST: frozens
 # Which files may be relatively addressed, and by which address registers.
 _RELATIVE = {
     P.VS_2_X: {R.CONST: frozenset({R.ADDR, R.LOOP})},
-    P.VS_3_0: {R.CONST: frozenset({R.ADDR, R.LOOP}), R.INPUT: frozenset({R.LOOP}),
+    # "Registers - vs_3_0": v# and c# RelAddr a0/aL; o# likewise ("Output registers")
+    P.VS_3_0: {R.CONST: frozenset({R.ADDR, R.LOOP}), R.INPUT: frozenset({R.ADDR, R.LOOP}),
                R.OUTPUT: frozenset({R.ADDR, R.LOOP})},
     P.PS_2_X: {},
     P.PS_3_0: {R.CONST: frozenset({R.LOOP}), R.INPUT: frozenset({R.LOOP})},
@@ -227,6 +230,10 @@ class _Checker:
             if dcl.dst.mask.bits == 0:
                 self.report("write-mask", "the declaration mask must name a component", span,
                             dcl, pos)
+            elif reg.file is R.POSITION_IN and dcl.dst.mask.text() not in ("x", "y", "xy"):
+                # "Registers - ps_3_0", position register: one of .x, .y, .xy
+                self.report("declaration", "vPos is declared with the mask .x, .y or .xy",
+                            span, dcl, pos)
         if reg in self.result.declared:
             self.report("duplicate-declaration", f"{reg} is already declared", head or span,
                         dcl, pos)

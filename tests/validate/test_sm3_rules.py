@@ -118,6 +118,15 @@ def test_vs_3_0_outputs_are_declared_before_they_are_written():
     assert (diag.rule, diag.span.line, diag.span.column) == ("undeclared-register", 4, 5)
 
 
+def test_vs_3_0_inputs_are_indexed_by_a0_or_al_and_vpos_masks_are_xy():
+    # "Registers - vs_3_0": v# RelAddr a0/aL
+    assert ps2asm.parse("vs_3_0\ndcl_position o0\ndcl_texcoord0 v0\nmova a0.x, c0.x\n"
+                        "mov o0, v0[a0.x]\n").info is not None
+    # "Registers - ps_3_0": vPos is declared with one of .x, .y, .xy
+    with pytest.raises(ps2asm.ShaderError, match=r"\.x, \.y or \.xy"):
+        ps2asm.parse("ps_3_0\ndcl vPos.xyz\nmov oC0, vPos\n")
+
+
 def test_caps_are_chosen_by_name():
     text = "ps_2_x\ndef c0, 1, 1, 1, 1\nmov r1, c0\ndsx r0, r1\nmov oC0, r0\n"
     for preset in ("ps_2_a", "ps_2_max", None):  # gradient instructions: ps_2_a has them
