@@ -14,8 +14,12 @@ Decisions where the docs are silent (docs/shader-models.md, "SM3 and 2_x front e
   (``ir.profiles.DEFAULT_CAPS``), as Wine's assembler takes every 2_x instruction;
 * vs_3_0/ps_3_0 may hold up to 32768 slots (``profiles.SM3_MOST_SLOTS``): 512 is what every
   device gives, more is the device's choice, so only beyond 32768 is an error;
-* not checked yet: data flow (uninitialized temps), read ports, output completeness and the
-  call-nesting depth; the SM2 validator's versions of these assume SM2 registers.
+* uninitialized temps are found in program order (a component read before any instruction
+  above it writes it), not along the flow graph: a write in one branch counts for the code
+  after the if, a predicated write counts as a write; so it misses some faults, never
+  refuses a program whose every path writes before it reads (subroutines excepted, which
+  come after main and see main's writes);
+* not checked yet: read ports, output completeness and the call-nesting depth.
 """
 from __future__ import annotations
 
@@ -50,7 +54,7 @@ from ..ir.profiles import (
     profile_limits,
 )
 from ..ir.registers import register_count
-from .operands import op_span, operand_span
+from .operands import comps_text, op_span, operand_span, source_components
 from .registers import PS_SWIZZLES
 from .rules import Reporter
 from .setup import check_order
@@ -110,6 +114,7 @@ _LOOPS = frozenset({Opcode.REP, Opcode.LOOP})
 _OPENERS = {Opcode.IF: Opcode.ENDIF, Opcode.IFC: Opcode.ENDIF, Opcode.REP: Opcode.ENDREP,
             Opcode.LOOP: Opcode.ENDLOOP}
 _BREAKS = frozenset({Opcode.BREAK, Opcode.BREAKC, Opcode.BREAKP})
+_VALUE_READS = frozenset({Role.VALUE, Role.SCALAR, Role.COORD, Role.MATRIX, Role.KILL})
 _USAGE_INDEX_LIMIT = 16  # D3DDECLUSAGE index 0-15
 
 
@@ -449,6 +454,37 @@ class _Checker:
                 else frozenset({R.CONST_BOOL})
         return _FIXED_ROLES[role]
 
+    # -- data flow -------------------------------------------------------------------------
+    def _coords(self, ins: Instruction) -> int:
+        """Coordinates a lookup's sampler takes (2 when it is not declared)."""
+        if ins.opcode in TEXTURE_LOOKUPS and len(ins.srcs) > 1:
+            dcl = self.result.declared.get(ins.srcs[1].register)
+            if dcl is not None and dcl.sampler_type is not None:
+                return dcl.sampler_type.coordinate_count
+        return 2
+
+    def data_flow(self, ins: Instruction, pos: int, written: dict[int, set[int]]) -> None:
+        """Report temp components read before any earlier instruction wrote them, then
+        record what ``ins`` writes."""
+        info = ins.info
+        for index, role in enumerate(info.roles_in(self.profile)):
+            src = ins.srcs[index]
+            if src.register.file is not R.TEMP or role not in _VALUE_READS:
+                continue
+            rows = info.matrix_rows if role is Role.MATRIX else 1
+            for row in range(rows):
+                have = written.get(src.register.index + row, set())
+                missing = [c for c in source_components(ins, index, self._coords(ins))
+                           if c not in have]
+                if missing:
+                    reg = f"r{src.register.index + row}"
+                    self.report("uninitialized-temp", f"{reg}.{comps_text(missing)} is read "
+                                "before it is written", operand_span(src, ins), ins, pos)
+                    break
+        dst = ins.dst
+        if dst is not None and dst.register.file is R.TEMP:
+            written.setdefault(dst.register.index, set()).update(dst.mask.components)
+
     # -- flow control ----------------------------------------------------------------------
     _in_loop = False
     _previous: Opcode | None = None  # the instruction before this one
@@ -525,6 +561,7 @@ def check_sm3(statements: Sequence[Statement], profile: Profile, rep: Reporter,
     stack: list[tuple[Instruction, int]] = []
     labels: dict[int, int] = {}
     calls: list[tuple[Instruction, int]] = []
+    written: dict[int, set[int]] = {}  # temp index -> components written so far
     for pos, stmt in enumerate(statements):
         if isinstance(stmt, Declaration):
             checker.declaration(stmt, pos)
@@ -534,6 +571,7 @@ def check_sm3(statements: Sequence[Statement], profile: Profile, rep: Reporter,
             if checker.instruction(stmt, pos):
                 result.steps.append((pos, stmt))
                 checker.flow(stmt, pos, stack, labels, calls)
+                checker.data_flow(stmt, pos, written)
         else:
             raise UsageError("program", f"statement {pos} is not a Declaration, Definition or "
                              f"Instruction: {type(stmt).__name__}")

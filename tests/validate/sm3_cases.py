@@ -21,7 +21,7 @@ SM3_CASES: list[tuple[str, str, str]] = [
      vs3("dcl_texcoord0 o11", "mov @o12, c0")),
     # ps_3_0 indexes v# by aL only ("Registers - ps_3_0", input register, relative addressing)
     ("relative-addressing", ps3("defi i0, 2, 0, 1, 0", "dcl_texcoord0 v0", "dcl_texcoord1 v1",
-                                "loop aL, i0", "add r0, r0, v0[aL]", "endloop"),
+                                "mov r0, c0", "loop aL, i0", "add r0, r0, v0[aL]", "endloop"),
      ps3("dcl_texcoord0 v0", "mova a0.x, c0", "mov r0, @v0[a0.x]")),
     # aL is valid only inside loop...endloop ("loop - vs / ps")
     ("loop-counter-scope", vs3("defi i0, 2, 0, 1, 0", "loop aL, i0", "mov r0, c0[aL]",
@@ -30,6 +30,9 @@ SM3_CASES: list[tuple[str, str, str]] = [
     # ps_3_0 v# need a usage dcl ("dcl_usage input register (sm3 - ps asm)")
     ("declaration", ps3("dcl_color0 v0", "mov r0, v0"), ps3("@dcl v0", "mov r0, v0")),
     ("undeclared-register", ps3("dcl vPos.xy", "mov r0, vPos"), ps3("mov r0, @vPos")),
+    # every temp component is written before it is read (in program order, see sm3.py)
+    ("uninitialized-temp", vs3("mov r0.xy, c0", "mov r0.zw, c1", "add r1, r0, c0"),
+     vs3("mov r0.xy, c0", "add r1, @r0, c0")),
     ("duplicate-declaration", vs3("dcl_2d s0"), vs3("dcl_2d s0", "@dcl_cube s0")),
     ("sampler-dimension", vs3("dcl_2d s1"), vs3("@dcl s1")),
     # the 2_x caps: dsx/dsy need D3DPS20CAPS_GRADIENTINSTRUCTIONS (ps_2_b lacks it)

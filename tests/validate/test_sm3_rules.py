@@ -80,8 +80,10 @@ def test_every_sm3_must_fail_vector_is_refused_for_its_reason(conformance):
     for case in cases:
         with pytest.raises(ps2asm.ShaderError) as err:
             ps2asm.parse(case["text"])
+        # the reason's rule is among the diagnostics (a vector may break more rules, e.g.
+        # 'add r0, r0, v17' also reads r0 before writing it)
         rules = [d.rule for d in err.value.diagnostics]
-        assert rules[0] == MUST_FAIL[case["id"]], (case, str(err.value))
+        assert MUST_FAIL[case["id"]] in rules, (case, str(err.value))
 
 
 def sm3_stages(conformance) -> list[tuple[str, str, str]]:
