@@ -6,7 +6,7 @@ import sys
 
 from ..diagnostics import ShaderError, escape_text, plural
 from ..files import write_stdout
-from ..ir.profiles import CAPS_PRESETS, supports
+from ..ir.profiles import CAPS_PRESETS, profile_limits, supports
 from ..shader import Shader, load
 from ..validate.limits import PS_ARITHMETIC_SLOTS, PS_TEXTURE_SLOTS, VS_SLOTS
 
@@ -47,6 +47,8 @@ def summary_line(shader: Shader) -> str:
     assert info is not None  # load() validates
     count = plural(len(shader.program.instructions), "instruction")
     name = escape_text(shader.filename)
+    if shader.profile.major == 1:
+        return _sm1_summary(shader, name, count)
     profile = shader.profile
     if profile.is_2_x or profile.major == 3:
         limit = info.slot_limit
@@ -57,6 +59,26 @@ def summary_line(shader: Shader) -> str:
                 f"{info.arithmetic_slots}/{PS_ARITHMETIC_SLOTS} arithmetic + "
                 f"{info.texture_slots}/{PS_TEXTURE_SLOTS} texture slots)")
     return f"{name}: ok ({shader.profile}, {count}, {info.arithmetic_slots}/{VS_SLOTS} slots)"
+
+
+def _sm1_summary(shader: Shader, name: str, count: str) -> str:
+    """The SM1 figures come from the profile's budgets (ps_1_4's are per phase), and the
+    line names the engines that cannot run the shader yet."""
+    info, limits = shader.info, profile_limits(shader.profile)
+    assert info is not None  # load() validates
+    if shader.profile.is_pixel:
+        arithmetic, texture = limits.arithmetic_slots or 0, limits.texture_slots or 0
+        slots = (f"{info.arithmetic_slots}/{arithmetic * limits.phases} arithmetic + "
+                 f"{info.texture_slots}/{texture * limits.phases} texture slots")
+        if limits.phases > 1:
+            slots += f" ({arithmetic} + {texture} per phase)"
+    else:
+        slots = f"{info.arithmetic_slots}/{limits.slots} slots"
+    missing = [what for engine, what in (("interpreter", "the interpreter"),
+                                         ("glsl", "the GLSL back end"))
+               if not supports(engine, shader.profile)]
+    note = f"; {' and '.join(missing)} cannot run {shader.profile} yet" if missing else ""
+    return f"{name}: ok ({shader.profile}, {count}, {slots}){note}"
 
 
 def check_command(args: argparse.Namespace) -> int:

@@ -165,18 +165,17 @@ def profile_limits(profile: str, caps: Caps2x | None = None) -> ProfileLimits:
 # Which engines handle which profiles today.  An engine asked for another one says so with
 # ``unsupported_message`` instead of failing somewhere inside.
 SM2 = frozenset({P.VS_2_0, P.PS_2_0})
+SM1 = frozenset({P.VS_1_1, P.PS_1_1, P.PS_1_2, P.PS_1_3, P.PS_1_4})
 SM3_2X = frozenset({P.VS_2_X, P.PS_2_X, P.VS_3_0, P.PS_3_0})  # the sm3 front end's models
 ENGINE_SUPPORT: dict[str, frozenset[Profile]] = {
-    "parser": SM2 | SM3_2X,
-    "validator": SM2 | SM3_2X,
+    "parser": SM2 | SM1 | SM3_2X,
+    "validator": SM2 | SM1 | SM3_2X,
     "interpreter": SM2,
     "glsl": SM2,
-    "passes": SM2,  # specialize/fold: their range facts cover the SM2 instructions
     "bytecode": frozenset(),
 }
 _ENGINES = {"parser": ("the parser", "read"), "validator": ("the validator", "check"),
             "interpreter": ("the interpreter", "run"), "glsl": ("the GLSL back end", "translate"),
-            "passes": ("the specializer", "specialize"),
             "bytecode": ("the bytecode writer", "write")}
 
 

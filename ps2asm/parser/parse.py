@@ -27,7 +27,7 @@ from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Profile, Program
-from ..ir.profiles import most_slots, supports
+from ..ir.profiles import most_slots, profile_limits, supports
 from .builder import ProgramBuilder
 from .comments import ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
@@ -45,9 +45,14 @@ _SM2 = (Profile.VS_2_0, Profile.PS_2_0)
 
 
 def slot_instruction_cap(profile: Profile) -> int:
-    """Slot-costing instructions read before giving up: SM2 keeps MAX_SLOT_INSTRUCTIONS; the
-    others follow the profile's limits (``most_slots``: 32768 for vs_3_0/ps_3_0, so a long
-    fxc listing loads; 4x the widest caps' slots for 2_x)."""
+    """How many slot-costing instructions are read before the file is given up, following the
+    profile's limits: four times the budget (every phase of ps_1_4) for shader model 1, whose
+    budgets are a dozen slots; ``MAX_SLOT_INSTRUCTIONS`` for vs_2_0/ps_2_0; for vs_3_0/ps_3_0
+    the most a device gives (``most_slots``: 32768, so a long fxc listing loads); four times
+    the widest caps' slots for 2_x."""
+    if profile.major == 1:
+        limits = profile_limits(profile)
+        return 4 * limits.slots * limits.phases
     if profile in _SM2:
         return MAX_SLOT_INSTRUCTIONS
     slots = most_slots(profile)
@@ -56,9 +61,10 @@ def slot_instruction_cap(profile: Profile) -> int:
 
 def statement_cap(profile: Profile | None) -> int:
     """Statements read in all (dcl/def/label lines cost no slot but are few)."""
-    if profile is None or profile in _SM2:
+    if profile is None or profile in _SM2 or profile.major == 1:
         return MAX_STATEMENTS
     return 4 * slot_instruction_cap(profile)
+
 
 _WORD = re.compile(r"[ \t\r\f\v]*([A-Za-z][A-Za-z0-9_]*)")
 _VERSION_ANYWHERE = re.compile(r"(?im)^[ \t\r\f\v]*[vp]s[_.]\d+[_.](\d+|x|sw)\b")
@@ -205,6 +211,7 @@ class _Reader:
                 "encoding"))
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
+        cap = MAX_SLOT_INSTRUCTIONS
         for start, end in code_lines(self.code):
             line = self.code[start:end]
             if first is None:
@@ -215,6 +222,7 @@ class _Reader:
                 if profile is None:
                     break
                 self.builder.profile = Profile(profile)
+                cap = slot_instruction_cap(Profile(profile))
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
@@ -235,7 +243,6 @@ class _Reader:
             statements.append(stmt)
             if profile is not None and _costs_a_slot(stmt, profile):
                 slot_instructions += 1
-                cap = slot_instruction_cap(Profile(profile))
                 if slot_instructions > cap:
                     self.problems.append(Diagnostic(
                         f"more than {cap} instructions: far beyond the slot "

@@ -111,7 +111,7 @@ def specialize(program_or_shader: Program | HasProgram, *,
     if not isinstance(program, Program):
         raise UsageError("program_or_shader", f"expected a Shader or an ir.Program, got "
                                               f"{type(program_or_shader).__name__}")
-    require("passes", program)  # their range facts are written for the SM2 instructions
+    require("interpreter", program)  # the passes model the semantics the interpreter runs
     info = getattr(program_or_shader, "info", None) or _validate(program)
     floats, ints, bools = options.scene_constants(constants, program.profile)
     tables: dict[RegisterFile, dict[int, Any]] = {

@@ -75,8 +75,8 @@ def test_glsl_rules_cover_every_opcode():
 
 def test_range_transfer_covers_every_instruction_with_a_destination():
     # the ones without a destination write no register, so have no result facts; the passes
-    # run on the models ENGINE_SUPPORT["passes"] names (specialize refuses the others)
-    covers(TRANSFERS, "passes", with_dst=True)
+    # run on what the validator accepted
+    covers(TRANSFERS, "interpreter", with_dst=True)  # specialize runs what the interpreter runs
 
 
 def test_exact_replay_covers_every_instruction_with_a_destination():
@@ -101,9 +101,8 @@ def test_exact_replay_docstring_names_the_modelled_instructions():
 
 
 def test_program_strategies_draw_every_body_instruction():
-    # programs are drawn for the models every engine runs (the interpreter's)
-    body = needed("interpreter", kind=Kind.ARITHMETIC) | \
-        needed("interpreter", kind=Kind.TEXTURE)
+    # programs() draws for the profiles the interpreter runs
+    body = needed("interpreter", kind=Kind.ARITHMETIC) | needed("interpreter", kind=Kind.TEXTURE)
     assert body <= set(BUILDERS) <= ALL
     # flow control comes from flow_block: rep/loop/if blocks with their closers and else
     drawn = set(FLOW_CLOSER) | set(FLOW_CLOSER.values()) | {Opcode.IF, Opcode.ELSE,

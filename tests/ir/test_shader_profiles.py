@@ -213,9 +213,11 @@ def test_caps_widen_the_2_x_limits_only():
 
 def test_engine_support_today():
     sm2 = {Profile.VS_2_0, Profile.PS_2_0}
-    sm3 = sm2 | {Profile.VS_2_X, Profile.PS_2_X, Profile.VS_3_0, Profile.PS_3_0}
+    sm1 = {Profile.VS_1_1, Profile.PS_1_1, Profile.PS_1_2, Profile.PS_1_3, Profile.PS_1_4}
+    sm3 = {Profile.VS_2_X, Profile.PS_2_X, Profile.VS_3_0, Profile.PS_3_0}
     assert {e: set(ps) for e, ps in ENGINE_SUPPORT.items()} == {
-        "parser": sm3, "validator": sm3, "interpreter": sm2, "glsl": sm2, "passes": sm2,
+        "parser": sm2 | sm1 | sm3, "validator": sm2 | sm1 | sm3, "interpreter": sm2,
+        "glsl": sm2,
         "bytecode": set()}
     assert supports("interpreter", "vs_2_0") and not supports("interpreter", Profile.PS_3_0)
     assert unsupported_message("interpreter", "ps_3_0") == \
@@ -244,5 +246,5 @@ def test_engines_refuse_a_model_they_cannot_handle_by_name():
 def test_strategies_refuse_models_the_validator_cannot_check():
     from ps2asm.diagnostics import UsageError
     from ps2asm.testing.strategies import programs
-    with pytest.raises(UsageError, match="the validator does not check ps_1_4 yet"):
+    with pytest.raises(UsageError, match="the interpreter does not run ps_1_4 yet"):
         programs("ps_1_4")

@@ -35,7 +35,8 @@ def test_supported_cases_parse(case):
     shader = ps2asm.parse(case["text"], validate=False)
     assert shader.profile.value == case["profile"]
     # One IR statement per non-version source statement (each case is one per line).
-    lines = [ln for ln in case["text"].splitlines()[1:] if ln.strip()]
+    lines = [ln for ln in case["text"].splitlines()[1:]
+             if ln.strip() and not ln.lstrip().startswith(("//", ";"))]
     assert len(shader.program.statements) == len(lines)
 
 
