@@ -35,7 +35,7 @@ from ..ir import (
     Swizzle,
     WriteMask,
 )
-from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES, SourceModifier
+from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES
 from ..ir.profiles import ENGINE_SUPPORT, SM2, SM3_2X
 from .names import (
     WordPart,
