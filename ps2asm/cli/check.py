@@ -23,6 +23,8 @@ def configure_check(p: argparse.ArgumentParser) -> None:
                         f"{', '.join(sorted(CAPS_PRESETS))} (ps_2_x/vs_2_x: the least a device "
                         "may have; default ps_2_max/vs_2_max, the most)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing for valid files")
+    p.add_argument("-I", dest="include_dirs", action="append", default=[], metavar="DIR",
+                   help="search DIR for #include files (after the including file's folder)")
     p.set_defaults(func=check_command)
 
 
@@ -85,7 +87,8 @@ def check_command(args: argparse.Namespace) -> int:
     status = 0
     for path in args.files:
         try:
-            shader = load(path, lenient=args.lenient, caps=args.caps)
+            shader = load(path, lenient=args.lenient, include_dirs=args.include_dirs,
+                          caps=args.caps)
         except ShaderError as exc:
             print(str(exc), file=sys.stderr)
             status = 1
