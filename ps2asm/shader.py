@@ -16,7 +16,7 @@ from .bytecode import containers, decode, dwords_from_bytes, encode_program, to_
 from .bytecode.ctab import ConstantTable, ctab_block, find_constant_table
 from .diagnostics import Diagnostic, ShaderError, SourceFile
 from .ir import Profile, Program, print_program
-from .ir.profiles import require
+from .ir.profiles import Caps2x, require
 from .parser import parse_program
 from .validate import validate as validate_program
 from .validate.info import ProgramInfo
@@ -49,11 +49,12 @@ class Shader:
         """Canonical assembly text of the program."""
         return print_program(self.program)
 
-    def validated(self, *, lenient: bool = False) -> Shader:
-        """This shader with ``info`` filled in (raises ShaderError if invalid)."""
+    def validated(self, *, lenient: bool = False, caps: str | Caps2x | None = None) -> Shader:
+        """This shader with ``info`` filled in (raises ShaderError if invalid); ``caps``: what
+        a vs_2_x/ps_2_x shader is checked against (a preset name: ps_2_a, ps_2_b, vs_2_a ...)."""
         if self.info is not None:
             return self
-        return Shader(self.program, validate_program(self.program, lenient=lenient),
+        return Shader(self.program, validate_program(self.program, lenient=lenient, caps=caps),
                       self.source, self.comment_blocks, self.constant_table)
 
     def to_bytecode(self, *, ctab: ConstantTable | None = None) -> bytes:
@@ -84,19 +85,23 @@ class Shader:
 
 def parse(text: str, filename: str = "<string>", *, validate: bool = True,
           lenient: bool = False,
-          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
-    """Parse (and by default validate) SM2 assembly text.  Raises ``ShaderError``.
-    ``#include "x"`` looks beside ``filename``, then in ``include_dirs``."""
+          include_dirs: Sequence[str | os.PathLike[str]] = (),
+          caps: str | Caps2x | None = None) -> Shader:
+    """Parse (and by default validate) assembly text.  Raises ``ShaderError``.
+    ``#include "x"`` looks beside ``filename``, then in ``include_dirs``.  ``caps`` names the
+    2_x caps a vs_2_x/ps_2_x shader is checked against (``ps_2_a``, ``ps_2_b``, ``vs_2_a``,
+    ``ps_2_x`` for the minimum; default the widest)."""
     source = SourceFile(filename, text)
     program = parse_program(source, include_dirs)
     shader = Shader(program, None, source)
-    return shader.validated(lenient=lenient) if validate else shader
+    return shader.validated(lenient=lenient, caps=caps) if validate else shader
 
 
-def from_program(program: Program, *, validate: bool = True, lenient: bool = False) -> Shader:
-    """Wrap an IR program (e.g. one built by a pass) as a Shader."""
+def from_program(program: Program, *, validate: bool = True, lenient: bool = False,
+                 caps: str | Caps2x | None = None) -> Shader:
+    """Wrap an IR program (e.g. one built by a pass) as a Shader; ``caps`` as for parse."""
     shader = Shader(program)
-    return shader.validated(lenient=lenient) if validate else shader
+    return shader.validated(lenient=lenient, caps=caps) if validate else shader
 
 
 def from_bytecode(data: bytes | bytearray | Sequence[int], filename: str = "<bytecode>", *,
@@ -115,11 +120,12 @@ def from_bytecode(data: bytes | bytearray | Sequence[int], filename: str = "<byt
     return _validated_bytecode(shader, lenient) if validate else shader
 
 
-def _validated_bytecode(shader: Shader, lenient: bool) -> Shader:
+def _validated_bytecode(shader: Shader, lenient: bool,
+                        caps: str | Caps2x | None = None) -> Shader:
     """Validate a shader read from bytecode: its diagnostics have no span, so they name the
     file instead."""
     try:
-        return shader.validated(lenient=lenient)
+        return shader.validated(lenient=lenient, caps=caps)
     except ShaderError as exc:
         named = [replace(d, filename=shader.filename) if d.span is None and d.filename is None
                  else d for d in exc.diagnostics]
@@ -128,7 +134,8 @@ def _validated_bytecode(shader: Shader, lenient: bool) -> Shader:
 
 def load(path: str | os.PathLike[str], *, validate: bool = True,
          lenient: bool = False,
-         include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
+         include_dirs: Sequence[str | os.PathLike[str]] = (),
+         caps: str | Caps2x | None = None) -> Shader:
     """Read a shader file; unreadable files are diagnostics, not tracebacks.  The text is
     UTF-8 (a byte-order mark is skipped); other bytes are kept as lone surrogates, which the
     parser reads as Latin-1 inside comments and reports at their line and column elsewhere."""
@@ -142,11 +149,11 @@ def load(path: str | os.PathLike[str], *, validate: bool = True,
     if contents.dwords is None:
         assert contents.text is not None
         return parse(contents.text, str(path), validate=validate, lenient=lenient,
-                     include_dirs=include_dirs)
+                     include_dirs=include_dirs, caps=caps)
     shader = from_bytecode(contents.dwords, str(path), validate=False)
     if contents.listing is not None:
         _cross_check(shader, contents.listing, str(path))
-    return _validated_bytecode(shader, lenient) if validate else shader
+    return _validated_bytecode(shader, lenient, caps) if validate else shader
 
 
 def _cross_check(shader: Shader, listing: str, filename: str) -> None:

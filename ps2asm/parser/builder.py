@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, replace
 
 from lark import Token, Transformer, v_args
+from lark.tree import Meta
 
 from ..diagnostics import Diagnostic, SourceFile, Span, plural
 from ..ir import (
@@ -23,20 +24,23 @@ from ..ir import (
     Dst,
     Instruction,
     Opcode,
+    Predicate,
     Profile,
     Program,
     Register,
     RegisterFile,
     RelativeAddress,
+    SourceModifier,
     Src,
     Swizzle,
     WriteMask,
 )
-from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES, SourceModifier
-from ..ir.profiles import ENGINE_SUPPORT
+from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES
+from ..ir.profiles import ENGINE_SUPPORT, SM2, SM3_2X
 from .names import (
     WordPart,
     WordProblem,
+    comparison_of,
     declaration_suffix,
     instruction_modifiers,
     is_version_word,
@@ -119,6 +123,11 @@ class ProgramBuilder(Transformer):
     def _ps1(self) -> bool:
         return self._sm1 and self.profile is not None and self.profile.is_pixel
 
+    @property
+    def _sm3(self) -> bool:
+        """Whether the program is a vs_2_x/ps_2_x/vs_3_0/ps_3_0 one (the SM3 syntax)."""
+        return self.profile in SM3_2X
+
     # -- helpers -----------------------------------------------------------------------
     def _span(self, meta) -> Span:
         return Span(self.source, self.base + meta.start_pos, self.base + meta.end_pos)
@@ -130,6 +139,8 @@ class ProgramBuilder(Transformer):
         return _Located(Diagnostic(message, span, rule))
 
     def _word_error(self, token: Token, problem: WordProblem) -> _Located:
+        if self._sm3:  # names.py words its messages for the SM2 profiles
+            problem.message = problem.message.replace("vs_2_0 or ps_2_0", str(self.profile))
         start = self.base + token.start_pos
         end = self.base + (token.end_pos if problem.end is None else token.start_pos + problem.end)
         return self._error(problem.message, Span(self.source, start + problem.start, end),
@@ -175,11 +186,40 @@ class ProgramBuilder(Transformer):
             self._tok(children[0]), "coissue"))
 
     def predicated(self, meta, children):
+        if self._sm3:
+            return self._statement(lambda: self._predicated(meta, children[0], children[1]))
         start = self.base + meta.start_pos
         end = children[0].span.end + 1 if isinstance(children[0], RawOperand) else start + 1
         self.diagnostics.append(Diagnostic(
             "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",
             Span(self.source, start, end), "predication"))
+
+    def _predicated(self, meta: Meta, guard: object,
+                    ins: Instruction | Declaration | None) -> Instruction | None:
+        """``(p0) add ...`` / ``(!p0.x) ...`` (2_x and SM3): the instruction with its guard."""
+        if not isinstance(guard, RawOperand) or guard.complement is not None:
+            raise self._error("a predicate is p0, !p0 or p0 with a swizzle",
+                              Span(self.source, self.base + meta.start_pos,
+                                   self.base + meta.start_pos + 1), "predication")
+        if guard.sign is not None and str(guard.sign) != "!":
+            raise self._error("a predicate is negated with '!', not '-'",
+                              self._tok(guard.sign), "predication")
+        if guard.register.terms is not None:
+            raise self._error("a predicate cannot be indexed", guard.register.span,
+                              "predication")
+        register, _ = self._register(guard.register)
+        if register.file is not RegisterFile.PREDICATE:
+            raise self._error(f"an instruction is predicated on p0, not '{register}'",
+                              guard.register.span, "predication")
+        if ins is None:  # the instruction's own problem is already recorded
+            return None
+        if not isinstance(ins, Instruction):  # dcl: the builder made a Declaration
+            raise self._error("only an instruction can be predicated, not a declaration",
+                              self._span(meta), "predication")
+        swizzle = self._letters(guard.swizzle, Swizzle.parse, "swizzle")
+        predicate = Predicate(register, swizzle if swizzle is not None else IDENTITY,
+                              guard.sign is not None, guard.span)
+        return replace(ins, predicate=predicate, span=self._span(meta))
 
     # -- statements --------------------------------------------------------------------
     def instruction(self, meta, children):
@@ -201,6 +241,12 @@ class ProgramBuilder(Transformer):
                 raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
                                   base.end, len(word))
             opcode = opcode_of(base)
+            comparison = comparison_of(base)
+            if self.profile in SM2 and (comparison is not None or not any(
+                    INSTRUCTIONS[opcode].available(p) for p in SM2)):
+                raise WordProblem(f"'{base.text}' is not an instruction of {self.profile} "
+                                  "(it belongs to another shader model)",
+                                  "foreign-instruction", base.start, base.end)
             shift, parts = self._shift(parts)
             modifiers = instruction_modifiers(opcode.value, parts)
         except WordProblem as problem:
@@ -216,7 +262,8 @@ class ProgramBuilder(Transformer):
         srcs = tuple(self._src(op) for op in operands[int(info.has_dst):])
         return Instruction(opcode, dst, srcs, saturate="sat" in modifiers,
                            partial="pp" in modifiers, centroid="centroid" in modifiers,
-                           span=self._span(meta), opcode_span=self._tok(word), shift=shift)
+                           span=self._span(meta), opcode_span=self._tok(word), shift=shift,
+                           comparison=comparison)
 
     def _check_model(self, opcode: Opcode, word: Token) -> None:
         """An instruction of another shader model (texm3x3vspec in ps_2_0, mova in vs_1_1) is
@@ -326,12 +373,14 @@ class ProgramBuilder(Transformer):
     def _dst(self, op: RawOperand) -> Dst:
         if op.complement is not None or op.sign is not None:
             raise self._error("a destination takes no source modifier", op.span, "destination")
-        if op.register.terms is not None:
+        if op.register.terms is not None and not self._sm3:
             raise self._error("a destination cannot be indexed or relatively addressed",
                               op.register.span, "destination")
-        register, _ = self._register(op.register)
+        register, relative = self._register(op.register)
+        if self._name(op.register.word).absolute:
+            raise self._error("a destination takes no source modifier", op.span, "destination")
         mask = self._letters(op.swizzle, WriteMask.parse, "write-mask")
-        return Dst(register, mask if mask is not None else WriteMask(), op.span)
+        return Dst(register, mask if mask is not None else WriteMask(), op.span, relative)
 
     def _src(self, op: RawOperand) -> Src:
         modifier = SourceModifier.NONE
@@ -352,8 +401,11 @@ class ProgramBuilder(Transformer):
             modifier = suffix
         register, relative = self._register(raw)
         negate = op.sign is not None
+        if self._sm3 and self._name(raw.word).absolute:  # r0_abs (names.register_name)
+            modifier = SourceModifier.ABS
         if op.sign is not None:
-            is_bool = register.file is RegisterFile.CONST_BOOL
+            # '!' negates a boolean: b#, and p0 (if p0 / callnz on a predicate)
+            is_bool = register.file in (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)
             if str(op.sign) == "!" and not is_bool:
                 raise self._error("'!' negates a boolean register (b#); use '-' here",
                                   self._tok(op.sign), "negate")
@@ -392,7 +444,7 @@ class ProgramBuilder(Transformer):
 
     def _name(self, token: Token):
         try:
-            return register_name(str(token))
+            return register_name(str(token), self._sm3)
         except WordProblem as problem:
             raise self._word_error(token, problem) from None
 
@@ -403,9 +455,14 @@ class ProgramBuilder(Transformer):
                 raise self._error(f"'{raw.word}' needs a register number",
                                   self._tok(raw.word), "register-index")
             return Register(name.file, name.index), None
-        if name.index is None and name.file is not RegisterFile.CONST:
-            raise self._error(f"'{raw.word}[...]' needs a register number; only the constant "
-                              "file may be written c[...]", raw.span, "relative-address")
+        # SM3 indexes the input and output files too: v[aL + 2] (ps_3_0), o[a0.x] (vs_3_0)
+        unnumbered = (RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.OUTPUT) \
+            if self._sm3 else (RegisterFile.CONST,)
+        if name.index is None and name.file not in unnumbered:
+            only = ("the constant, input and output files may be written c[...], v[...], "
+                    "o[...]") if self._sm3 else "the constant file may be written c[...]"
+            raise self._error(f"'{raw.word}[...]' needs a register number; only {only}",
+                              raw.span, "relative-address")
         index, address = name.index or 0, None
         for term in raw.terms:
             if term.number is not None:

@@ -86,6 +86,11 @@ RULES: dict[str, str] = {
     "texture-order": "ps_1_x texture instructions come before the arithmetic ones (per phase)",
     "phase": "ps_1_4: one phase; bem in phase 1, texdepth in phase 2",
     "cnd-condition": "ps_1_1-1_3 cnd takes r0.a as its condition",
+    # vs_2_x, ps_2_x, vs_3_0, ps_3_0 (validate/sm3.py)
+    "caps": "2_x: the instruction or feature is within the caps checked against (--caps)",
+    "predication": "an instruction is predicated on p0 where the profile has predication; "
+                   "flow instructions are not predicated",
+    "flow-depth": "if / if_comp / if p0 blocks nest no deeper than the profile allows",
 }
 
 # Rules where Wine's assembler accepts more than the documentation (see RULES for each).
