@@ -244,6 +244,7 @@ def test_engines_refuse_a_model_they_cannot_handle_by_name():
 def test_strategies_refuse_models_the_validator_cannot_check():
     from ps2asm.diagnostics import UsageError
     from ps2asm.testing.strategies import programs
-    with pytest.raises(UsageError, match="ps_3_0"):
-        programs("ps_3_0")
-    programs("ps_1_4")  # the validator checks SM1: drawn (the engines pick their own)
+    with pytest.raises(UsageError, match="ps_9_9"):
+        programs("ps_9_9")
+    for profile in Profile:  # the validator checks every model: all drawn (engines pick theirs)
+        programs(profile)

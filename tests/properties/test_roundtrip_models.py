@@ -97,7 +97,7 @@ EXPECTED = {
                "writes FOG_OUT", "writes POINT_SIZE_OUT"},
     # checked once the SM3 validator lands (VALIDATED holds only what it checks)
     "vs_2_x": {"flow", "setp", "predicated"},
-    "ps_2_x": {"flow", "texture", "setp", "predicated", "call"},
+    "ps_2_x": {"flow", "texture", "setp", "predicated"},  # calls: the caps minimum has none
     "vs_3_0": {"writes OUTPUT", "nested", "loop", "setp", "predicated", "call"},
     "ps_3_0": {"texture", "loop", "nested", "setp", "predicated", "writes DEPTH_OUT"},
 }

@@ -82,7 +82,7 @@ def test_body_opcodes_cover_the_profiles():
 
 
 @pytest.mark.parametrize("kwargs,argument", [
-    ({"profile": "ps_3_0"}, "profile"),
+    ({"profile": "ps_9_9"}, "profile"),
     ({"max_instructions": -1}, "max_instructions"),
     ({"ops": ["fma"]}, "ops"),
 ])
