@@ -346,6 +346,9 @@ class _Generator:
         if self._writes_a0_with_mov() and Opcode.MOV in ops and not self.a0 and \
                 self.draw(st.integers(0, 3)) == 0:
             ops = [Opcode.MOV]  # vs_1_1: give mov a0.x (and so c[a0.x]) a fair share
+        if self.limits.predication and not self.predicate and Opcode.SETP in ops and \
+                self.draw(st.integers(0, 4)) == 0:
+            ops = [Opcode.SETP]  # p0 early, so that later writes may be predicated
         if ops:
             ins = self._instruction(self.draw(st.sampled_from(ops)))
         if ins is None and Opcode.MOV in self.usable and self._fits(Opcode.MOV):
@@ -478,7 +481,7 @@ class _Generator:
             second = self._temp({dst.index, first.index})
             srcs[1], srcs[2] = Src(first), Src(second)
         # every operand is drawn by now (sgn's scratch ones just above)
-        if self.predicate and dst.file is R.TEMP and self.draw(st.integers(0, 3)) == 0:
+        if self.predicate and dst.file is R.TEMP and self.draw(st.integers(0, 2)) == 0:
             extra["predicate"] = Predicate(Register(R.PREDICATE, 0),
                                            Swizzle.replicate(self.draw(st.integers(0, 3))),
                                            self.draw(st.booleans()))
