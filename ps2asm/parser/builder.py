@@ -9,7 +9,9 @@ every bad statement.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any, TypeVar
 
 from lark import Token, Transformer, v_args
 from lark.tree import Meta
@@ -38,6 +40,7 @@ from ..ir import (
 from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES
 from ..ir.profiles import ENGINE_SUPPORT, SM2, SM3_2X
 from .names import (
+    RegisterName,
     WordPart,
     WordProblem,
     comparison_of,
@@ -65,6 +68,16 @@ _SOURCE_SUFFIXES = {**{m.value: m for m in SourceModifier
                        if m not in (SourceModifier.NONE, SourceModifier.COMPLEMENT)},
                     **MODIFIER_ALIASES}
 _ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
+
+Statement = Instruction | Declaration | Definition
+_T = TypeVar("_T")
+
+
+def token_bounds(token: Token) -> tuple[int, int]:
+    """``(start_pos, end_pos)`` of a token the lexer made (Lark types both Optional, for
+    tokens built by hand; the lexer always sets them)."""
+    assert token.start_pos is not None and token.end_pos is not None, token
+    return token.start_pos, token.end_pos
 
 
 class _Located(Exception):
@@ -106,8 +119,11 @@ class RawValue:
 
 
 @v_args(meta=True)
-class ProgramBuilder(Transformer):
-    def __init__(self, source: SourceFile):
+class ProgramBuilder(Transformer[Token, "Program | Statement | None"]):
+    """The callbacks take Lark's ``Meta`` and the rule's children, already transformed;
+    a rule whose children mix tokens and built records takes ``list[Any]``."""
+
+    def __init__(self, source: SourceFile) -> None:
         super().__init__()
         self.source = source
         self.diagnostics: list[Diagnostic] = []
@@ -129,11 +145,12 @@ class ProgramBuilder(Transformer):
         return self.profile in SM3_2X
 
     # -- helpers -----------------------------------------------------------------------
-    def _span(self, meta) -> Span:
+    def _span(self, meta: Meta) -> Span:
         return Span(self.source, self.base + meta.start_pos, self.base + meta.end_pos)
 
     def _tok(self, token: Token) -> Span:
-        return Span(self.source, self.base + token.start_pos, self.base + token.end_pos)
+        start, end = token_bounds(token)
+        return Span(self.source, self.base + start, self.base + end)
 
     def _error(self, message: str, span: Span, rule: str) -> _Located:
         return _Located(Diagnostic(message, span, rule))
@@ -141,12 +158,13 @@ class ProgramBuilder(Transformer):
     def _word_error(self, token: Token, problem: WordProblem) -> _Located:
         if self._sm3:  # names.py words its messages for the SM2 profiles
             problem.message = problem.message.replace("vs_2_0 or ps_2_0", str(self.profile))
-        start = self.base + token.start_pos
-        end = self.base + (token.end_pos if problem.end is None else token.start_pos + problem.end)
+        token_start, token_end = token_bounds(token)
+        start = self.base + token_start
+        end = self.base + (token_end if problem.end is None else token_start + problem.end)
         return self._error(problem.message, Span(self.source, start + problem.start, end),
                            problem.rule)
 
-    def _statement(self, build):
+    def _statement(self, build: Callable[[], _T]) -> _T | None:
         """Run a statement builder; a problem becomes a diagnostic and the statement None."""
         try:
             return build()
@@ -155,26 +173,28 @@ class ProgramBuilder(Transformer):
             return None
 
     # -- program -----------------------------------------------------------------------
-    def start(self, meta, children):
+    def start(self, meta: Meta, children: list[Any]) -> Program:
+        # children: the version's Profile, then each statement_line's statement or None
         profile = next(c for c in children if isinstance(c, Profile))
         statements = tuple(c for c in children
                            if isinstance(c, (Instruction, Declaration, Definition)))
         return Program(profile, statements, self._span(meta))
 
-    def statement_line(self, meta, children):
+    def statement_line(self, meta: Meta, children: list[Statement | None]) -> Statement | None:
         """One statement (or None: a problem, already recorded, or a preprocessor line)."""
         return children[0] if children else None
 
-    def version(self, meta, children):
+    def version(self, meta: Meta, children: list[Token]) -> Profile:
         # parse.py has already refused every other profile with a located diagnostic.
         return Profile(str(children[0]).lower().replace(".", "_"))
 
-    def preprocessor(self, meta, children):
+    def preprocessor(self, meta: Meta, children: list[Token]) -> None:
         self.diagnostics.append(Diagnostic(
             "preprocessor directives are not supported (run a C preprocessor first)",
             self._span(meta), "preprocessor"))
 
-    def coissued(self, meta, children):
+    def coissued(self, meta: Meta, children: list[Any]) -> Statement | None:
+        # children: the '+' token, then the built statement (or None)
         if self._ps1:
             # ps_1_x: '+' pairs this instruction with the one before (the validator checks
             # the pairing); a bad instruction has already recorded its diagnostic
@@ -184,8 +204,10 @@ class ProgramBuilder(Transformer):
         self.diagnostics.append(Diagnostic(
             f"co-issue ('+') exists only in ps_1_x; {what} runs one instruction at a time",
             self._tok(children[0]), "coissue"))
+        return None
 
-    def predicated(self, meta, children):
+    def predicated(self, meta: Meta, children: list[Any]) -> Instruction | None:
+        # children: the guard (a RawOperand, or what the grammar took for one), the statement
         if self._sm3:
             return self._statement(lambda: self._predicated(meta, children[0], children[1]))
         start = self.base + meta.start_pos
@@ -193,6 +215,7 @@ class ProgramBuilder(Transformer):
         self.diagnostics.append(Diagnostic(
             "predication ('(p0)') exists only in vs_2_x, ps_2_x and shader model 3",
             Span(self.source, start, end), "predication"))
+        return None
 
     def _predicated(self, meta: Meta, guard: object,
                     ins: Instruction | Declaration | None) -> Instruction | None:
@@ -222,10 +245,12 @@ class ProgramBuilder(Transformer):
         return replace(ins, predicate=predicate, span=self._span(meta))
 
     # -- statements --------------------------------------------------------------------
-    def instruction(self, meta, children):
+    def instruction(self, meta: Meta, children: list[Any]) -> Instruction | Declaration | None:
+        # children: the instruction word (a Token), then its RawOperands
         return self._statement(lambda: self._instruction(meta, children[0], children[1:]))
 
-    def _instruction(self, meta, word: Token, operands: list):
+    def _instruction(self, meta: Meta, word: Token,
+                     operands: list[RawOperand]) -> Instruction | Declaration:
         base, parts = split_mnemonic(str(word))
         try:
             if is_version_word(str(word)):
@@ -296,7 +321,8 @@ class ProgramBuilder(Transformer):
             shift = value
         return shift, rest
 
-    def _check_count(self, name: str, operands: list, expected: int, meta, roles: str) -> None:
+    def _check_count(self, name: str, operands: list[RawOperand], expected: int, meta: Meta,
+                     roles: str) -> None:
         if len(operands) == expected:
             return
         span = self._span(meta)
@@ -306,11 +332,13 @@ class ProgramBuilder(Transformer):
         raise self._error(f"'{name}' takes {plural(expected, 'operand')}{roles}, found "
                           f"{len(operands)}", span, "operand-count")
 
-    def definition(self, meta, children):
+    def definition(self, meta: Meta, children: list[Any]) -> Definition | None:
+        # children: the def/defi/defb keyword (a Token), the target RawOperand, RawValues
         return self._statement(lambda: self._definition(meta, children[0], children[1],
                                                         children[2:]))
 
-    def _definition(self, meta, keyword: Token, target: RawOperand, values: list[RawValue]):
+    def _definition(self, meta: Meta, keyword: Token, target: RawOperand,
+                    values: list[RawValue]) -> Definition:
         kind = DefinitionKind(str(keyword).lower())
         expected = 1 if kind is DefinitionKind.BOOL else 4
         if len(values) != expected:
@@ -322,6 +350,7 @@ class ProgramBuilder(Transformer):
                               "operand-count")
         dst = self._dst(target)
         if not dst.mask.is_full:
+            assert target.swizzle is not None  # a partial mask was written after a '.'
             raise self._error(f"'{kind.value}' defines a whole register: no write mask",
                               self._tok(target.swizzle), "write-mask")
         convert = {DefinitionKind.FLOAT: self._float_value, DefinitionKind.INT: self._int_value,
@@ -357,10 +386,10 @@ class ProgramBuilder(Transformer):
             return -number if value.sign is not None and number != -(2 ** 31) else number
         if value.token.type != "NUMBER" or not is_integer_literal(text):
             raise self._error(f"'defi' takes integers, found '{text}'", value.span, "number")
-        number = integer_value(text, negative=value.sign is not None)
-        if number is None:
+        parsed = integer_value(text, negative=value.sign is not None)
+        if parsed is None:
             raise self._error(f"'{text}' does not fit a 32-bit integer", value.span, "number")
-        return number
+        return parsed
 
     def _bool_value(self, value: RawValue) -> bool:
         text = str(value.token).lower()
@@ -427,10 +456,10 @@ class ProgramBuilder(Transformer):
         if modifier is None:
             return raw, None
         token = Token.new_borrow_pos("NAME", head, raw.word)
-        token.end_pos = (raw.word.start_pos or 0) + len(head)
+        token.end_pos = token_bounds(raw.word)[0] + len(head)
         return RawRegister(token, raw.terms, raw.span), modifier
 
-    def _letters(self, token: Token | None, parse, rule: str):
+    def _letters(self, token: Token | None, parse: Callable[[str], _T], rule: str) -> _T | None:
         if token is None:
             return None
         letters = str(token)[1:]
@@ -442,7 +471,7 @@ class ProgramBuilder(Transformer):
         except ValueError as exc:
             raise self._error(str(exc), self._tok(token), rule) from None
 
-    def _name(self, token: Token):
+    def _name(self, token: Token) -> RegisterName:
         try:
             return register_name(str(token), self._sm3)
         except WordProblem as problem:
@@ -473,52 +502,57 @@ class ProgramBuilder(Transformer):
                                       self._tok(term.number), "relative-address")
                 index += value
                 continue
+            word = term.word
+            assert word is not None  # address_term makes a number term or a word term
             if address is not None:
                 raise self._error("a relative address uses one address register",
-                                  self._tok(term.word), "relative-address")
-            address = self._address_register(term)
+                                  self._tok(word), "relative-address")
+            address = self._address_register(word, term.swizzle)
         if index >= _ANY_INDEX_LIMIT:
             raise self._error(f"register index {index} is too large", raw.span, "register-index")
         return Register(name.file, index), address
 
-    def _address_register(self, term: RawTerm) -> RelativeAddress:
-        name = self._name(term.word)
+    def _address_register(self, word: Token, swizzle_token: Token | None) -> RelativeAddress:
+        name = self._name(word)
         if name.file is RegisterFile.LOOP:
-            if term.swizzle is not None:
+            if swizzle_token is not None:
                 raise self._error("aL is a scalar register: it takes no swizzle",
-                                  self._tok(term.swizzle), "relative-address")
+                                  self._tok(swizzle_token), "relative-address")
             return RelativeAddress(Register(RegisterFile.LOOP))
         if name.file is not RegisterFile.ADDR or name.index is None:
             raise self._error(f"relative addressing uses a0 (a0.x to a0.w) or aL, not "
-                              f"'{term.word}'", self._tok(term.word), "relative-address")
-        swizzle = self._letters(term.swizzle, Swizzle.parse, "swizzle")
+                              f"'{word}'", self._tok(word), "relative-address")
+        swizzle = self._letters(swizzle_token, Swizzle.parse, "swizzle")
         return RelativeAddress(Register(RegisterFile.ADDR, name.index),
                                swizzle if swizzle is not None else IDENTITY)
 
     # -- operand-level rules: record what was written ----------------------------------
-    def operand(self, meta, children):
+    def operand(self, meta: Meta, children: list[Any]) -> RawOperand:
+        # children: an optional sign Token, the RawRegister, an optional swizzle Token
         sign = children[0] if isinstance(children[0], Token) else None
         register = children[1] if sign is not None else children[0]
         rest = children[2:] if sign is not None else children[1:]
         return RawOperand(register, sign, rest[0] if rest else None, self._span(meta))
 
-    def complement(self, meta, children):
+    def complement(self, meta: Meta, children: list[Any]) -> RawOperand:
+        # children: the '1' and '-' Tokens, the RawRegister, an optional swizzle Token
         number, _minus, register = children[:3]
         swizzle = children[3] if len(children) > 3 else None
         return RawOperand(register, None, swizzle, self._span(meta), complement=number)
 
-    def register(self, meta, children):
+    def register(self, meta: Meta, children: list[Any]) -> RawRegister:
+        # children: the register word (a Token), then the address's terms if bracketed
         terms = tuple(children[1]) if len(children) > 1 else None
         return RawRegister(children[0], terms, self._span(meta))
 
-    def address(self, meta, children):
+    def address(self, meta: Meta, children: list[RawTerm]) -> tuple[RawTerm, ...]:
         return tuple(children)
 
-    def address_term(self, meta, children):
+    def address_term(self, meta: Meta, children: list[Token]) -> RawTerm:
         if children[0].type == "NUMBER":
             return RawTerm(number=children[0])
         return RawTerm(word=children[0], swizzle=children[1] if len(children) > 1 else None)
 
-    def def_value(self, meta, children):
+    def def_value(self, meta: Meta, children: list[Token]) -> RawValue:
         sign = children[0] if len(children) > 1 else None
         return RawValue(sign, children[-1], self._span(meta))
