@@ -29,12 +29,12 @@ from lark.exceptions import UnexpectedInput, VisitError
 from ..diagnostics import Diagnostic, ShaderError, SourceFile, Span, UsageError
 from ..ir import INSTRUCTIONS, Comment, Instruction, Opcode, Profile, Program
 from ..ir.profiles import most_slots, profile_limits, supports
-from .builder import ProgramBuilder
-from .comments import ScannedText, scan, undecodable_byte
+from .builder import ProgramBuilder, Statement, token_bounds
+from .comments import CommentText, ScannedText, scan, undecodable_byte
 from .grammar import sm2_parser
 from .names import FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
 from .preprocess import has_directives, preprocess
-from .syntax_errors import syntax_problem
+from .syntax_errors import SyntaxProblem, syntax_problem
 
 MAX_SYNTAX_ERRORS = 20
 # The largest slot limit of any profile (vs_2_0's 256, ps2asm.validate.limits.VS_SLOTS; the
@@ -82,9 +82,10 @@ def profile_name(version_text: str) -> str:
 def _check_profile(source: SourceFile, token: Token, base: int) -> None:
     name = profile_name(str(token))
     if name not in SUPPORTED:
+        start, end = token_bounds(token)
         raise ShaderError(Diagnostic(
             f"profile '{name}' is not supported yet (ps2asm reads {', '.join(SUPPORTED)})",
-            Span(source, base + token.start_pos, base + token.end_pos), "unsupported-profile"))
+            Span(source, base + start, base + end), "unsupported-profile"))
 
 
 def code_lines(code: str) -> Iterator[tuple[int, int]]:
@@ -177,7 +178,7 @@ def statement_ranges(code: str, start: int, end: int) -> Iterator[tuple[int, int
     yield cut, end
 
 
-def _costs_a_slot(stmt, profile: Profile) -> bool:
+def _costs_a_slot(stmt: Statement, profile: Profile) -> bool:
     return isinstance(stmt, Instruction) and (INSTRUCTIONS[stmt.opcode].slots(profile) or 0) > 0
 
 
@@ -215,25 +216,28 @@ class _Reader:
             else:
                 yield start, end
 
-    def _parse(self, start: int, end: int, rule: str) -> Tree | None:
+    def _parse(self, start: int, end: int, rule: str) -> Tree[Token] | None:
         try:
             return sm2_parser().parse(self.code[start:end], start=rule)
         except UnexpectedInput as exc:
             self._syntax(exc, start, end)
             return None
 
-    def _syntax(self, exc: UnexpectedInput, start: int, end: int):
+    def _syntax(self, exc: UnexpectedInput, start: int, end: int) -> SyntaxProblem:
         problem = syntax_problem(self.source, exc, start, end - start)
         self.problems.append(problem.diagnostic)
         self.syntax_errors += 1
         return problem
 
-    def _build(self, tree: Tree, base: int):
+    def _build(self, tree: Tree[Token], base: int) -> Statement | None:
+        """Build one ``statement_line`` tree (never a Program: that is the ``start`` rule)."""
         self.builder.base = base
         try:
-            return self.builder.transform(tree)
+            built = self.builder.transform(tree)
         except VisitError as exc:  # a builder bug surfaces as itself, not as Lark's wrapper
             raise exc.orig_exc from None
+        assert not isinstance(built, Program)
+        return built
 
     def _version(self, start: int, end: int) -> tuple[str | None, int]:
         """Parse the version line: (profile name or None, end of the version word).  An
@@ -246,10 +250,13 @@ class _Reader:
                     _check_profile(self.source, token, start)
                     version = token
                     interactive.feed_token(token)
-                    interactive.resume_parse()
+                    # Lark leaves resume_parse and feed_eof unannotated
+                    interactive.resume_parse()  # type: ignore[no-untyped-call]
                     break
             else:
-                interactive.feed_eof(interactive.lexer_thread.state.last_token)
+                state = interactive.lexer_thread.state
+                assert state is not None  # iter_parse has started the lexer
+                interactive.feed_eof(state.last_token)  # type: ignore[no-untyped-call]
         except UnexpectedInput as exc:
             problem = self._syntax(exc, start, end)
             if version is None or not problem.recoverable:
@@ -257,7 +264,7 @@ class _Reader:
                 return None, end
         if version is None:
             return None, end
-        return profile_name(str(version)), start + version.end_pos
+        return profile_name(str(version)), start + token_bounds(version)[1]
 
     def _not_a_shader(self, start: int, end: int) -> None:
         """Replace a missing-version diagnostic by one that does not echo a file that is
@@ -321,7 +328,7 @@ class _Reader:
             if stmt is None:
                 continue
             statements.append(stmt)
-            if profile is not None and _costs_a_slot(stmt, profile):
+            if self.builder.profile is not None and _costs_a_slot(stmt, self.builder.profile):
                 slot_instructions += 1
                 if slot_instructions > cap:
                     self.problems.append(Diagnostic(
@@ -337,14 +344,18 @@ class _Reader:
         diagnostics = self.problems + self.builder.diagnostics
         if diagnostics or profile is None:
             raise ShaderError(sorted(diagnostics, key=lambda d: d.span.start if d.span else 0))
-        comments = attach_comments(source.text, scanned.comments,
-                                   [(first, version_end)] + [(st.span.start, st.span.end)
-                                                             for st in statements])
+        assert first is not None and last is not None  # set once the version line is read
+        anchors = [(first, version_end)]
+        for st in statements:
+            assert st.span is not None  # the builder gives every statement its span
+            anchors.append((st.span.start, st.span.end))
+        comments = attach_comments(source.text, scanned.comments, anchors)
         return Program(Profile(profile), tuple(statements), Span(source, first, last),
                        comments)
 
 
-def attach_comments(text: str, comments, anchors: list[tuple[int, int]]) -> tuple[Comment, ...]:
+def attach_comments(text: str, comments: Sequence[CommentText],
+                    anchors: list[tuple[int, int]]) -> tuple[Comment, ...]:
     """Each comment tied to the statement it trails (on that statement's last line) or else
     to the one it precedes; ``anchors`` are the spans of the version line and statements."""
     starts = [start for start, _ in anchors]

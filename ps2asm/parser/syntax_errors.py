@@ -96,6 +96,7 @@ def syntax_problem(source: SourceFile, exc: UnexpectedInput, base: int = 0,
         recoverable = "VERSION" not in expected
         return SyntaxProblem(Diagnostic(message, span, "syntax"), span.start, recoverable)
     if isinstance(exc, UnexpectedCharacters):
+        assert exc.pos_in_stream is not None  # the lexer always says where it stopped
         pos = base + exc.pos_in_stream
         expected = set(exc.allowed or ())
         message = (f"expected {describe_expected(expected)}, found {_describe_char(text[pos])}"
