@@ -274,7 +274,9 @@ def _cost(spec: str) -> tuple[tuple[str, int], ...]:
     return tuple((p, out[p]) for p in PROFILES if p in out)
 
 
-def _i(opcode, kind, cost, token, dst, roles, reads, result, traits=(), **kw) -> InstructionInfo:
+def _i(opcode: Opcode, kind: Kind, cost: str, token: int, dst: bool, roles: Iterable[Role],
+       reads: Iterable[Reads], result: Result, traits: Iterable[Trait] = (),
+       **kw: Any) -> InstructionInfo:  # kw: InstructionInfo's other fields, each its own type
     return InstructionInfo(opcode, kind, _cost(cost), dst, tuple(roles), tuple(reads), result,
                            traits=frozenset(traits), token=token, **kw)
 
