@@ -114,7 +114,7 @@ class _PixelSM1:
         if self.is_1_4:
             return self._texture_1_4(room)
         stage = len(self.stages)
-        choices = []
+        choices: list[Opcode] = []
         for op, info in self.ops.items():
             if info.kind is not Kind.TEXTURE or (info.slots(self.profile) or 0) > room:
                 continue
@@ -141,15 +141,18 @@ class _PixelSM1:
         source = Register(R.TEXCOORD, self.draw(st.sampled_from(self.stages))) \
             if self.stages else None
         if rows:
+            # matrix rows are drawn only after a stage exists (the choice above)
+            assert source is not None
             pad = Opcode(info.mnemonic[:len("texm3xN")] + "pad")
             for _ in range(rows - 1):
                 self._stage(pad, (Src(source),))
-            extra = ()
+            extra: tuple[Src, ...] = ()
             if len(info.roles_in(self.profile)) == 2:  # texm3x3spec: the eye vector in c#
                 extra = (Src(Register(R.CONST, self.draw(st.integers(0, self.consts - 1)))),)
             self._stage(op, (Src(source),) + extra)
             return rows
-        srcs = (Src(source),) if info.roles_in(self.profile) else ()
+        # an op with a source is drawn only after a stage exists (the choice above)
+        srcs = (Src(source),) if source is not None and info.roles_in(self.profile) else ()
         self._stage(op, srcs)
         return info.slots(self.profile) or 1
 
