@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..ir import MACROS, TEXTURE_LOOKUPS, Opcode, RegisterFile, Result, Role, components_read
+from ..ir.registry import registrar
 from ..numerics.ulp import ulp_of
 
 if TYPE_CHECKING:
@@ -48,14 +49,7 @@ REPLAY: dict[Opcode, Callable[[list], Fraction | None]] = {}
 Rule = Callable[[list[Any]], Fraction | None]
 
 
-def replay(*opcodes: Opcode) -> Callable[[Rule], Rule]:
-    def register(fn: Rule) -> Rule:
-        for op in opcodes:
-            if op in REPLAY:
-                raise RuntimeError(f"two replay rules for {op}")
-            REPLAY[op] = fn
-        return fn
-    return register
+replay = registrar(REPLAY, "replay rules")
 
 
 def _per_component(fn):

@@ -11,18 +11,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..ir import COMPONENTS, INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode, SamplerType
+from ..ir.registry import registrar
 from .operands import InstructionContext
 
 Rule = Callable[[InstructionContext], None]
 RULES: dict[Opcode, Rule] = {}
 
 
-def rule(*opcodes: Opcode) -> Callable[[Rule], Rule]:
-    def register(fn: Rule) -> Rule:
-        for op in opcodes:
-            RULES[op] = fn
-        return fn
-    return register
+rule = registrar(RULES, "GLSL rules")
 
 
 @rule(Opcode.NOP)

@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..ir import INSTRUCTIONS, LIT_POWER_LIMIT, MACROS, Opcode
+from ..ir.registry import registrar
 
 if TYPE_CHECKING:
     from ..numerics.formats import Format
@@ -50,15 +51,7 @@ Value = Any
 KERNELS: dict[Opcode, Kernel] = {}
 
 
-def kernel(*opcodes: Opcode) -> Callable[[Kernel], Kernel]:
-    """Register a kernel for one or more opcodes (filled once at import)."""
-    def register(fn: Kernel) -> Kernel:
-        for op in opcodes:
-            if op in KERNELS:
-                raise RuntimeError(f"two kernels for {op}")
-            KERNELS[op] = fn
-        return fn
-    return register
+kernel = registrar(KERNELS, "kernels")  # @kernel(Opcode.ADD, ...)
 
 
 def float32_repairs(fmt: Format) -> bool:

@@ -18,6 +18,7 @@ from ..ir import (
     RegisterFile,
     Src,
 )
+from ..ir.registry import registrar
 from . import facts as F
 
 SCALAR_OUTPUTS = frozenset({RegisterFile.DEPTH_OUT, RegisterFile.FOG_OUT,
@@ -70,14 +71,7 @@ Transfer = Callable[[Sources], dict[int, F.Fact]]
 TRANSFERS: dict[Opcode, Transfer] = {}
 
 
-def transfer(*opcodes: Opcode) -> Callable[[Transfer], Transfer]:
-    def register(fn: Transfer) -> Transfer:
-        for op in opcodes:
-            if op in TRANSFERS:
-                raise RuntimeError(f"two transfer rules for {op}")
-            TRANSFERS[op] = fn
-        return fn
-    return register
+transfer = registrar(TRANSFERS, "transfer rules")
 
 
 @transfer(Opcode.MOV, Opcode.MOVA)  # mova: the source's fact; the folder keeps only an integer

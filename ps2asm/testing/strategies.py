@@ -86,6 +86,7 @@ from ..ir import (
 )
 from ..ir.profiles import SM1, SM2, profile_limits, supports, unsupported_message
 from ..ir.registers import register_count
+from ..ir.registry import registrar
 from .sm1_programs import pixel_sm1_programs
 
 R = RegisterFile
@@ -120,14 +121,7 @@ _ROUTINES = 2
 BUILDERS: dict = {}
 
 
-def _builds(*opcodes: Opcode):
-    def register(fn):
-        for op in opcodes:
-            if op in BUILDERS:
-                raise RuntimeError(f"two builders for {op}")
-            BUILDERS[op] = fn
-        return fn
-    return register
+_builds = registrar(BUILDERS, "builders")
 
 
 def body_opcodes(profile: Profile, allow_texture: bool = True) -> tuple[Opcode, ...]:

@@ -32,6 +32,7 @@ from ..ir import (
     Src,
     components_read,
 )
+from ..ir.registry import registrar
 from . import registers as regs
 from .rules import Reporter
 
@@ -317,12 +318,7 @@ def _check_read_ports(ins: Instruction, pos: int, ctx: Context) -> None:
 OPCODE_CHECKS: dict = {}
 
 
-def _opcode_check(*opcodes: Opcode):
-    def register(fn):
-        for op in opcodes:
-            OPCODE_CHECKS[op] = fn
-        return fn
-    return register
+_opcode_check = registrar(OPCODE_CHECKS, "opcode checks")
 
 
 @_opcode_check(Opcode.SINCOS)
