@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 from ..bytecode import encode_program
-from ..files import check_output_path, write_bytes, write_stdout, write_text
+from ..files import check_output_path, write_bytes, write_text_or_stdout
 from ..ir import print_program
 from ..shader import Shader, load
 from . import CommandError
@@ -46,10 +46,7 @@ def asm_command(args: argparse.Namespace) -> int:
         write_bytes(Path(args.output), data)
         return 0
     text = hex_text(shader) if form == "hex" else header_text(shader, data, args.name)
-    if args.output:
-        write_text(Path(args.output), text)
-    else:
-        write_stdout(text)
+    write_text_or_stdout(args.output, text)
     return 0
 
 

@@ -5,7 +5,7 @@ import argparse
 from pathlib import Path
 
 from ..bytecode.ctab import ConstantTable
-from ..files import check_output_path, write_stdout, write_text
+from ..files import check_output_path, write_text_or_stdout
 from ..ir import Kind, print_program
 from ..shader import Shader, load
 
@@ -24,10 +24,7 @@ def disasm_command(args: argparse.Namespace) -> int:
     if args.output:
         check_output_path(Path(args.output))
     text = disassembly(load(args.file, validate=False))
-    if args.output:
-        write_text(Path(args.output), text)
-    else:
-        write_stdout(text)
+    write_text_or_stdout(args.output, text)
     return 0
 
 

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
-from ..files import check_output_path, write_stdout, write_text
+from ..files import check_output_path, write_text_or_stdout
 from ..glsl.emitter import EMULATIONS, emit
 from ..glsl.glslang import validate_glsl
 from ..glsl.targets import TARGETS
@@ -50,9 +50,6 @@ def glsl_command(args: argparse.Namespace) -> int:
         if errors:
             return 1
     text = module.interface.to_json() + "\n" if args.interface else module.source
-    if args.output:
-        write_text(Path(args.output), text)
-    else:
-        write_stdout(text)
+    write_text_or_stdout(args.output, text)
     return 0
 

@@ -18,6 +18,7 @@ from .output import (
     write_bytes,
     write_stdout,
     write_text,
+    write_text_or_stdout,
 )
 from .termination import unwind_on_sigterm
 
@@ -40,4 +41,4 @@ def __dir__() -> list[str]:
 
 __all__ = ["CheckedStdout", "FileError", "ToolError", "check_output_path", "file_error",
            "open_output", "output_path", "reporting", "run_tool", "unwind_on_sigterm",
-           "write_bytes", "write_stdout", "write_text"]
+           "write_bytes", "write_stdout", "write_text", "write_text_or_stdout"]

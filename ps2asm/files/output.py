@@ -192,3 +192,11 @@ def write_stdout(text: str) -> None:
     out = CheckedStdout()
     out.write(text)
     out.flush()
+
+
+def write_text_or_stdout(path: str | os.PathLike[str] | None, text: str) -> None:
+    """A command's text result: to ``-o PATH`` when one is given, else to stdout."""
+    if path:
+        write_text(path, text)
+    else:
+        write_stdout(text)
