@@ -40,21 +40,28 @@ from ps2asm.gl.texel_inputs import rewrite  # noqa: E402
 from ps2asm.glsl import emit  # noqa: E402
 
 
-def frame_inputs(size: int, seed: int = 1) -> dict[str, np.ndarray]:
+def _width_height(size: int | tuple[int, int]) -> tuple[int, int]:
+    return (size, size) if isinstance(size, int) else (int(size[0]), int(size[1]))
+
+
+def frame_inputs(size: int | tuple[int, int], seed: int = 1) -> dict[str, np.ndarray]:
+    """The hologram's uv (t0) and DP (t1) for a square frame or a (width, height) one."""
+    width, height = _width_height(size)
     rng = np.random.default_rng(seed)
-    t0 = np.zeros((size, size, 4), np.float32)
-    t0[..., :2] = rng.random((size, size, 2), dtype=np.float32)
-    t1 = np.zeros((size, size, 4), np.float32)
-    t1[..., 0] = rng.random((size, size), dtype=np.float32)
+    t0 = np.zeros((height, width, 4), np.float32)
+    t0[..., :2] = rng.random((height, width, 2), dtype=np.float32)
+    t1 = np.zeros((height, width, 4), np.float32)
+    t1[..., 0] = rng.random((height, width), dtype=np.float32)
     return {"t0": t0, "t1": t1}
 
 
 class PlainDraw:
     """The hologram drawn with moderngl alone, everything but the per-frame data made once."""
 
-    def __init__(self, module: ps2asm.glsl.GlslModule, size: int, texture: np.ndarray,
-                 n: int, blend: float) -> None:
+    def __init__(self, module: ps2asm.glsl.GlslModule, size: int | tuple[int, int],
+                 texture: np.ndarray, n: int, blend: float) -> None:
         ctx = context()
+        self.size = _width_height(size)   # (width, height)
         bindings = bind(module.source, "fragment", module.interface)
         texel = rewrite(module.source, bindings)
         self.prog = ctx.program(vertex_shader=full_screen_vertex_shader("330 core", False, False),
@@ -66,15 +73,14 @@ class PlainDraw:
         self.prog["ps_s0"].value = 0
         self.inputs = []
         for unit, (reg, sampler) in enumerate(sorted(texel.samplers.items()), start=1):
-            tex = ctx.texture((size, size), 4, dtype="f4")
+            tex = ctx.texture(self.size, 4, dtype="f4")
             tex.use(location=unit)
             self.prog[sampler].value = unit
             self.inputs.append((reg, tex))
-        self.colour = ctx.texture((size, size), 4, dtype="f4")
+        self.colour = ctx.texture(self.size, 4, dtype="f4")
         self.fbo = ctx.framebuffer([self.colour])
         corners = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
         self.vao = ctx.vertex_array(self.prog, [(corners, "2f", "ps2asm_corner")])
-        self.size = size
 
     def run(self, inputs: dict[str, np.ndarray]) -> np.ndarray:
         for unit, (reg, tex) in enumerate(self.inputs, start=1):
@@ -85,7 +91,7 @@ class PlainDraw:
         self.fbo.clear(0.0, 0.0, 0.0, 0.0)
         self.vao.render(vertices=3)
         raw = self.fbo.read(components=4, dtype="f4")
-        return np.frombuffer(raw, np.float32).reshape(self.size, self.size, 4)
+        return np.frombuffer(raw, np.float32).reshape(self.size[1], self.size[0], 4)
 
 
 def median_seconds(fns, repeat: int) -> list[float]:

@@ -66,3 +66,12 @@ def gl_renderer():
     if not ok:
         pytest.skip(f"no headless GL: {what}")
     return what
+
+
+# The JIT tests' kernel cache: PS2ASM_CACHE_DIR when it is set (a cache kept warm between
+# runs), else one temporary directory for the session, so that a kernel built by one test is
+# loaded by the next and random programs never litter the user's cache.
+@pytest.fixture(scope="session")
+def jit_cache(tmp_path_factory) -> Path:
+    given = os.environ.get("PS2ASM_CACHE_DIR")
+    return Path(given) if given else tmp_path_factory.getbasetemp() / "jit-cache"
