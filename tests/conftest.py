@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import pytest
@@ -75,3 +76,36 @@ def gl_renderer():
 def jit_cache(tmp_path_factory) -> Path:
     given = os.environ.get("PS2ASM_CACHE_DIR")
     return Path(given) if given else tmp_path_factory.getbasetemp() / "jit-cache"
+
+
+# What the JIT suites ran: per label (suite, model, format), how many runs the JIT took and how
+# many lanes came out bit-identical to the numpy engine, and how many it declined and why.
+_JIT_TALLY: dict[str, Counter] = defaultdict(Counter)
+_JIT_DECLINED: dict[str, Counter] = defaultdict(Counter)
+
+
+@pytest.fixture(scope="session")
+def jit_tally():
+    """``jit_tally(label, result)``: count one JIT run already compared with the numpy
+    engine's (call it after the comparison passed)."""
+    def record(label: str, result) -> None:
+        counts = _JIT_TALLY[label]
+        if result.engine == "interp-jit":
+            counts["jit"] += 1
+            counts["lanes"] += int(result.killed.size)
+        else:
+            counts["declined"] += 1
+            why = str(result.extra.get("jit_declined", "no reason recorded"))
+            _JIT_DECLINED[label][why[:80]] += 1
+    return record
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if not _JIT_TALLY:
+        return
+    terminalreporter.section("JIT against the numpy engine")
+    for label, counts in sorted(_JIT_TALLY.items()):
+        reasons = "; ".join(f"{n}x {why}" for why, n in _JIT_DECLINED[label].most_common(3))
+        terminalreporter.write_line(
+            f"{label}: {counts['jit']} runs on the JIT, {counts['lanes']} lanes bit-identical; "
+            f"{counts['declined']} declined" + (f" ({reasons})" if reasons else ""))

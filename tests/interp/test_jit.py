@@ -2,10 +2,21 @@
 
 The reference is the numpy engine itself (the semantics under test are its own, kernels.py,
 checked against float64 formulas and Wine elsewhere): the JIT must give the same bits, NaN
-payloads and signed zeros included, on every lane.  Kernels compile in seconds, so the
-property draws few programs, each over many lanes with the special values in every input.
+payloads and signed zeros included, on every lane (where two NaNs meet the payload may
+differ: ``same_bits``).  Kernels compile in seconds, so the properties draw few programs,
+each over many lanes with the special values in every input, and share one kernel cache
+for the session (``jit_cache``, tests/conftest.py).
+
+The every-model property is built from the tables, not from what the JIT takes today: every
+model the interpreter runs, every register format that model has (None: the profile's own)
+and every hardware profile.  Where the JIT declines a run, the result must be the numpy
+engine's with the reason recorded; where it runs, the bits must be numpy's.  A model, format
+or op the JIT learns is then covered here without a change (the session's tally, printed at
+the end, shows what ran where).
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,13 +28,16 @@ from ps2asm.assets import atlas
 from ps2asm.diagnostics import UsageError
 from ps2asm.interp.jit import AUTO_WARM_LANES, JIT_ENGINE, store
 from ps2asm.interp.jit.codegen import JIT_OPCODES
+from ps2asm.interp.stages import PS_1_X
+from ps2asm.ir import Profile
+from ps2asm.numerics.formats import FORMATS, FixedFormat
 from ps2asm.numerics.profiles import PROFILES
 from ps2asm.shader import from_program
-from ps2asm.testing.strategies import program_inputs, programs
+from ps2asm.testing.strategies import DRAWN_PROFILES, engine_profiles, program_inputs, programs
 
 pytest.importorskip("numba")
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[2]
 
 # every float32 class the arithmetic treats apart: zeros, subnormals, normals at both ends,
 # infinities, NaN (two payloads), values near the rounding-sensitive points of frc/cmp
@@ -40,54 +54,124 @@ def same_bits(a: ps2asm.RunResult, b: ps2asm.RunResult) -> None:
     differ: IEEE 754 leaves unspecified which NaN an operation on two NaNs returns, x86
     returns its first operand's, and LLVM (numba) may swap a product's operands, so
     NaN(a) * NaN(b) can give either payload (or sign) in the compiled code.  A NaN meeting
-    a number keeps its payload on both engines, and that is compared."""
+    a number keeps its payload on both engines, and that is compared.  Words are float32,
+    or float64 at precision 'ref'."""
     assert a.keys() == b.keys()
     for name in a.keys():
         x, y = a[name], b[name]
-        assert x.dtype == y.dtype == np.float32
-        bad = np.flatnonzero((x.view(np.uint32) != y.view(np.uint32))
-                             & ~(np.isnan(x) & np.isnan(y)))
+        assert x.dtype == y.dtype and x.dtype in (np.float32, np.float64) and x.shape == y.shape
+        bits = np.dtype(f"u{x.dtype.itemsize}")
+        bad = np.flatnonzero((x.view(bits) != y.view(bits)) & ~(np.isnan(x) & np.isnan(y)))
         assert bad.size == 0, f"{name}: {bad.size} words differ, first at {bad[0]}: " \
                               f"{x.reshape(-1)[bad[0]]!r} vs {y.reshape(-1)[bad[0]]!r}"
     assert np.array_equal(a.killed, b.killed)
 
 
+def check_run(a: ps2asm.RunResult, b: ps2asm.RunResult) -> None:
+    """``b`` (engine="jit") against ``a`` (engine="numpy", same arguments): the same bits,
+    and what ran where recorded: the JIT's steps, each step it left to numpy with its
+    reason, or the reason it declined the whole run."""
+    assert a.engine == "interp"
+    if b.engine == JIT_ENGINE:
+        assert b.extra["jit_steps"] > 0 and len(b.extra["jit_key"]) == 32
+        for line, opcode, why in b.extra["numpy_steps"]:
+            # line: the source line (None for a program built in memory, no spans)
+            assert (line is None or line > 0) and opcode and isinstance(why, str) and why
+        assert "jit_declined" not in b.extra
+    else:
+        assert b.engine == "interp", b.engine
+        why = b.extra.get("jit_declined")
+        assert isinstance(why, str) and why, b.extra
+        # a kernel that does not build is a generator bug, not a decline
+        assert "did not build" not in why, why
+    same_bits(a, b)
+
+
 @pytest.fixture(autouse=True)
-def _cache_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    # one cache for the module's tests (kernels built once), never the user's
-    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "jit-cache"))
+def _cache_dir(jit_cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # one cache for the session's tests (kernels built once), never the user's
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(jit_cache))
 
 
 _JIT_PROFILES = sorted(PROFILES)
+
+
+def many_lanes(arr: np.ndarray, lead: tuple[int, ...]) -> np.ndarray:
+    """A drawn input (a few lanes) tiled over the lead shape ``lead`` (at least 2,136 lanes),
+    with every special value in every component: lanes [22c, 22c + 22) hold them in component
+    c alone, lanes from 2048 on in all four components at once (rotated per component)."""
+    width = arr.shape[-1]
+    big = np.resize(arr.reshape(-1, width), (int(np.prod(lead)), width)).astype(np.float32)
+    k = len(SPECIALS)
+    for c in range(width):
+        big[c * k:(c + 1) * k, c] = SPECIALS
+        big[2048 + c * k:2048 + (c + 1) * k] = np.roll(SPECIALS, c)[:, None]
+    return big.reshape(lead + (width,))
 
 
 @settings(max_examples=5, deadline=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data(), model=st.sampled_from(["ps_2_0", "vs_2_0"]),
        profile=st.sampled_from(_JIT_PROFILES))
 def test_jit_and_numpy_agree_bit_for_bit_on_random_programs(data: st.DataObject, model: str,
-                                                            profile: str) -> None:
+                                                            profile: str, jit_tally) -> None:
+    # the compiled subset's opcodes densely, with a few steps that stay on numpy between
     ops = sorted(op.value for op in JIT_OPCODES) + ["texld", "texkill", "sincos", "m4x4"]
     program = data.draw(programs(model, max_instructions=14, ops=ops))
     drawn = data.draw(program_inputs(program, lanes=8))
     shader = from_program(program)
     lanes = 4096
-    inputs = {}
-    for name, arr in drawn["inputs"].items():
-        # the drawn lanes tiled over many lanes, the special values in every component
-        big = np.resize(arr.reshape(-1, 4), (lanes, 4)).astype(np.float32)
-        k = len(SPECIALS)
-        for c in range(4):
-            big[c * k:(c + 1) * k, c] = SPECIALS
-            big[2048 + c * k:2048 + (c + 1) * k] = np.roll(SPECIALS, c)[:, None]
-        inputs[name] = big
+    inputs = {name: many_lanes(arr, (lanes,)) for name, arr in drawn["inputs"].items()}
     run = dict(inputs=inputs, constants=drawn["constants"], textures=drawn["textures"],
                profile=profile, shape=lanes)
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
-    assert a.engine == "interp"
-    assert b.engine == JIT_ENGINE or "jit_declined" in b.extra
-    assert "did not build" not in b.extra.get("jit_declined", "")
-    same_bits(a, b)
+    check_run(a, b)
+    jit_tally(f"random programs, compiled subset, {model} fp32", b)
+
+
+# every model the interpreter runs (and programs() draws), every format the model has (None:
+# the hardware profile's own), every hardware profile
+_MODELS = [m for m in engine_profiles("interpreter") if Profile(m) in DRAWN_PROFILES]
+
+
+def _formats(model: str) -> list[str | None]:
+    fixed_ok = Profile(model) in PS_1_X   # the fixed-point formats are ps_1_x registers only
+    return [None] + [name for name, fmt in FORMATS.items()
+                     if fixed_ok or not isinstance(fmt, FixedFormat)]
+
+
+# few programs per model (each can be a kernel to compile), more under a larger profile
+# ("thorough": 100 each), many lanes each
+_PER_MODEL = max(3, settings().max_examples // 20)
+_MANY = 3 * 8192   # over the JIT's 8192-lane part: a tile runs as three parts on threads
+
+
+@pytest.mark.parametrize("model", _MODELS)
+@settings(max_examples=_PER_MODEL, deadline=None, suppress_health_check=list(HealthCheck))
+@given(data=st.data())
+def test_every_model_format_and_profile_is_numpy_bit_for_bit_or_declined(
+        model: str, data: st.DataObject, jit_tally) -> None:
+    precision = data.draw(st.sampled_from(_formats(model)), label="precision")
+    profile = data.draw(st.sampled_from(_JIT_PROFILES), label="profile")
+    program = data.draw(programs(model, max_instructions=12), label="program")
+    drawn = data.draw(program_inputs(program, lanes=8), label="inputs")
+    lead = (_MANY,) if all(a.ndim == 2 for a in drawn["inputs"].values()) else (2, _MANY // 2)
+    inputs = {name: many_lanes(arr, lead) for name, arr in drawn["inputs"].items()}
+    run = dict(inputs=inputs, constants=drawn["constants"], textures=drawn["textures"],
+               precision=precision, profile=profile, shape=lead)
+    shader = from_program(program)
+    a = shader.run(**run, engine="numpy")
+    b = shader.run(**run, engine="jit")
+    check_run(a, b)
+    jit_tally(f"random programs, {model}", b)
+
+
+def test_every_model_is_drawn() -> None:
+    # the property above covers what the interpreter runs, not a list kept by hand
+    assert set(_MODELS) == set(engine_profiles("interpreter"))
+    assert {"vs_1_1", "ps_1_1", "ps_1_4", "vs_2_0", "ps_2_0", "vs_3_0", "ps_3_0"} <= set(_MODELS)
+    assert _formats("ps_2_0")[:5] == [None, "fp32", "fp24", "fp16", "ref"]
+    assert "fx8" in _formats("ps_1_1") and "fx8" not in _formats("vs_1_1")
 
 
 def _hologram_run(filt: str, blend: float, size: int = 96) -> dict:
