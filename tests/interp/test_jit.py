@@ -188,7 +188,7 @@ def _hologram_run(filt: str, blend: float, size: int = 96) -> dict:
 
 @pytest.mark.parametrize("filt", ["point", "linear"])
 @pytest.mark.parametrize("blend", [0.0, 1.0])
-def test_hologram_is_bit_identical_on_both_engines(filt: str, blend: float) -> None:
+def test_hologram_is_bit_identical_on_both_engines(filt: str, blend: float, jit_tally) -> None:
     shader = ps2asm.load(ROOT / "shaders" / "hologram.psh")
     run = _hologram_run(filt, blend)
     a = shader.run(**run, engine="numpy")
@@ -197,9 +197,23 @@ def test_hologram_is_bit_identical_on_both_engines(filt: str, blend: float) -> N
     # the arithmetic is compiled; the three lookups run on the numpy sampler, and say so
     assert b.extra["jit_steps"] == 40
     assert [s[1] for s in b.extra["numpy_steps"]] == ["texld"] * 3
-    same_bits(a, b)
+    check_run(a, b)
+    jit_tally("hologram, fp32", b)
     # the output is not trivially equal: frames differ across the image
     assert len(np.unique(a["oC0"].reshape(-1, 4), axis=0)) > 10
+
+
+@pytest.mark.parametrize("precision", ["fp24", "fp16", "ref", "fp24_ieee"])
+def test_hologram_in_every_format_on_both_engines(precision: str, jit_tally) -> None:
+    # the JIT's bits where it takes the format, the decline and numpy's bits where not
+    shader = ps2asm.load(ROOT / "shaders" / "hologram.psh")
+    for filt in ("point", "linear"):
+        for blend in (0.0, 1.0):
+            run = dict(_hologram_run(filt, blend, size=64), precision=precision)
+            a = shader.run(**run, engine="numpy")
+            b = shader.run(**run, engine="jit")
+            check_run(a, b)
+            jit_tally(f"hologram, {precision}", b)
 
 
 def test_outside_the_subset_runs_on_numpy_and_says_why() -> None:
@@ -256,24 +270,110 @@ def test_kernel_key_changes_with_program_format_and_version() -> None:
     assert base != store.kernel_key("source A", "fp32", "ieee", version="1.1")
 
 
+def _kernel_files(cache: Path) -> dict[str, tuple[int, bytes]]:
+    """Every file of the kernel cache (generated modules and numba's index and machine code
+    beside them), name -> (modification time, contents)."""
+    return {str(p.relative_to(cache)): (p.stat().st_mtime_ns, p.read_bytes())
+            for p in sorted((cache / "jit").rglob("*")) if p.is_file()}
+
+
+def _fresh_process_state(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Forget the kernels loaded in this process, as a new process would not have them."""
+    import ps2asm.interp.jit as jit
+    monkeypatch.setattr(store, "_loaded", {})
+    jit._source_and_key.cache_clear()
+
+
+_ADD = "ps_2_0\ndcl t0\nadd r0, t0, t0\nmov oC0, r0\n"
+_UV = {"t0": np.full((64, 4), 0.5, np.float32)}
+
+
 def test_the_cache_is_invalidated_when_the_program_or_version_changes(
-        tmp_path: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
-    uv = {"t0": np.full((64, 4), 0.5, np.float32)}
-    one = ps2asm.parse("ps_2_0\ndcl t0\nadd r0, t0, t0\nmov oC0, r0\n")
+    _fresh_process_state(monkeypatch)
+    one = ps2asm.parse(_ADD)
     other = ps2asm.parse("ps_2_0\ndcl t0\nsub r0, t0, t0\nmov oC0, r0\n")
-    r1 = one.run(inputs=uv, engine="jit")
-    assert r1.engine == JIT_ENGINE and r1["oC0"][0, 0] == 1.0
+    r1 = one.run(inputs=_UV, engine="jit")
+    assert r1.engine == JIT_ENGINE and r1["oC0"][0, 0] == 1.0 and not r1.extra["jit_file_cached"]
+    k1 = r1.extra["jit_key"]
     files = {p.name for p in (tmp_path / "jit").glob("k_*.py")}
-    assert files == {f"k_{r1.extra['jit_key']}.py"}
-    r2 = other.run(inputs=uv, engine="jit")     # another program: another kernel
-    assert r2.extra["jit_key"] != r1.extra["jit_key"] and r2["oC0"][0, 0] == 0.0
-    assert not r2.extra["jit_file_cached"]
+    assert files == {f"k_{k1}.py"}
+    # numba compiled it and keeps the machine code beside the module
+    assert list((tmp_path / "jit" / "__pycache__").glob(f"k_{k1}.*.nbi"))
+    r2 = other.run(inputs=_UV, engine="jit")     # another program: another kernel
+    k2 = r2.extra["jit_key"]
+    assert k2 != k1 and r2["oC0"][0, 0] == 0.0 and not r2.extra["jit_file_cached"]
+    before = _kernel_files(tmp_path)
     monkeypatch.setattr(store, "ps2asm_version", lambda: "999.0")   # a new ps2asm
-    r3 = one.run(inputs=uv, engine="jit")
-    assert r3.extra["jit_key"] not in (r1.extra["jit_key"], r2.extra["jit_key"])
-    assert len(list((tmp_path / "jit").glob("k_*.py"))) == 3
+    r3 = one.run(inputs=_UV, engine="jit")
+    k3 = r3.extra["jit_key"]
+    assert k3 not in (k1, k2) and not r3.extra["jit_file_cached"]
     assert r3["oC0"][0, 0] == 1.0
+    # a new module file and new machine code, the old module not reused, the old files as
+    # they were (another process of the old version still finds its kernel)
+    assert store._loaded[k3] is not store._loaded[k1]
+    assert store._loaded[k3].__file__ != store._loaded[k1].__file__
+    after = _kernel_files(tmp_path)
+    assert {k: v for k, v in after.items() if k in before} == before
+    added = set(after) - set(before)
+    assert f"jit/k_{k3}.py" in added
+    assert any(name.startswith(f"jit/__pycache__/k_{k3}.") and name.endswith(".nbi")
+               for name in added)
+    assert len(list((tmp_path / "jit").glob("k_*.py"))) == 3
+
+
+def test_a_changed_profile_builds_another_kernel(tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
+    _fresh_process_state(monkeypatch)
+    sh = ps2asm.parse("ps_2_0\ndcl t0\nrcp r0, t0.x\nmov oC0, r0\n")
+    uv = {"t0": np.zeros((64, 4), np.float32)}
+    keys = {}
+    for profile in ("ieee", "d3d9"):   # rcp of 0: inf against FLT_MAX
+        before = _kernel_files(tmp_path)
+        res = sh.run(inputs=uv, profile=profile, engine="jit")
+        assert res.engine == JIT_ENGINE and not res.extra["jit_file_cached"]
+        keys[profile] = res.extra["jit_key"]
+        assert f"jit/k_{keys[profile]}.py" in set(_kernel_files(tmp_path)) - set(before)
+        same_bits(sh.run(inputs=uv, profile=profile, engine="numpy"), res)
+    assert keys["ieee"] != keys["d3d9"]
+    assert store._loaded[keys["ieee"]] is not store._loaded[keys["d3d9"]]
+
+
+@pytest.mark.parametrize("precision", ["fp24", "fp16", "ref"])
+def test_a_changed_format_builds_another_kernel_or_is_declined(
+        precision: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
+    _fresh_process_state(monkeypatch)
+    sh = ps2asm.parse(_ADD)
+    base = sh.run(inputs=_UV, engine="jit")
+    assert base.engine == JIT_ENGINE
+    before = _kernel_files(tmp_path)
+    res = sh.run(inputs=_UV, precision=precision, engine="jit")
+    check_run(sh.run(inputs=_UV, precision=precision, engine="numpy"), res)
+    if res.engine == JIT_ENGINE:   # a format the JIT compiles: its own kernel, a new file
+        assert res.extra["jit_key"] != base.extra["jit_key"]
+        assert not res.extra["jit_file_cached"]
+        assert f"jit/k_{res.extra['jit_key']}.py" in set(_kernel_files(tmp_path)) - set(before)
+    else:                          # declined: nothing written, the reason names the format
+        assert precision in res.extra["jit_declined"]
+        assert _kernel_files(tmp_path) == before
+
+
+def test_an_unchanged_kernel_is_loaded_not_rebuilt(tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
+    _fresh_process_state(monkeypatch)
+    sh = ps2asm.parse(_ADD)
+    first = sh.run(inputs=_UV, engine="jit")
+    before = _kernel_files(tmp_path)
+    _fresh_process_state(monkeypatch)   # as a second process: the module comes from disk
+    again = sh.run(inputs=_UV, engine="jit")
+    assert again.extra["jit_key"] == first.extra["jit_key"] and again.extra["jit_file_cached"]
+    # neither the module nor numba's machine code was written again: loaded, not compiled
+    assert _kernel_files(tmp_path) == before
+    same_bits(first, again)
 
 
 def test_a_written_kernel_file_is_found_again(tmp_path: pytest.TempPathFactory,
