@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any, TypeVar
 
 from lark import Token, Tree
@@ -21,6 +21,7 @@ from ..diagnostics import Diagnostic, SourceFile, Span, plural
 from ..ir import (
     IDENTITY,
     INSTRUCTIONS,
+    Comparison,
     Declaration,
     Definition,
     DefinitionKind,
@@ -41,6 +42,7 @@ from ..ir import (
 from ..ir.nodes import MODIFIER_ALIASES, SHIFT_SUFFIXES
 from ..ir.profiles import ENGINE_SUPPORT, SM2, SM3_2X
 from .names import (
+    DeclarationSuffix,
     RegisterName,
     WordPart,
     WordProblem,
@@ -267,76 +269,32 @@ class ProgramBuilder:
 
     def _instruction(self, meta: Meta, word: Token,
                      operands: list[RawOperand]) -> Instruction | Declaration:
-        base, written = split_mnemonic(str(word))
-        parts: Sequence[WordPart] = written
         try:
-            if is_version_word(str(word)):
-                raise WordProblem("the version line must be the first statement, and come "
-                                  "only once", "misplaced-version")
-            if base.text == "dcl":
-                suffix = declaration_suffix(parts)
-                self._check_count("dcl", operands, 1, meta, "(the register declared)")
-                return Declaration(self._dst(operands[0]), suffix.usage, suffix.usage_index,
-                                   suffix.sampler_type, suffix.partial, suffix.centroid,
-                                   self._span(meta))
-            if base.text in ("def", "defi", "defb"):
-                raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
-                                  base.end, len(word))
-            opcode = opcode_of(base)
-            comparison = comparison_of(base)
-            if self.profile in SM2 and (comparison is not None or not any(
-                    _available(opcode, p) for p in SM2)):
-                raise WordProblem(f"'{base.text}' is not an instruction of {self.profile} "
-                                  "(it belongs to another shader model)",
-                                  "foreign-instruction", base.start, base.end)
-            shift, parts = self._shift(parts)
-            modifiers = instruction_modifiers(opcode.value, parts)
+            meaning = mnemonic_meaning(str(word), self.profile)
         except WordProblem as problem:
             raise self._word_error(word, problem) from None
-        info = INSTRUCTIONS[opcode]
-        self._check_model(opcode, word)
-        roles = info.roles if self.profile is None else info.roles_in(self.profile)
-        sources = len(roles)
+        suffix = meaning.declaration
+        if suffix is not None:
+            self._check_count("dcl", operands, 1, meta, "(the register declared)")
+            return Declaration(self._dst(operands[0]), suffix.usage, suffix.usage_index,
+                               suffix.sampler_type, suffix.partial, suffix.centroid,
+                               self._span(meta))
+        opcode = meaning.opcode
+        assert opcode is not None  # every word but dcl names an opcode
+        if meaning.foreign:
+            raise self._error(f"'{opcode.value}' is not an instruction of {self.profile} (it "
+                              "belongs to another shader model)", self._tok(word),
+                              "foreign-instruction")
+        sources = meaning.sources
         what = (f"(a destination and {plural(sources, 'source')})"
-                if info.has_dst and sources else "")
-        self._check_count(opcode.value, operands, int(info.has_dst) + sources, meta, what)
-        dst = self._dst(operands[0]) if info.has_dst else None
-        srcs = tuple(self._src(op) for op in operands[int(info.has_dst):])
-        return Instruction(opcode, dst, srcs, saturate="sat" in modifiers,
-                           partial="pp" in modifiers, centroid="centroid" in modifiers,
-                           span=self._span(meta), opcode_span=self._tok(word), shift=shift,
-                           comparison=comparison)
-
-    def _check_model(self, opcode: Opcode, word: Token) -> None:
-        """An instruction of another shader model (texm3x3vspec in ps_2_0, mova in vs_1_1) is
-        refused by name here; one of the same model but another version (cmp in ps_1_1) is
-        the validator's ``instruction-profile``."""
-        profile = self.profile
-        if profile is None or _available(opcode, profile):
-            return
-        # the profiles this parser reads of the same major version (so SM2 keeps its reading)
-        kin = [p for p in ENGINE_SUPPORT["parser"] if p.major == profile.major]
-        if not any(_available(opcode, p) for p in kin):
-            raise self._error(f"'{opcode.value}' is not an instruction of {profile} (it belongs "
-                              "to another shader model)", self._tok(word), "foreign-instruction")
-
-    def _shift(self, parts: Sequence[WordPart]) -> tuple[int, Sequence[WordPart]]:
-        """ps_1_x: the result shift (``_x2`` ... ``_d8``, at most one) and the other parts;
-        other profiles keep every part (instruction_modifiers refuses a shift there)."""
-        if not self._ps1:
-            return 0, parts
-        shift, rest = 0, []
-        for part in parts:
-            value = _SHIFTS.get(part.text)
-            if value is None:
-                rest.append(part)
-                continue
-            if shift:
-                raise WordProblem(f"one result shift per instruction: '_{part.text}' follows "
-                                  f"'_{SHIFT_SUFFIXES[shift]}'", "duplicate-modifier",
-                                  part.start - 1, part.end)
-            shift = value
-        return shift, rest
+                if meaning.has_dst and sources else "")
+        self._check_count(opcode.value, operands, int(meaning.has_dst) + sources, meta, what)
+        dst = self._dst(operands[0]) if meaning.has_dst else None
+        srcs = tuple(self._src(op) for op in operands[int(meaning.has_dst):])
+        return Instruction(opcode, dst, srcs, saturate=meaning.saturate,
+                           partial=meaning.partial, centroid=meaning.centroid,
+                           span=self._span(meta), opcode_span=self._tok(word),
+                           shift=meaning.shift, comparison=meaning.comparison)
 
     def _check_count(self, name: str, operands: list[RawOperand], expected: int, meta: Meta,
                      roles: str) -> None:
@@ -376,44 +334,20 @@ class ProgramBuilder:
                           self._span(meta))
 
     def _float_value(self, value: RawValue) -> float:
-        text = str(value.token)
-        negative = value.sign is not None
-        if value.token.type == "NUMBER" and is_hex_literal(text):
-            number = float32_of_bits(self._hex_bits(value))  # float32 bits (preprocess.md)
-        elif value.token.type == "NUMBER":
-            number = float32_value(text)
-        elif text.lower() == "inf":
-            number = math.inf
-        elif text.lower() == "nan":
-            return math.nan  # one canonical quiet NaN; a sign on it is dropped
-        else:
-            raise self._error(f"'def' takes numbers, found '{text}'", value.span, "number")
-        return -number if negative else number
-
-    def _hex_bits(self, value: RawValue) -> int:
-        bits = hex_bits(str(value.token))
-        if bits is None:
-            raise self._error(f"'{value.token}' has more than 32 bits", value.span, "number")
-        return bits
+        return self._value(float_value, value)
 
     def _int_value(self, value: RawValue) -> int:
-        text = str(value.token)
-        if value.token.type == "NUMBER" and is_hex_literal(text):
-            number = int32_of_bits(self._hex_bits(value))
-            return -number if value.sign is not None and number != -(2 ** 31) else number
-        if value.token.type != "NUMBER" or not is_integer_literal(text):
-            raise self._error(f"'defi' takes integers, found '{text}'", value.span, "number")
-        parsed = integer_value(text, negative=value.sign is not None)
-        if parsed is None:
-            raise self._error(f"'{text}' does not fit a 32-bit integer", value.span, "number")
-        return parsed
+        return self._value(int_value, value)
 
     def _bool_value(self, value: RawValue) -> bool:
-        text = str(value.token).lower()
-        if value.sign is not None or text not in ("true", "false"):
-            raise self._error(f"'defb' takes true or false, found '{str(value.token)}'",
-                              value.span, "number")
-        return text == "true"
+        return self._value(bool_value, value)
+
+    def _value(self, convert: Callable[[str, bool, bool], _T], value: RawValue) -> _T:
+        try:
+            return convert(str(value.token), value.token.type == "NUMBER",
+                           value.sign is not None)
+        except ValueProblem as problem:
+            raise self._error(str(problem), value.span, "number") from None
 
     # -- operands ----------------------------------------------------------------------
     def _dst(self, op: RawOperand) -> Dst:
@@ -573,6 +507,126 @@ class ProgramBuilder:
     def def_value(self, meta: Meta, children: list[Token]) -> RawValue:
         sign = children[0] if len(children) > 1 else None
         return RawValue(sign, children[-1], self._span(meta))
+
+
+@dataclass(frozen=True)
+class Mnemonic:
+    """What an instruction word means in a profile (``mnemonic_meaning``)."""
+
+    opcode: Opcode | None  # None for dcl
+    declaration: DeclarationSuffix | None  # dcl's usage, sampler type and flags
+    comparison: Comparison | None = None
+    shift: int = 0
+    saturate: bool = False
+    partial: bool = False
+    centroid: bool = False
+    foreign: bool = False  # another shader model's instruction (refused at the whole word)
+    has_dst: bool = False
+    sources: int = 0  # the source operands it takes in the profile
+
+
+@lru_cache(maxsize=4096)
+def mnemonic_meaning(word: str, profile: Profile | None) -> Mnemonic:
+    """The reading of an instruction word (``add_pp_sat``, ``dcl_texcoord1``, ``if_gt``) in
+    ``profile``, for the builder and the fast line reader alike (kept: a pure function of
+    its arguments; a ``WordProblem`` raises, and is not kept)."""
+    base, written = split_mnemonic(word)
+    parts: Sequence[WordPart] = written
+    if is_version_word(word):
+        raise WordProblem("the version line must be the first statement, and come "
+                          "only once", "misplaced-version")
+    if base.text == "dcl":
+        return Mnemonic(None, declaration_suffix(parts))
+    if base.text in ("def", "defi", "defb"):
+        raise WordProblem(f"'{base.text}' takes no modifiers", "unknown-modifier",
+                          base.end, len(word))
+    opcode = opcode_of(base)
+    comparison = comparison_of(base)
+    if profile in SM2 and (comparison is not None or not any(
+            _available(opcode, p) for p in SM2)):
+        raise WordProblem(f"'{base.text}' is not an instruction of {profile} "
+                          "(it belongs to another shader model)",
+                          "foreign-instruction", base.start, base.end)
+    ps1 = profile is not None and profile.major == 1 and profile.is_pixel
+    shift, parts = _result_shift(parts) if ps1 else (0, parts)
+    modifiers = instruction_modifiers(opcode.value, parts)
+    info = INSTRUCTIONS[opcode]
+    roles = info.roles if profile is None else info.roles_in(profile)
+    return Mnemonic(opcode, None, comparison, shift, "sat" in modifiers, "pp" in modifiers,
+                    "centroid" in modifiers, _foreign(opcode, profile), info.has_dst,
+                    len(roles))
+
+
+def _foreign(opcode: Opcode, profile: Profile | None) -> bool:
+    """An instruction of another shader model (texm3x3vspec in ps_2_0, mova in vs_1_1) is
+    refused by name; one of the same model but another version (cmp in ps_1_1) is the
+    validator's ``instruction-profile``."""
+    if profile is None or _available(opcode, profile):
+        return False
+    # the profiles this parser reads of the same major version (so SM2 keeps its reading)
+    kin = [p for p in ENGINE_SUPPORT["parser"] if p.major == profile.major]
+    return not any(_available(opcode, p) for p in kin)
+
+
+def _result_shift(parts: Sequence[WordPart]) -> tuple[int, Sequence[WordPart]]:
+    """ps_1_x: the result shift (``_x2`` ... ``_d8``, at most one) and the other parts."""
+    shift, rest = 0, []
+    for part in parts:
+        value = _SHIFTS.get(part.text)
+        if value is None:
+            rest.append(part)
+            continue
+        if shift:
+            raise WordProblem(f"one result shift per instruction: '_{part.text}' follows "
+                              f"'_{SHIFT_SUFFIXES[shift]}'", "duplicate-modifier",
+                              part.start - 1, part.end)
+        shift = value
+    return shift, rest
+
+
+class ValueProblem(Exception):
+    """A def/defi/defb value that is not one (the message; the caller locates it)."""
+
+
+def float_value(text: str, number: bool, negative: bool) -> float:
+    """A ``def`` value: ``text`` is a NUMBER token (``number``) or a NAME (inf, nan)."""
+    if number and is_hex_literal(text):
+        bits = hex_bits(text)
+        if bits is None:
+            raise ValueProblem(f"'{text}' has more than 32 bits")
+        value = float32_of_bits(bits)  # float32 bits (preprocess.md)
+    elif number:
+        value = float32_value(text)
+    elif text.lower() == "inf":
+        value = math.inf
+    elif text.lower() == "nan":
+        return math.nan  # one canonical quiet NaN; a sign on it is dropped
+    else:
+        raise ValueProblem(f"'def' takes numbers, found '{text}'")
+    return -value if negative else value
+
+
+def int_value(text: str, number: bool, negative: bool) -> int:
+    """A ``defi`` value: a decimal integer, or 32 bits in hex."""
+    if number and is_hex_literal(text):
+        bits = hex_bits(text)
+        if bits is None:
+            raise ValueProblem(f"'{text}' has more than 32 bits")
+        value = int32_of_bits(bits)
+        return -value if negative and value != -(2 ** 31) else value
+    if not number or not is_integer_literal(text):
+        raise ValueProblem(f"'defi' takes integers, found '{text}'")
+    parsed = integer_value(text, negative=negative)
+    if parsed is None:
+        raise ValueProblem(f"'{text}' does not fit a 32-bit integer")
+    return parsed
+
+
+def bool_value(text: str, number: bool, negative: bool) -> bool:
+    """A ``defb`` value: true or false, unsigned."""
+    if negative or text.lower() not in ("true", "false"):
+        raise ValueProblem(f"'defb' takes true or false, found '{text}'")
+    return text.lower() == "true"
 
 
 # the grammar's rules that reach the builder (tests/parser/test_parser_grammar_coverage.py)
