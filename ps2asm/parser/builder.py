@@ -67,10 +67,10 @@ from .numbers import (
 _SHIFTS = {suffix: value for value, suffix in SHIFT_SUFFIXES.items()}
 # SM1 source-register suffixes (``r0_bx2``, ``t1_dz``; ``_db``/``_da`` are ps_1_4 aliases);
 # which profile allows which is the validator's rule (validate/sm1.py)
-_SOURCE_SUFFIXES = {**{m.value: m for m in SourceModifier
+SOURCE_SUFFIXES = {**{m.value: m for m in SourceModifier
                        if m not in (SourceModifier.NONE, SourceModifier.COMPLEMENT)},
                     **MODIFIER_ALIASES}
-_ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
+ANY_INDEX_LIMIT = 1 << 20  # folded c#[...] offsets beyond this are typos, not registers
 
 Statement = Instruction | Declaration | Definition
 _T = TypeVar("_T")
@@ -217,6 +217,11 @@ class ProgramBuilder:
             # ps_1_x: '+' pairs this instruction with the one before (the validator checks
             # the pairing); a bad instruction has already recorded its diagnostic
             ins = children[1]
+            if isinstance(ins, Declaration):
+                self.diagnostics.append(Diagnostic(
+                    "only an instruction can be co-issued ('+'), not a declaration",
+                    self._span(meta), "coissue"))
+                return None
             return None if ins is None else replace(ins, coissue=True, span=self._span(meta))
         what = self.profile.value if self.profile is not None else "vs_2_0 and ps_2_0"
         self.diagnostics.append(Diagnostic(
@@ -403,7 +408,7 @@ class ProgramBuilder:
         if not self._sm1 or "_" not in word:
             return raw, None
         head, _, tail = word.partition("_")
-        modifier = _SOURCE_SUFFIXES.get(tail.lower())
+        modifier = SOURCE_SUFFIXES.get(tail.lower())
         if modifier is None:
             return raw, None
         token = Token.new_borrow_pos("NAME", head, raw.word)
@@ -459,7 +464,7 @@ class ProgramBuilder:
                 raise self._error("a relative address uses one address register",
                                   self._tok(word), "relative-address")
             address = self._address_register(word, term.swizzle)
-        if index >= _ANY_INDEX_LIMIT:
+        if index >= ANY_INDEX_LIMIT:
             raise self._error(f"register index {index} is too large", raw.span, "register-index")
         return Register(name.file, index), address
 

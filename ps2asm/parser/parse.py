@@ -32,6 +32,7 @@ from ..ir import INSTRUCTIONS, Comment, Instruction, Opcode, Profile, Program
 from ..ir.profiles import most_slots, profile_limits, supports
 from .builder import ProgramBuilder, Statement, token_bounds
 from .comments import CommentText, ScannedText, scan, undecodable_byte
+from .fast_lines import FastLines, version_line
 from .grammar import sm2_parser
 from .names import FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
 from .preprocess import has_directives, preprocess
@@ -240,22 +241,30 @@ def _looks_like_a_statement(line: str) -> bool:
 
 
 class _Reader:
-    def __init__(self, source: SourceFile, scanned: ScannedText):
-        self.source, self.scanned = source, scanned
+    def __init__(self, source: SourceFile, scanned: ScannedText, fast: bool = True):
+        self.source, self.scanned, self.use_fast = source, scanned, fast
         self.code = scanned.code
         self.builder = ProgramBuilder(source)
         self.problems: list[Diagnostic] = []  # syntax and encoding
         self.syntax_errors = 0
         self.version_read = False  # lines after the version line may hold several statements
+        self.fast: FastLines | None = None  # the fast line reader, once the profile is known
 
-    def _statement_ranges(self) -> Iterator[tuple[int, int]]:
+    def _statement_ranges(self) -> Iterator[tuple[int, int, Statement | None]]:
         """The statements of the code: its lines, each after the version line cut where
-        several instructions share it."""
-        for start, end in code_lines(self.code):
-            if self.version_read and not self.code[start:end].lstrip().startswith("#"):
-                yield from statement_ranges(self.code, start, end)
+        several instructions share it, with the statement when the fast reader took the
+        line (None: it is Lark's)."""
+        code = self.code
+        for start, end in code_lines(code):
+            if self.version_read and not code[start:end].lstrip().startswith("#"):
+                fast = self.fast.statement(start, end) if self.fast is not None else None
+                if fast is not None:
+                    yield start, end, fast
+                    continue
+                for piece_start, piece_end in statement_ranges(code, start, end):
+                    yield piece_start, piece_end, None
             else:
-                yield start, end
+                yield start, end, None
 
     def _parse(self, start: int, end: int, rule: str) -> Tree[Token] | None:
         text = self.code[start:end]
@@ -282,6 +291,9 @@ class _Reader:
     def _version(self, start: int, end: int) -> tuple[str | None, int]:
         """Parse the version line: (profile name or None, end of the version word).  An
         unsupported profile is refused at once, whatever follows."""
+        read = version_line(self.code, start, end, SUPPORTED) if self.use_fast else None
+        if read is not None:  # the version word alone: no parse needed
+            return read
         interactive = sm2_parser().parse_interactive(self.code[start:end], start="start")
         version = None
         try:
@@ -338,7 +350,7 @@ class _Reader:
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
         cap = MAX_SLOT_INSTRUCTIONS
-        for start, end in self._statement_ranges():
+        for start, end, fast in self._statement_ranges():
             line = self.code[start:end]
             if first is None:
                 first = start + len(line) - len(line.lstrip())
@@ -349,6 +361,8 @@ class _Reader:
                 if profile is None:
                     break
                 self.builder.profile = Profile(profile)
+                if self.use_fast:
+                    self.fast = FastLines(source, self.code, self.builder.profile)
                 cap = slot_instruction_cap(Profile(profile))
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
@@ -360,11 +374,16 @@ class _Reader:
                     f"than any {profile} program holds; the rest of the file is not read",
                     Span(source, start, end), "size-limit"))
                 break
-            tree = self._parse(start, end, "statement_line")
-            if tree is None:
-                continue
-            stmt = self._build(tree, start)
-            last = start + tree.meta.end_pos if not tree.meta.empty else end
+            if fast is not None:
+                stmt: Statement | None = fast
+                assert fast.span is not None  # the fast reader gives every statement its span
+                last = fast.span.end
+            else:
+                tree = self._parse(start, end, "statement_line")
+                if tree is None:
+                    continue
+                stmt = self._build(tree, start)
+                last = start + tree.meta.end_pos if not tree.meta.empty else end
             if stmt is None:
                 continue
             statements.append(stmt)
@@ -416,22 +435,24 @@ def attach_comments(text: str, comments: Sequence[CommentText],
 
 
 def parse_program(source: SourceFile,
-                  include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Program:
+                  include_dirs: Sequence[str | os.PathLike[str]] = (), *,
+                  fast: bool = True) -> Program:
     """Parse shader assembly (no validation).  Raises ``ShaderError`` with located
     diagnostics.  Text with a ``#`` directive at a line start is preprocessed first
     (``preprocess``; ``#include`` searches the file's folder, then ``include_dirs``), and
-    its diagnostics point at the lines as written."""
+    its diagnostics point at the lines as written.  ``fast=False`` reads every line with
+    the grammar (``fast_lines`` takes the common ones otherwise, to the same result)."""
     if not isinstance(source.text, str):
         raise UsageError("text", f"shader text must be a str, not {type(source.text).__name__}")
     scanned = scan(source.text)
     if has_directives(scanned.code):
         result = preprocess(source, scanned, include_dirs)
         if not result.problems:
-            return _Reader(result.source, result.scanned).program()
+            return _Reader(result.source, result.scanned, fast).program()
         try:  # '#' lines of a file that is no shader (a TOML file) get 'not-a-shader'
-            _Reader(source, scanned).program()
+            _Reader(source, scanned, fast).program()
         except ShaderError as exc:
             if [d.rule for d in exc.diagnostics] == ["not-a-shader"]:
                 raise
         raise ShaderError(result.problems)
-    return _Reader(source, scanned).program()
+    return _Reader(source, scanned, fast).program()
