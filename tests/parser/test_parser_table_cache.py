@@ -90,7 +90,10 @@ def test_the_cache_folder_follows_xdg(monkeypatch, tmp_path):
 
 
 def test_check_fills_the_user_cache_and_works_when_it_is_unusable(root, tmp_path):
-    shader = root / "shaders" / "hologram.psh"
+    # the complement modifier ``1 - v0`` is read by the Lark path (parser/fast_lines.py reads
+    # the plain lines without Lark's tables, so hologram.psh alone would never build them)
+    shader = tmp_path / "complement.psh"
+    shader.write_text("ps_1_1\ntex t0\nmul r0, t0, 1 - v0\n", encoding="utf-8")
     blocked = tmp_path / "blocked"
     blocked.write_text("")
     for cache_home, files in ((tmp_path / "cache", 1), (blocked, 0)):
