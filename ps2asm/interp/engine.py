@@ -148,11 +148,13 @@ class CompiledOp(Step):
 
     def __init__(self, index: int, ins: Instruction, fmt: Format, arith: Arith,
                  readers: list[Reader], write: Write,
-                 dst_rows: Callable[[TileState], np.ndarray | None] | None = None) -> None:
+                 dst_rows: Callable[[TileState], np.ndarray | None] | None = None,
+                 kern: Kernel | None = None) -> None:
         super().__init__(index, ins, fmt, arith)
         self.readers = readers
         self.write = write
         self.dst_rows = dst_rows  # state -> (4, n) of the destination register (trace)
+        self.kern = kern          # the kernel write() runs (the compiled engine traces it)
 
     def apply(self, st: TileState, srcs: list[Rows]) -> None:
         self.write(st, srcs)
@@ -300,9 +302,10 @@ class Plan:
             kern = VS_1_1_FORMS.get(ins.opcode, kern)
         kern = shifted(kern, ins.shift)
         if ins.dst is None:
-            return CompiledOp(index, ins, fmt, arith, readers, lambda st, srcs: None)
+            return CompiledOp(index, ins, fmt, arith, readers, lambda st, srcs: None, None,
+                              kern)
         write, rows = self._writer(index, ins, fmt, mask, kern, arith)
-        return CompiledOp(index, ins, fmt, arith, readers, write, rows)
+        return CompiledOp(index, ins, fmt, arith, readers, write, rows, kern)
 
     def _writer(self, index: int, ins: Instruction, fmt: Format, mask: tuple[int, ...],
                 kern: Kernel, arith: Arith

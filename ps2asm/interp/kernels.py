@@ -139,7 +139,11 @@ def select(cond: Value, x: Value, y: Value) -> Value:
     one dtype, as a bit-mask blend y ^ ((x ^ y) & mask): numpy's where takes a branch per
     lane, which mispredicts on mixed conditions (clamps, frame choices) and then costs
     about five times the few whole-array passes of the blend."""
-    x, y, cond = np.asarray(x), np.asarray(y), np.asarray(cond)
+    if not (isinstance(x, np.ndarray) and isinstance(y, np.ndarray) and
+            isinstance(cond, np.ndarray)):
+        # scalars (0-d: np.where below anyway) and the compiled engine's traced values,
+        # which np.where dispatches on
+        return np.where(cond, x, y)
     bits = _BITS.get(x.dtype)
     if bits is None or y.dtype != x.dtype or cond.dtype != bool or \
             min(x.ndim, y.ndim, cond.ndim) == 0:

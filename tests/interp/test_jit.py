@@ -124,10 +124,10 @@ def test_outside_the_subset_runs_on_numpy_and_says_why() -> None:
     r = sh.run(inputs={"v0": np.ones((64, 4), np.float32)}, engine="jit")
     assert r.engine == "interp"
     assert "flow control" in r.extra["jit_declined"]
-    # fp24 registers, a trace, and small auto runs are declined the same way
+    # a trace and small auto runs are declined the same way (fp24 registers are compiled)
     sh2 = ps2asm.parse("ps_2_0\ndcl t0\nadd r0, t0, t0\nmov oC0, r0\n")
     uv = {"t0": np.full((64, 4), 0.25, np.float32)}
-    assert "fp24" in sh2.run(inputs=uv, precision="fp24", engine="jit").extra["jit_declined"]
+    assert sh2.run(inputs=uv, precision="fp24", engine="jit").engine == JIT_ENGINE
     assert "trace" in sh2.run(inputs=uv, trace=0, engine="jit").extra["jit_declined"]
     small = sh2.run(inputs=uv, engine="auto")
     assert small.engine == "interp" and small.extra["jit_declined"].startswith("auto")
@@ -151,15 +151,14 @@ def test_an_unknown_engine_is_a_usage_error() -> None:
         sh.run(inputs={"t0": np.zeros((4, 4), np.float32)}, engine="gpu")
 
 
-def test_partial_precision_steps_run_on_numpy_between_kernels() -> None:
+def test_partial_precision_steps_are_compiled_in_their_format() -> None:
     sh = ps2asm.parse("ps_2_0\ndcl t0\nmul r0, t0, t0\nrcp_pp r1.x, r0.x\n"
                       "mad r0, r0, r1.x, t0\nmov oC0, r0\n")
     uv = {"t0": np.resize(SPECIALS, (1024, 4)).astype(np.float32)}
     a = sh.run(inputs=uv, profile="nv40", engine="numpy")
     b = sh.run(inputs=uv, profile="nv40", engine="jit")
     assert b.engine == JIT_ENGINE
-    assert [s[1] for s in b.extra["numpy_steps"]] == ["rcp"]
-    assert "fp16" in b.extra["numpy_steps"][0][2]
+    assert b.extra["numpy_steps"] == [] and b.extra["jit_steps"] == 4
     same_bits(a, b)
 
 

@@ -23,8 +23,10 @@ import numpy as np
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
 from . import store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason
+from .codegen import Rules, Segment, module_source, step_reason
+from .rounding import rounding_function
 from .store import kernel_key, load_module
+from .trace import Semantics
 
 if TYPE_CHECKING:
     from ..engine import Plan
@@ -77,8 +79,8 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
     if plan.sm1_pixel or plan.vs_1_1:
         return f"{plan.shader.profile}: shader model 1 is not compiled yet"
-    if np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
-        return f"registers in {plan.reg_fmt.name}: only fp32 is compiled yet"
+    if rounding_function(plan.reg_fmt) is None:
+        return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
         return "numba is not installed"
     return None
@@ -110,22 +112,29 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     items: list[tuple[str, Any, int | None]] = []   # ("jit", segment name) / ("numpy", op, aL)
     segments: list[Segment] = []
     run: list[Any] = []
+    sems: list[Semantics] = []
+    storage = np.dtype(plan.cdt).name
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
 
     def close() -> None:
         if run:
-            segments.append(Segment(f"seg{len(segments)}", tuple(run)))
+            segments.append(Segment(f"seg{len(segments)}", tuple(run), tuple(sems)))
             items.append(("jit", segments[-1].name, None))
             run.clear()
+            sems.clear()
 
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+        sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
+            if type(op) is CompiledOp and op.kern is not None else None
+        why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
             else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
+            assert sem is not None   # step_reason admits only traced steps
             run.append(ins)
+            sems.append(sem)
             jit_steps += 1
             continue
         close()
@@ -136,7 +145,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
-    table = np.ascontiguousarray(plan.consts.table, np.float32)
+    table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
@@ -169,9 +178,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         n = st.n
         if n not in buffers:
             buffers.clear()   # tiles have one size but the last
-            buffers[n] = (np.zeros((len(inputs), 4, n), np.float32),
-                          np.zeros((st.temps.shape[0], 4, n), np.float32),
-                          np.zeros((len(outputs), 4, n), np.float32))
+            buffers[n] = (np.zeros((len(inputs), 4, n), storage),
+                          np.zeros((st.temps.shape[0], 4, n), storage),
+                          np.zeros((len(outputs), 4, n), storage))
         arr, temps, outs = buffers[n]
         for k, reg in enumerate(inputs):
             for c, row in enumerate(st.inputs[reg]):

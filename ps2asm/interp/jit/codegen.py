@@ -10,17 +10,18 @@ constant table ``C`` (size, 4) and one (4, n) array per output.  A call runs lan
 inside, lanes go in blocks, and each instruction is one loop over a block's lanes
 (structure of arrays: the block's rows stay in cache between instructions).
 
-Bit identity with the numpy engine (kernels.py) holds by construction for the subset: fp32
-registers in a float32 compute dtype, where every rounding of ``Arith.r`` is the identity;
-the same evaluation orders; float32 arithmetic without contraction (numba's default: no
-fastmath, so no fused multiply-add); float64 transcendentals rounded once to float32, as
-the numpy kernels do; ``error_model="numpy"`` so that x/0 gives inf as numpy does.
+Each instruction's arithmetic is the numpy engine's own kernel traced on symbolic values
+(trace.py): the same operations in the same order with numpy's own dtypes, each step
+rounded to the instruction's format by rounding.py's functions.  Bit identity then rests on
+scalar float32/float64 arithmetic without contraction (numba's default: no fastmath, so
+no fused multiply-add), the float64 transcendentals numpy also uses, and
+``error_model="numpy"`` so that x/0 gives inf as numpy does.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,17 +37,20 @@ from ...ir import (
     format_instruction,
 )
 from ...numerics.formats import Format
+from .trace import Semantics, Traced, TraceError, literal, trace_instruction, traced_opcodes
 
 if TYPE_CHECKING:
     from ...numerics.profiles import HardwareProfile
 
-# the opcodes written here; the numpy engine runs every other one (``step_reason``)
-JIT_OPCODES = frozenset({
-    Opcode.MOV, Opcode.ADD, Opcode.SUB, Opcode.MUL, Opcode.MAD, Opcode.ABS, Opcode.MIN,
-    Opcode.MAX, Opcode.SLT, Opcode.SGE, Opcode.CMP, Opcode.FRC, Opcode.LRP, Opcode.DP3,
-    Opcode.DP4, Opcode.DP2ADD, Opcode.RCP, Opcode.RSQ, Opcode.EXP, Opcode.LOG, Opcode.POW,
-    Opcode.NRM, Opcode.CRS,
-})
+
+
+def __getattr__(name: str) -> Any:
+    # JIT_OPCODES: the opcodes whose kernels trace (trace.traced_opcodes), found on first
+    # use rather than at import
+    if name == "JIT_OPCODES":
+        return traced_opcodes()
+    raise AttributeError(name)
+
 
 BLOCK = 1024  # lanes per parallel work item: a few rows of registers fit in L1/L2
 
@@ -83,12 +87,12 @@ class Rules:
 
 
 def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],
-                inputs: Sequence[object], rules: Rules) -> str | None:
-    """Why this arithmetic instruction cannot be compiled here (None: it can)."""
-    if ins.opcode not in JIT_OPCODES:
-        return f"{ins.opcode.value} is not compiled yet"
-    if not is_fp32(fmt):
-        return f"registers in {fmt.name} (only fp32 is compiled yet)"
+                inputs: Sequence[object], rules: Rules, sem: Semantics | None = None
+                ) -> str | None:
+    """Why this arithmetic instruction cannot be compiled here (None: it can).  ``sem``:
+    what the numpy engine runs for it (its kernel is traced)."""
+    if sem is None:
+        return f"{ins.opcode.value}: no kernel to trace"
     if ins.shift or ins.coissue or ins.predicate is not None:
         return "shift, co-issue or predicate"
     if ins.dst is None or ins.dst.relative is not None:
@@ -98,14 +102,20 @@ def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],
         return f"destination {reg}"
     if ins.opcode in (Opcode.MIN, Opcode.MAX) and rules.minmax != "d3d9":
         return f"minmax rule {rules.minmax!r}"
-    for src in ins.srcs:
+    info = INSTRUCTIONS[ins.opcode]
+    for src, role in zip(ins.srcs, info.roles):
         if src.relative is not None or src.modifier is not SourceModifier.NONE:
             return "a relative or modified source"
-        if src.register.file not in _READABLE:
-            return f"source {src.register}"
-        if src.register.file in (RegisterFile.INPUT, RegisterFile.TEXCOORD) and \
-                src.register not in inputs:
-            return f"source {src.register} not loaded"
+        rows = info.matrix_rows if role is Role.MATRIX else 1
+        for reg in (Register(src.register.file, src.register.index + r) for r in range(rows)):
+            if reg.file not in _READABLE:
+                return f"source {reg}"
+            if reg.file in (RegisterFile.INPUT, RegisterFile.TEXCOORD) and reg not in inputs:
+                return f"source {reg} not loaded"
+    try:
+        trace_instruction(ins, sem)
+    except TraceError as exc:
+        return f"{ins.opcode.value} is not traced: {exc}"
     return None
 
 
@@ -119,156 +129,68 @@ class _Writer:
         self.lines.append("    " * depth + text)
 
 
-def _mul(rules: Rules, a: str, b: str) -> str:
-    if rules.legacy_mul:   # 0 * anything = 0 (inf and NaN included)
-        return f"(ZERO if ({a} == ZERO or {b} == ZERO) else {a} * {b})"
-    return f"({a} * {b})"
-
-
-def _dot(rules: Rules, comps: Sequence[int]) -> str:
-    acc = _mul(rules, f"s0_{comps[0]}", f"s1_{comps[0]}")
-    for c in comps[1:]:
-        acc = f"({acc} + {_mul(rules, f's0_{c}', f's1_{c}')})"
-    return acc
-
-
-def _results(ins: Instruction, mask: tuple[int, ...], rules: Rules, w: _Writer, d: int
-             ) -> dict[int, str]:
-    """Lines computing the instruction's results; {component: expression} (float32 or
-    float64: the caller rounds once to float32, as the numpy engine's store does)."""
-    op = ins.opcode
-    per: Callable[[int], str] | None = None
-    if op is Opcode.MOV:
-        def per(c: int) -> str: return f"s0_{c}"
-    elif op is Opcode.ADD:
-        def per(c: int) -> str: return f"(s0_{c} + s1_{c})"
-    elif op is Opcode.SUB:
-        def per(c: int) -> str: return f"(s0_{c} - s1_{c})"
-    elif op is Opcode.MUL:
-        def per(c: int) -> str: return _mul(rules, f"s0_{c}", f"s1_{c}")
-    elif op is Opcode.MAD:
-        def per(c: int) -> str: return f"({_mul(rules, f's0_{c}', f's1_{c}')} + s2_{c})"
-    elif op is Opcode.ABS:
-        def per(c: int) -> str: return f"abs(s0_{c})"
-    elif op is Opcode.MIN:   # d3d9: s0 < s1 ? s0 : s1 (NaN picks s1)
-        def per(c: int) -> str: return f"(s0_{c} if s0_{c} < s1_{c} else s1_{c})"
-    elif op is Opcode.MAX:
-        def per(c: int) -> str: return f"(s0_{c} if s0_{c} >= s1_{c} else s1_{c})"
-    elif op is Opcode.SLT:
-        def per(c: int) -> str: return f"(ONE if s0_{c} < s1_{c} else ZERO)"
-    elif op is Opcode.SGE:
-        def per(c: int) -> str: return f"(ONE if s0_{c} >= s1_{c} else ZERO)"
-    elif op is Opcode.CMP and rules.cmp_nan == "src1":
-        def per(c: int) -> str: return f"(s2_{c} if s0_{c} < ZERO else s1_{c})"
-    elif op is Opcode.CMP:
-        def per(c: int) -> str: return f"(s1_{c} if s0_{c} >= ZERO else s2_{c})"
-    elif op is Opcode.FRC:
-        def per(c: int) -> str: return f"(s0_{c} - np.floor(s0_{c}))"
-    elif op is Opcode.LRP:
-        def per(c: int) -> str:
-            return f"(s2_{c} + {_mul(rules, f's0_{c}', f'(s1_{c} - s2_{c})')})"
-    if per is not None:
-        return {c: per(c) for c in mask}
-    if op in (Opcode.DP3, Opcode.DP4):
-        w(d, f"v = {_dot(rules, (0, 1, 2) if op is Opcode.DP3 else (0, 1, 2, 3))}")
-        return {c: "v" for c in mask}
-    if op is Opcode.DP2ADD:
-        w(d, f"v = {_dot(rules, (0, 1))} + s2_3")
-        return {c: "v" for c in mask}
-    if op is Opcode.CRS:
-        out = {}
-        for c in mask:
-            if c == 3:
-                continue   # crs never writes w
-            i, j = (c + 1) % 3, (c + 2) % 3
-            out[c] = f"({_mul(rules, f's0_{i}', f's1_{j}')} - {_mul(rules, f's0_{j}', f's1_{i}')})"
-        return out
-    if op is Opcode.RCP:
-        w(d, "v = ONE / s0_3")
-        if rules.rcp_zero == "flt_max":
-            zero = "np.float32(math.copysign(MAXF, s0_3))" if rules.rcp_zero_signed else "MAXF"
-            w(d, f"if s0_3 == ZERO: v = {zero}")
-        elif not rules.rcp_zero_signed:
-            w(d, "if s0_3 == ZERO: v = INF")
-        return {c: "v" for c in mask}
-    if op is Opcode.RSQ:
-        w(d, "x = abs(np.float64(s0_3))")
-        w(d, "v = 1.0 / np.sqrt(x)")
-        if rules.rsq_zero == "flt_max":
-            w(d, "if x == 0.0: v = MAXF64")
-        return {c: "v" for c in mask}
-    if op is Opcode.EXP:
-        w(d, "v = np.exp2(np.float64(s0_3))")
-        return {c: "v" for c in mask}
-    if op is Opcode.LOG:
-        _log(rules, "s0_3", "v", w, d)
-        return {c: "v" for c in mask}
-    if op is Opcode.POW:
-        if rules.pow_mode == "exp_log":
-            _log(rules, "s0_3", "lg", w, d)
-            w(d, "m = s1_3 * np.float32(lg)")
-            w(d, "v = np.exp2(np.float64(m))")
-        else:
-            w(d, "v = np.power(abs(np.float64(s0_3)), np.float64(s1_3))")
-        return {c: "v" for c in mask}
-    if op is Opcode.NRM:
-        w(d, f"f = {_dot(rules, (0, 1, 2)).replace('s1_', 's0_')}")  # dp3(s, s)
-        w(d, "k = np.float32(1.0 / np.sqrt(abs(np.float64(f))))")
-        if rules.nrm_zero == "flt_max":
-            w(d, "if f == ZERO: k = MAXF")
-        if rules.nrm_zero == "zero":
-            return {c: f"(ZERO if f == ZERO else s0_{c} * k)" for c in mask}
-        return {c: f"(s0_{c} * k)" for c in mask}
-    raise AssertionError(f"{op} has no generator")  # JIT_OPCODES and this function agree
-
-
-def _log(rules: Rules, x: str, out: str, w: _Writer, d: int) -> None:
-    w(d, f"x = abs(np.float64({x}))")
-    w(d, f"{out} = np.log2(x)")
-    if rules.log_zero == "flt_max":
-        w(d, f"if x == 0.0: {out} = -MAXF64")
-
-
 @dataclass(frozen=True)
 class Segment:
-    """One generated function: its name and the instructions it runs, in order."""
+    """One generated function: its name, the instructions it runs, in order, and what the
+    numpy engine runs for each (``semantics``, aligned with ``instructions``)."""
 
     name: str
     instructions: tuple[Instruction, ...]
+    semantics: tuple[Semantics, ...] = ()
+
+
+def storage_of(segments: Sequence[Segment]) -> str:
+    """The registers' dtype name (the run's compute dtype: float32, or float64 for ref)."""
+    found = {sem.storage for seg in segments for sem in seg.semantics}
+    return found.pop() if len(found) == 1 else "float32"
 
 
 def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[object],
                   outputs: Sequence[object], const_size: int) -> str:
     """The source of one module holding every segment's function."""
+    storage = storage_of(segments)
+    st = np.dtype(storage)
+    bodies: list[list[str]] = []
+    helpers: dict[str, str] = {}
+    count = 0
+    for seg in segments:
+        body = _Writer()
+        for ins, sem in zip(seg.instructions, seg.semantics):
+            traced = trace_instruction(ins, sem, f"t{count}_")
+            count += 1
+            helpers.update(traced.helpers)
+            _instruction(ins, traced, inputs, outputs, const_size, body)
+        bodies.append(body.lines)
     w = _Writer()
     w(0, "# generated by ps2asm.interp.jit.codegen: do not edit")
     w(0, "import math")
     w(0, "import numpy as np")
     w(0, "from numba import njit")
-    w(0, "ZERO = np.float32(0.0)")
-    w(0, "ONE = np.float32(1.0)")
-    w(0, "INF = np.float32(np.inf)")
-    w(0, f"MAXF = np.float32({rules.maxf!r})")
-    w(0, f"MAXF64 = {rules.maxf!r}")
+    w(0, f"ZERO = {literal(0, st)}")
+    w(0, f"ONE = {literal(1, st)}")
     w(0, f"BLOCK = {BLOCK}")
+    for _, text in sorted(helpers.items()):
+        w(0, "")
+        w(0, "")
+        w(0, '@njit(nogil=True, cache=True, error_model="numpy")')
+        w.lines.extend(text.rstrip("\n").split("\n"))
     out_names = [f"o{k}" for k in range(len(outputs))]
     # one signature, C-contiguous arrays (the runner passes only those): compiled once,
     # eagerly, and the inner loops vectorise
-    sig = "void(int64, int64, float32[:, :, ::1], float32[:, :, ::1], float32[:, ::1]" + \
-        ", float32[:, ::1]" * len(outputs) + ")"
-    for seg in segments:
+    sig = f"void(int64, int64, {storage}[:, :, ::1], {storage}[:, :, ::1], {storage}[:, ::1]" + \
+        f", {storage}[:, ::1]" * len(outputs) + ")"
+    for seg, lines in zip(segments, bodies):
         w(0, "")
         w(0, "")
         w(0, f'@njit("{sig}", nogil=True, cache=True, error_model="numpy")')
         w(0, f"def {seg.name}(start, stop, T, I, C{''.join(', ' + o for o in out_names)}):")
         w(1, "for lo in range(start, stop, BLOCK):")
         w(2, "hi = min(stop, lo + BLOCK)")
-        for ins in seg.instructions:
-            _instruction(ins, rules, inputs, outputs, const_size, w)
+        w.lines.extend(lines)
     return "\n".join(w.lines) + "\n"
 
 
-def _instruction(ins: Instruction, rules: Rules, inputs: Sequence[object],
+def _instruction(ins: Instruction, traced: Traced, inputs: Sequence[object],
                  outputs: Sequence[object], const_size: int, w: _Writer) -> None:
     info = INSTRUCTIONS[ins.opcode]
     assert ins.dst is not None   # step_reason admits only writing instructions
@@ -279,13 +201,22 @@ def _instruction(ins: Instruction, rules: Rules, inputs: Sequence[object],
     # as scalars, read once
     rows: dict[str, str] = {}
     loads: list[str] = []
+    wide = traced.compute
     for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+        comps = components_read(info, k, mask)
+        if role is Role.MATRIX:   # rows index, index + 1, ...: no swizzle, no negate
+            for r in range(info.matrix_rows):
+                reg = Register(src.register.file, src.register.index + r)
+                for p in comps:
+                    text = _operand(reg, p, inputs, const_size, rows, w)
+                    loads.append(f"m{k}_{r}_{p} = {_widen(text, wide)}")
+            continue
         if role not in (Role.VALUE, Role.SCALAR):
             continue
         swz = src.swizzle.components
-        for p in components_read(info, k, mask):
+        for p in comps:
             text = _operand(src.register, swz[p], inputs, const_size, rows, w)
-            loads.append(f"s{k}_{p} = {'-' if src.negate else ''}{text}")
+            loads.append(f"s{k}_{p} = {_widen(('-' if src.negate else '') + text, wide)}")
     reg = ins.dst.register
     targets = {}
     for c in mask:
@@ -296,17 +227,18 @@ def _instruction(ins: Instruction, rules: Rules, inputs: Sequence[object],
     w(2, "for i in range(hi - lo):")
     for line in loads:
         w(3, line)
-    vals = _results(ins, mask, rules, w, 3)
-    for c, expr in vals.items():
-        val = f"np.float32({expr})"
-        if ins.saturate:   # [0, 1], NaN -> 0, -0 -> +0 (kernels.saturate)
-            w(3, f"d_{c} = {val}")
-            w(3, f"d_{c} = (d_{c} if d_{c} > ZERO else ZERO)")
-            val = f"(d_{c} if d_{c} < ONE else ONE)"
-        w(3, f"d_{c} = {val}")
-    for c in vals:   # every component computed before any is written (dst may be a source)
+    for line in traced.lines:
+        w(3, line)
+    for c, expr in traced.results:
+        w(3, f"d_{c} = {expr}")
+    for c, _ in traced.results:   # every component computed before any is written
         w(3, f"{targets[c]}[i] = d_{c}")
 
+
+def _widen(text: str, compute: str) -> str:
+    """A loaded register value in the dtype the trace computes in (a no-op cast when that
+    is the registers' own)."""
+    return f"np.{compute}({text})"
 
 def _row(rows: dict[str, str], view: str, w: _Writer) -> str:
     if view not in rows:
