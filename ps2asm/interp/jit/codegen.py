@@ -83,7 +83,7 @@ class Rules:
         return cls(profile.mul_zero == "legacy", profile.minmax, profile.cmp_nan,
                    profile.rcp_zero, bool(getattr(profile, "rcp_zero_signed", True)),
                    profile.rsq_zero, profile.log_zero, profile.nrm_zero, profile.pow_mode,
-                   float(np.float32(fmt.max_finite)))
+                   float(fmt.max_finite))
 
 
 def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],

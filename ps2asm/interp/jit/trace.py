@@ -15,8 +15,9 @@ of one step to the instruction's format (``rounding.py``); ``mul`` is the engine
 What a trace cannot follow raises ``TraceError``: a Python branch on a value (``__bool__``),
 ``np.asarray``/``np.count_nonzero`` on one, a function or ufunc not listed here.  The step
 then stays on numpy with that reason.  Ufuncs whose numba spelling could differ from
-numpy's in a corner (``sign`` at NaN and -0, ``fmin``/``fmax`` at NaN, ``clip``, ``frexp``)
-go through the small helpers in ``HELPERS``, written out to match numpy lane for lane.
+numpy's in a corner (``fmin``/``fmax`` at NaN, ``clip``, ``frexp``) go through the small
+helpers in ``HELPERS``, written out to match numpy lane for lane; ``sign`` is spelled out
+inline.
 """
 from __future__ import annotations
 
@@ -43,9 +44,6 @@ _TYPES = {"float32": "np.float32", "float64": "np.float64", "bool": "np.bool_",
 
 # numba helpers, written into a generated module when a trace uses them
 HELPERS: dict[str, str] = {
-    # np.sign: +0 for both zeros, NaN stays NaN
-    "_sign": "def _sign(x):\n    if x > 0:\n        return x - x + 1\n    if x < 0:\n"
-             "        return x - x - 1\n    if x == 0:\n        return x - x\n    return x\n",
     # np.fmin / np.fmax: a NaN operand loses (the other is returned)
     "_fmin": "def _fmin(a, b):\n    if a != a:\n        return b\n    if b != b:\n"
              "        return a\n    return a if a <= b else b\n",
@@ -72,7 +70,7 @@ _LOGICAL = {np.logical_and: "and", np.bitwise_and: "and", np.logical_or: "or",
 _PLAIN = {np.floor: "np.floor", np.sqrt: "np.sqrt", np.exp2: "np.exp2", np.log2: "np.log2",
           np.cos: "np.cos", np.sin: "np.sin", np.absolute: "abs", np.rint: "np.rint",
           np.trunc: "np.trunc"}
-_HELPED = {np.sign: "_sign", np.fmin: "_fmin", np.fmax: "_fmax", np.minimum: "_minimum",
+_HELPED = {np.fmin: "_fmin", np.fmax: "_fmax", np.minimum: "_minimum",
            np.maximum: "_maximum"}
 
 
@@ -170,6 +168,10 @@ class Tracer:
         if uf in _HELPED:
             name = self.helper(_HELPED[uf])
             return self.new(f"{_TYPES[out.name]}({name}({', '.join(args)}))", out)
+        if uf is np.sign:   # +0 for both zeros, NaN stays NaN
+            one, zero, x = literal(1, out), literal(0, out), args[0]
+            return self.new(f"({one} if {x} > {zero} else (-{one} if {x} < {zero} else "
+                            f"({zero} if {x} == {zero} else {x})))", out)
         if uf is np.isnan:
             return self.new(f"({args[0]} != {args[0]})", out)
         if uf is np.copysign:
@@ -359,6 +361,7 @@ class Traced:
 UNTRACED: dict[Opcode, str] = {
     Opcode.DSX: "reads the other lanes of its 2x2 quad (quads.quad_difference)",
     Opcode.DSY: "reads the other lanes of its 2x2 quad (quads.quad_difference)",
+    Opcode.BEM: "reads texture-stage state: a step of sm1_texture.py, not a kernel",
 }
 
 
