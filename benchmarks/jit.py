@@ -27,7 +27,9 @@ Then, each in fresh processes:
 
 - **compile**: the hologram's kernel built cold (an empty PS2ASM_CACHE_DIR) and loaded from
   the disk cache (a second process on that directory), median of ``--build-repeat`` pairs,
-  numba's import timed apart (it is not in either figure);
+  numba's import timed apart (it is not in either figure): wall seconds of the build (the
+  run's ``jit_load_s``), and the CPU seconds of that first run, build included, which a
+  loaded machine inflates less;
 - **memory**: one run per engine, format and ``--memory-sizes`` frame, its extra memory over
   its inputs and outputs two ways: the tracemalloc peak (numpy's buffers; numba's own
   allocations are not traced) and the resident-set high-water (VmHWM, reset through
@@ -75,10 +77,11 @@ import numpy as np, ps2asm
 from gl_runner import frame_inputs
 sh = ps2asm.load({shader!r})
 tex = ps2asm.Texture(np.zeros((16, 16, 4), np.uint8))
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 r = sh.run(frame_inputs(64), {{"c0": (3, 0, 0, 0)}}, {{"s0": tex}}, precision={fmt!r},
            engine="jit")
 print(json.dumps({{"import_s": imp, "run_s": time.perf_counter() - t, "engine": r.engine,
+                  "run_cpu_s": time.process_time() - c,
                   "load_s": r.extra.get("jit_load_s"), "cached": r.extra.get("jit_file_cached"),
                   "declined": r.extra.get("jit_declined")}}))
 """
@@ -180,6 +183,8 @@ def build_times(formats: Sequence[str], repeat: int) -> dict[str, dict[str, Any]
     for fmt in formats:
         cold: list[float] = []
         cached: list[float] = []
+        cold_cpu: list[float] = []     # the whole first run's CPU seconds, the build in it
+        cached_cpu: list[float] = []
         imports: list[float] = []
         declined = None
         for _ in range(repeat):
@@ -196,9 +201,13 @@ def build_times(formats: Sequence[str], repeat: int) -> dict[str, dict[str, Any]
                                  f"file: {first['cached']}, second: {second['cached']})")
             cold.append(first["load_s"])
             cached.append(second["load_s"])
+            cold_cpu.append(first["run_cpu_s"])
+            cached_cpu.append(second["run_cpu_s"])
             imports += [first["import_s"], second["import_s"]]
         out[fmt] = {"declined": declined} if declined is not None else {
             "cold_s": statistics.median(cold), "cached_s": statistics.median(cached),
+            "cold_cpu_s": statistics.median(cold_cpu),
+            "cached_cpu_s": statistics.median(cached_cpu),
             "import_s": statistics.median(imports), "runs": len(cold)}
     return out
 
@@ -347,14 +356,15 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         report["build"] = build
         print(f"\nkernel build, fresh processes, median of {args.build_repeat} "
               f"(target: cold ≤ 3 s, cache ≤ 0.2 s; numba's import apart):\n")
-        print("| format | cold s | from the cache s | numba import s |")
-        print("|---|---:|---:|---:|")
+        print("| format | cold s | from the cache s | numba import s | cold run CPU s | "
+              "cached run CPU s |")
+        print("|---|---:|---:|---:|---:|---:|")
         for fmt, b in build.items():
             if "declined" in b:
-                print(f"| {fmt} | — | — | — (declined: {b['declined']}) |")
+                print(f"| {fmt} | — | — | — | — | — (declined: {b['declined']}) |")
             else:
                 print(f"| {fmt} | {b['cold_s']:.2f} | {b['cached_s']:.3f} | "
-                      f"{b['import_s']:.2f} |")
+                      f"{b['import_s']:.2f} | {b['cold_cpu_s']:.2f} | {b['cached_cpu_s']:.3f} |")
     if not args.no_memory:
         mem = memory(measured, args.memory_sizes, args.atlas)
         report["memory"] = mem

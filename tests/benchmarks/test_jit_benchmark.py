@@ -75,8 +75,7 @@ def test_quick_run_prints_every_row_format_and_measurement(
     assert report["identical_lanes"] == {f: lanes if f in ran else 0 for f in formats}
     build = _table(out, "| format | cold s |")
     assert [r[0] for r in build] == ["fp32"]
-    cold, cached = float(build[0][1]), float(build[0][2])
-    assert cold > 0 and cached > 0
+    assert len(build[0]) == 6 and all(float(v) > 0 for v in build[0][1:])
     assert report["build"]["fp32"]["runs"] == 1
     memory = _table(out, "| format | engine | size |")
     assert [(r[0], r[1], r[2]) for r in memory] == [
