@@ -36,14 +36,11 @@ def rounding_function(fmt: Format) -> RoundingFunction | None:
     name = f"_round_{tag}"
     drop = 52 - m
     maxf = repr(fmt.max_finite)
+    # straight-line code, each special case a select (no branches: the loops it is inlined
+    # into stay vectorised); NaN compares false everywhere until its own select
     lines = [f"def {name}(x):",
              f"    # {fmt.name}: {m} fraction bits, {e} exponent bits",
-             "    if x != x:",
-             "        return x" if fmt.nan else f"        return {maxf}",
-             "    a = abs(x)",
-             "    if a == np.inf:",
-             "        return x" if fmt.overflow == "inf" else
-             f"        return math.copysign({maxf}, x)"]
+             "    a = abs(x)"]
     if drop > 0:
         keep = (1 << 63) - (1 << drop)     # the magnitude's kept bits (the sign is 0)
         lines.append("    u = np.float64(a).view(np.int64)")
@@ -54,16 +51,20 @@ def rounding_function(fmt: Format) -> RoundingFunction | None:
         lines.append("    r = np.int64(u).view(np.float64)")
     else:
         lines.append("    r = a")
-    inf_overflow = fmt.overflow == "inf" and fmt.rounding == "nearest_even"
-    lines += [f"    if r > {maxf}:",
-              "        return math.copysign(np.inf, x)" if inf_overflow else
-              f"        return math.copysign({maxf}, x)",
-              f"    if r < {fmt.min_normal!r} and a != 0.0:"]
-    if not fmt.denormals:
-        lines.append("        return math.copysign(0.0, x)")
+    if fmt.overflow == "saturate":
+        over = maxf                      # overflow and infinities
+    elif fmt.rounding == "nearest_even":
+        over = "np.inf"                  # IEEE: a finite overflow rounds to inf
+    else:
+        over = f"(a if a == np.inf else {maxf})"   # truncation stops at max_finite
+    lines.append(f"    r = {over} if r > {maxf} else r")
+    if not fmt.denormals:   # a rounded magnitude below min_normal flushes (0 itself too)
+        lines.append(f"    r = 0.0 if r < {fmt.min_normal!r} else r")
     else:
         step = "np.rint" if fmt.rounding == "nearest_even" else "np.trunc"
-        lines.append(f"        return math.copysign({step}(a / {fmt.min_subnormal!r}) * "
-                     f"{fmt.min_subnormal!r}, x)")
-    lines.append("    return math.copysign(r, x)")
+        sub = fmt.min_subnormal
+        lines.append(f"    r = {step}(a / {sub!r}) * {sub!r} if r < {fmt.min_normal!r} else r")
+    lines.append("    r = math.copysign(r, x)")
+    lines.append("    return x if x != x else r" if fmt.nan else
+                 f"    return {maxf} if x != x else r")
     return RoundingFunction(name, "\n".join(lines) + "\n")
