@@ -26,6 +26,7 @@ from functools import lru_cache
 
 from ..diagnostics import SourceFile, Span
 from ..ir import (
+    FULL_MASK,
     IDENTITY,
     Declaration,
     Definition,
@@ -64,12 +65,14 @@ _SWIZZLE = r"\.[A-Za-z]*(?![A-Za-z])"
 # An operand: sign, register word, optional [...] and swizzle; the groups are positions.
 _OPERAND_BODY = (rf"(?P<sign>[-!])?{_BL}(?P<word>{_NAME})"
                  rf"(?:{_BL}\[(?P<address>[^\[\]]*)\])?(?:{_BL}(?P<swizzle>{_SWIZZLE}))?")
-_OPERAND = re.compile(rf"{_BL}{_OPERAND_BODY}{_BL}(?:,|\Z)")
+# An operand and the comma after it (or the end); group 'op' is the operand's span.
+_OPERAND = re.compile(rf"{_BL}(?P<op>{_OPERAND_BODY}){_BL}(?:,|\Z)")
+_BODY = re.compile(_OPERAND_BODY)
 _TERM = re.compile(rf"{_BL}(?:(?P<number>[0-9]+)|(?P<word>{_NAME})(?:{_BL}"
-                   rf"(?P<swizzle>{_SWIZZLE}))?){_BL}(?:\+|\Z)")
+                   rf"(?P<swizzle>{_SWIZZLE}))?){_BL}(?P<plus>\+)?")
 # A statement's head: '+' (co-issue) or a '(...)' guard, then the instruction word.
-_HEAD = re.compile(rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OPERAND_BODY}){_BL}\)"
-                   rf"{_BL})?(?P<mnemonic>{_NAME}){_BL}")
+_HEAD = re.compile(rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OPERAND_BODY})"
+                   rf"{_BL}\){_BL})?(?P<mnemonic>{_NAME}){_BL}")
 _NUMBER = (r"0[xX][0-9A-Fa-f]+|(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?")
 _VALUE = re.compile(rf"{_BL},{_BL}(?P<sign>-)?{_BL}(?:(?P<number>{_NUMBER})|(?P<name>{_NAME}))"
                     rf"{_BL}(?=,|\Z)")
@@ -81,24 +84,160 @@ _VALUE_READERS: dict[DefinitionKind, Callable[[str, bool, bool], float | int | b
     DefinitionKind.BOOL: bool_value}
 _BOOLEAN_FILES = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)
 _SM3_INDEXED = (RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.OUTPUT)
+_KEPT = 4096  # operand texts and words kept (a program repeats them: r0, c1.x, mov)
+
+_Destination = tuple[Register, WriteMask, RelativeAddress | None]
+_Source = tuple[Register, Swizzle, bool, RelativeAddress | None, SourceModifier]
 
 
-class _Unsure(Exception):
-    """The line is left to the Lark path (raised from deep inside an operand)."""
+def forget_operands() -> None:
+    """Empty the memo of operand texts (benchmarks time the parse of never-seen text; the
+    word memos stay, as names.py's do)."""
+    for memo in (_destination, _source, _predicate):
+        memo.cache_clear()
 
 
 def version_line(code: str, start: int, end: int,
                  supported: tuple[str, ...]) -> tuple[str, int] | None:
     """``(profile name, end of the version word)`` of a line holding a supported version
     word alone; None for anything else (the Lark path reads it and reports)."""
-    match = _VERSION.match(code, start, end)  # ASCII only, as every pattern here
+    match = _VERSION.match(code, start, end)
     if match is None:
         return None
     name = match.group("version").lower().replace(".", "_")
     return (name, match.end("version")) if name in supported else None
 
 
-@lru_cache(maxsize=4096)
+class FastLines:
+    """Reads the statement lines of one program's code text (``statement``)."""
+
+    def __init__(self, source: SourceFile, code: str, profile: Profile):
+        self.source, self.code, self.profile = source, code, profile
+        self.sm1 = profile.major == 1
+        self.ps1 = self.sm1 and profile.is_pixel
+        self.sm3 = profile in SM3_2X
+
+    def statement(self, start: int, end: int) -> Statement | None:
+        """The statement of the line ``code[start:end]`` (one statement, nothing else on
+        it), or None: the line is the Lark path's."""
+        code, source = self.code, self.source
+        head = _HEAD.match(code, start, end)
+        if head is None:
+            return None
+        word = head.group("mnemonic")
+        word_start, word_end = head.span("mnemonic")
+        at = head.end()
+        kind = _DEF_KINDS.get(word.lower())
+        plus, guard = head.group("plus", "guard")
+        if kind is not None:
+            # 'def' after '+' or '(p0)' is a NAME to the grammar, not the DEF keyword
+            return None if plus or guard else self._definition(kind, word_start, at, end)
+        meaning = _meaning(word, self.profile)
+        if meaning is None:
+            return None
+        operands = []
+        while at < end:
+            operand = _OPERAND.match(code, at, end)
+            if operand is None:
+                return None
+            operands.append(operand)
+            at = operand.end()
+        if operands and code[at - 1] == ",":
+            return None  # a trailing comma
+        last = operands[-1].end("op") if operands else word_end
+        span = Span(source, word_start, last)
+        if meaning.declaration is not None:
+            if len(operands) != 1 or plus or guard:
+                return None
+            dst = self._dst(operands[0])
+            if dst is None:
+                return None
+            suffix = meaning.declaration
+            return Declaration(dst, suffix.usage, suffix.usage_index, suffix.sampler_type,
+                               suffix.partial, suffix.centroid, span)
+        has_dst = meaning.has_dst
+        if len(operands) != has_dst + meaning.sources:
+            return None
+        dst = None
+        if has_dst:
+            dst = self._dst(operands[0])
+            if dst is None:
+                return None
+        srcs = []
+        sm1, sm3 = self.sm1, self.sm3
+        for operand in operands[has_dst:]:
+            read = _source(operand.group("op"), sm1, sm3)
+            if read is None:
+                return None
+            register, swizzle, negate, relative, modifier = read
+            srcs.append(Src(register, swizzle, negate, relative,
+                            Span(source, *operand.span("op")), modifier))
+        assert meaning.opcode is not None  # every word but dcl names an opcode
+        coissue, predicate = False, None
+        if plus:
+            if not self.ps1:
+                return None
+            coissue, span = True, Span(source, head.start("plus"), last)
+        elif guard:
+            guarded = _predicate(guard, sm3)
+            if guarded is None:
+                return None
+            predicate = Predicate(guarded[0], guarded[1], guarded[2],
+                                  Span(source, *head.span("guard")))
+            span = Span(source, head.start("open"), last)
+        return Instruction(meaning.opcode, dst, tuple(srcs), meaning.saturate,
+                           meaning.partial, meaning.centroid, span,
+                           Span(source, word_start, word_end), meaning.shift, coissue,
+                           predicate, meaning.comparison)
+
+    def _dst(self, operand: re.Match[str]) -> Dst | None:
+        read = _destination(operand.group("op"), self.sm3)
+        if read is None:
+            return None
+        return Dst(read[0], read[1], Span(self.source, *operand.span("op")), read[2])
+
+    def _definition(self, kind: DefinitionKind, word_start: int, at: int,
+                    end: int) -> Definition | None:
+        code = self.code
+        target = _OPERAND.match(code, at, end)
+        if target is None or code[target.end() - 1] != ",":
+            return None
+        dst = _destination(target.group("op"), self.sm3)
+        if dst is None or not dst[1].is_full:
+            return None
+        read = _VALUE_READERS[kind]
+        values: list[float | int | bool] = []
+        at = last = target.end() - 1  # each value is read with the comma before it
+        while at < end:
+            value = _VALUE.match(code, at, end)
+            if value is None:
+                return None
+            number = value.group("number")
+            try:
+                values.append(read(number if number is not None else value.group("name"),
+                                   number is not None, value.group("sign") is not None))
+            except ValueProblem:
+                return None
+            at = value.end()
+            last = value.end("number") if number is not None else value.end("name")
+        if len(values) != (1 if kind is DefinitionKind.BOOL else 4):
+            return None
+        return Definition(kind, dst[0], tuple(values), Span(self.source, word_start, last))
+
+
+# -- words and operands (builder's _dst, _src, _register, as their happy paths): each a
+# pure function of its text and the model's flags, kept; None where the builder would
+# refuse or the text is not certain -------------------------------------------------------
+@lru_cache(maxsize=_KEPT)
+def _meaning(word: str, profile: Profile) -> Mnemonic | None:
+    try:
+        meaning = mnemonic_meaning(word, profile)
+    except WordProblem:
+        return None
+    return None if meaning.foreign else meaning
+
+
+@lru_cache(maxsize=_KEPT)
 def _register_name(word: str, sm3: bool) -> RegisterName | None:
     try:
         return register_name(word, sm3)
@@ -106,13 +245,112 @@ def _register_name(word: str, sm3: bool) -> RegisterName | None:
         return None
 
 
-@lru_cache(maxsize=4096)
-def _meaning(word: str, profile: Profile) -> Mnemonic | None:
-    try:
-        meaning = mnemonic_meaning(word, profile)
-    except WordProblem:
+@lru_cache(maxsize=_KEPT)
+def _destination(text: str, sm3: bool) -> _Destination | None:
+    match = _BODY.fullmatch(text)
+    assert match is not None  # the text is an 'op' group of _OPERAND
+    sign, word, address, letters = match.group("sign", "word", "address", "swizzle")
+    if sign is not None or address is not None and not sm3:
         return None
-    return None if meaning.foreign else meaning
+    name = _register_name(word, sm3)
+    if name is None or name.absolute:
+        return None
+    register = _register(name, address, sm3)
+    mask = FULL_MASK if letters is None else _mask(letters[1:])
+    if register is None or mask is None:
+        return None
+    return register[0], mask, register[1]
+
+
+@lru_cache(maxsize=_KEPT)
+def _source(text: str, sm1: bool, sm3: bool) -> _Source | None:
+    match = _BODY.fullmatch(text)
+    assert match is not None  # the text is an 'op' group of _OPERAND
+    sign, word, address, letters = match.group("sign", "word", "address", "swizzle")
+    modifier = None
+    if sm1 and "_" in word:  # r0_bx2 (builder._source_suffix)
+        head, _, tail = word.partition("_")
+        modifier = SOURCE_SUFFIXES.get(tail.lower())
+        if modifier is not None:
+            word = head
+    name = _register_name(word, sm3)
+    if name is None:
+        return None
+    read = _register(name, address, sm3)
+    if read is None:
+        return None
+    register, relative = read
+    if modifier is None:
+        modifier = SourceModifier.ABS if sm3 and name.absolute else SourceModifier.NONE
+    if sign is not None and (sign == "!") != (register.file in _BOOLEAN_FILES):
+        return None  # '!' negates b# and p0 only, '-' everything else
+    swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
+    if swizzle is None:
+        return None
+    return register, swizzle, sign is not None, relative, modifier
+
+
+@lru_cache(maxsize=256)
+def _predicate(text: str, sm3: bool) -> tuple[Register, Swizzle, bool] | None:
+    """A guard ``p0``, ``!p0.x`` (2_x and SM3)."""
+    match = _BODY.fullmatch(text)
+    assert match is not None  # the text is the 'guard' group of _HEAD
+    sign, word, address, letters = match.group("sign", "word", "address", "swizzle")
+    if not sm3 or sign == "-" or address is not None:
+        return None
+    name = _register_name(word, sm3)
+    if name is None or name.index is None or name.file is not RegisterFile.PREDICATE:
+        return None
+    swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
+    if swizzle is None:
+        return None
+    return Register(name.file, name.index), swizzle, sign is not None
+
+
+def _register(name: RegisterName, address: str | None,
+              sm3: bool) -> tuple[Register, RelativeAddress | None] | None:
+    """The register and its relative address (``address``: the text inside [...])."""
+    if address is None:
+        return None if name.index is None else (Register(name.file, name.index), None)
+    indexed = _SM3_INDEXED if sm3 else (RegisterFile.CONST,)
+    if name.index is None and name.file not in indexed:
+        return None
+    index, relative, at = name.index or 0, None, 0
+    while True:
+        term = _TERM.match(address, at)
+        if term is None:
+            return None
+        number = term.group("number")
+        if number is not None:
+            value = integer_value(number)
+            if value is None:
+                return None
+            index += value
+        elif relative is not None:
+            return None  # one address register
+        else:
+            relative = _address(term.group("word"), term.group("swizzle"), sm3)
+            if relative is None:
+                return None
+        at = term.end()
+        if term.group("plus") is None:
+            break
+    if at != len(address) or index >= ANY_INDEX_LIMIT:
+        return None
+    return Register(name.file, index), relative
+
+
+def _address(word: str, letters: str | None, sm3: bool) -> RelativeAddress | None:
+    name = _register_name(word, sm3)
+    if name is None:
+        return None
+    if name.file is RegisterFile.LOOP:
+        return RelativeAddress(Register(RegisterFile.LOOP)) if letters is None else None
+    if name.file is not RegisterFile.ADDR or name.index is None:
+        return None
+    swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
+    return None if swizzle is None else RelativeAddress(Register(RegisterFile.ADDR, name.index),
+                                                        swizzle)
 
 
 @lru_cache(maxsize=256)
@@ -133,224 +371,3 @@ def _swizzle(letters: str) -> Swizzle | None:
         return Swizzle.parse(letters)
     except ValueError:
         return None
-
-
-@lru_cache(maxsize=4096)
-def _source_suffix(word: str, sm1: bool) -> tuple[str, SourceModifier | None]:
-    """SM1: ``r0_bx2`` → ``r0`` and its modifier (as ``builder._source_suffix``)."""
-    if not sm1 or "_" not in word:
-        return word, None
-    head, _, tail = word.partition("_")
-    modifier = SOURCE_SUFFIXES.get(tail.lower())
-    return (word, None) if modifier is None else (head, modifier)
-
-
-class FastLines:
-    """Reads the statement lines of one program's code text (``statement``)."""
-
-    def __init__(self, source: SourceFile, code: str, profile: Profile):
-        self.source, self.code, self.profile = source, code, profile
-        self.sm1 = profile.major == 1
-        self.ps1 = self.sm1 and profile.is_pixel
-        self.sm3 = profile in SM3_2X
-
-    def statement(self, start: int, end: int) -> Statement | None:
-        """The statement of the line ``code[start:end]`` (one statement, nothing else on
-        it), or None: the line is the Lark path's."""
-        try:
-            return self._statement(start, end)
-        except _Unsure:
-            return None
-
-    def _statement(self, start: int, end: int) -> Statement | None:
-        code = self.code
-        head = _HEAD.match(code, start, end)
-        if head is None:
-            return None
-        word = head.group("mnemonic")
-        at = head.end()
-        kind = _DEF_KINDS.get(word.lower())
-        plus, guard = head.group("plus"), head.group("guard")
-        if kind is not None:
-            # 'def' after '+' or '(p0)' is a NAME to the grammar, not the DEF keyword
-            return None if plus or guard else self._definition(kind, head, at, end)
-        meaning = _meaning(word, self.profile)
-        if meaning is None:
-            return None
-        operands = []
-        while at < end:
-            operand = _OPERAND.match(code, at, end)
-            if operand is None:
-                return None
-            operands.append(operand)
-            at = operand.end()
-        if operands and code[at - 1] == ",":
-            return None  # a trailing comma
-        word_start = head.start("mnemonic")
-        last = self._operand_end(operands[-1]) if operands else head.end("mnemonic")
-        span = Span(self.source, word_start, last)
-        if meaning.declaration is not None:
-            if len(operands) != 1 or plus or guard:
-                return None
-            suffix = meaning.declaration
-            return Declaration(self._dst(operands[0]), suffix.usage, suffix.usage_index,
-                               suffix.sampler_type, suffix.partial, suffix.centroid, span)
-        has_dst = meaning.has_dst
-        if len(operands) != int(has_dst) + meaning.sources:
-            return None
-        dst = self._dst(operands[0]) if has_dst else None
-        srcs = tuple([self._src(op) for op in operands[int(has_dst):]])
-        assert meaning.opcode is not None  # every word but dcl names an opcode
-        coissue, predicate = False, None
-        if plus:
-            if not self.ps1:
-                return None
-            coissue, span = True, Span(self.source, head.start("plus"), last)
-        elif guard:
-            if not self.sm3:
-                return None
-            predicate = self._predicate(head)
-            span = Span(self.source, head.start("open"), last)
-        return Instruction(meaning.opcode, dst, srcs, meaning.saturate, meaning.partial,
-                           meaning.centroid, span, Span(self.source, word_start,
-                                                        head.end("mnemonic")),
-                           meaning.shift, coissue, predicate, meaning.comparison)
-
-    def _definition(self, kind: DefinitionKind, head: re.Match[str], at: int,
-                    end: int) -> Definition | None:
-        code = self.code
-        target = _OPERAND.match(code, at, end)
-        if target is None or code[target.end() - 1] != ",":
-            return None
-        dst = self._dst(target)
-        if not dst.mask.is_full:
-            return None
-        read = _VALUE_READERS[kind]
-        values: list[float | int | bool] = []
-        at = last = target.end() - 1  # each value is read with the comma before it
-        while at < end:
-            value = _VALUE.match(code, at, end)
-            if value is None:
-                return None
-            number = value.group("number")
-            try:
-                values.append(read(number if number is not None else value.group("name"),
-                                   number is not None, value.group("sign") is not None))
-            except ValueProblem:
-                return None
-            at = value.end()
-            last = value.end("number") if number is not None else value.end("name")
-        if len(values) != (1 if kind is DefinitionKind.BOOL else 4):
-            return None
-        return Definition(kind, dst.register, tuple(values),
-                          Span(self.source, head.start("mnemonic"), last))
-
-    # -- operands (builder._dst, _src, _register, as their happy paths) ---------------
-    def _operand_end(self, match: re.Match[str]) -> int:
-        if match.group("swizzle") is not None:
-            return match.end("swizzle")
-        if match.group("address") is not None:
-            return match.end("address") + 1
-        return match.end("word")
-
-    def _span(self, match: re.Match[str], group: str = "sign") -> Span:
-        start = match.start(group) if match.group(group) is not None else match.start("word")
-        return Span(self.source, start, self._operand_end(match))
-
-    def _dst(self, match: re.Match[str]) -> Dst:
-        if match.group("sign") is not None:
-            raise _Unsure
-        address = match.group("address")
-        if address is not None and not self.sm3:
-            raise _Unsure
-        name = _register_name(match.group("word"), self.sm3)
-        if name is None or name.absolute:
-            raise _Unsure
-        register, relative = self._register(name, match, "address")
-        swizzle = match.group("swizzle")
-        mask = WriteMask() if swizzle is None else _mask(swizzle[1:])
-        if mask is None:
-            raise _Unsure
-        return Dst(register, mask, self._span(match), relative)
-
-    def _src(self, match: re.Match[str]) -> Src:
-        word, modifier = _source_suffix(match.group("word"), self.sm1)
-        name = _register_name(word, self.sm3)
-        if name is None:
-            raise _Unsure
-        register, relative = self._register(name, match, "address")
-        if modifier is None:
-            modifier = SourceModifier.ABS if self.sm3 and name.absolute else SourceModifier.NONE
-        sign = match.group("sign")
-        if sign is not None:
-            is_bool = register.file in _BOOLEAN_FILES
-            if (sign == "!") != is_bool:
-                raise _Unsure
-        letters = match.group("swizzle")
-        swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
-        if swizzle is None:
-            raise _Unsure
-        return Src(register, swizzle, sign is not None, relative, self._span(match), modifier)
-
-    def _predicate(self, head: re.Match[str]) -> Predicate:
-        sign = head.group("sign")
-        if sign == "-" or head.group("address") is not None:
-            raise _Unsure
-        name = _register_name(head.group("word"), self.sm3)
-        if name is None or name.index is None or name.file is not RegisterFile.PREDICATE:
-            raise _Unsure
-        letters = head.group("swizzle")
-        swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
-        if swizzle is None:
-            raise _Unsure
-        return Predicate(Register(name.file, name.index), swizzle, sign is not None,
-                         self._span(head))
-
-    def _register(self, name: RegisterName, match: re.Match[str],
-                  group: str) -> tuple[Register, RelativeAddress | None]:
-        if match.group(group) is None:
-            if name.index is None:
-                raise _Unsure
-            return Register(name.file, name.index), None
-        indexed = _SM3_INDEXED if self.sm3 else (RegisterFile.CONST,)
-        if name.index is None and name.file not in indexed:
-            raise _Unsure
-        index, address = name.index or 0, None
-        at, end = match.start(group), match.end(group)
-        while True:
-            term = _TERM.match(self.code, at, end)
-            if term is None:
-                raise _Unsure
-            number = term.group("number")
-            if number is not None:
-                value = integer_value(number)
-                if value is None:
-                    raise _Unsure
-                index += value
-            elif address is not None:
-                raise _Unsure
-            else:
-                address = self._address(term)
-            at = term.end()
-            if at >= end and self.code[at - 1] != "+":
-                break
-        if index >= ANY_INDEX_LIMIT:
-            raise _Unsure
-        return Register(name.file, index), address
-
-    def _address(self, term: re.Match[str]) -> RelativeAddress:
-        name = _register_name(term.group("word"), self.sm3)
-        letters = term.group("swizzle")
-        if name is None:
-            raise _Unsure
-        if name.file is RegisterFile.LOOP:
-            if letters is not None:
-                raise _Unsure
-            return RelativeAddress(Register(RegisterFile.LOOP))
-        if name.file is not RegisterFile.ADDR or name.index is None:
-            raise _Unsure
-        swizzle = IDENTITY if letters is None else _swizzle(letters[1:])
-        if swizzle is None:
-            raise _Unsure
-        return RelativeAddress(Register(RegisterFile.ADDR, name.index), swizzle)
-

@@ -32,7 +32,7 @@ from ..ir import INSTRUCTIONS, Comment, Instruction, Opcode, Profile, Program
 from ..ir.profiles import most_slots, profile_limits, supports
 from .builder import ProgramBuilder, Statement, token_bounds
 from .comments import CommentText, ScannedText, scan, undecodable_byte
-from .fast_lines import FastLines, version_line
+from .fast_lines import FastLines, forget_operands, version_line
 from .grammar import sm2_parser
 from .names import FOREIGN_MNEMONICS, SETUP_KEYWORDS, WordProblem, opcode_of, split_mnemonic
 from .preprocess import has_directives, preprocess
@@ -210,9 +210,11 @@ def _parsed_line(text: str, rule: str) -> Tree[Token]:
 
 
 def forget_parsed_lines() -> None:
-    """Empty the memo of line trees and cuts (benchmarks time the parse of never-seen text)."""
+    """Empty the memo of line trees, cuts and operands (benchmarks time the parse of
+    never-seen text)."""
     _parsed_line.cache_clear()
     _line_cuts.cache_clear()
+    forget_operands()
 
 
 def _costs_a_slot(stmt: Statement, profile: Profile) -> bool:
