@@ -101,8 +101,8 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
             if role in (Role.MATRIX, Role.COORD, Role.KILL, Role.VALUE, Role.SCALAR) and not comps:
                 comps = {0, 1, 2, 3}
             for k in range(rows):
-                _note_read(res, Register(reg.file, reg.index + k), src.relative is not None,
-                           comps)
+                _note_read(res, reg if k == 0 else Register(reg.file, reg.index + k),
+                           src.relative is not None, comps)
     return res
 
 

@@ -11,6 +11,7 @@ import struct
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import lru_cache
 
 from ..diagnostics import Span
 from .opcodes import INSTRUCTIONS, InstructionInfo, Opcode
@@ -58,32 +59,37 @@ class Profile(StrEnum):
                 return p
         raise ValueError(f"0x{token & 0xFFFFFFFF:08X} is not a Direct3D 9 shader version token")
 
+    # A member is the str of its value: str methods read it without Enum's ``value``
+    # descriptor (these run for every operand the validator and back ends check).
     @property
     def is_pixel(self) -> bool:
-        return self.value.startswith("ps")
+        return str.startswith(self, "ps")
 
     @property
     def is_vertex(self) -> bool:
-        return self.value.startswith("vs")
+        return str.startswith(self, "vs")
 
     @property
     def major(self) -> int:
-        return int(self.value[3])
+        return _MAJOR[self[3]]
 
     @property
     def minor(self) -> int:
         """The minor version; ``_2_x`` counts as 1, as its version token does."""
-        tail = self.value[5]
+        tail = self[5]
         return 1 if tail == "x" else int(tail)
 
     @property
     def is_2_x(self) -> bool:
-        return self.value.endswith("_x")
+        return str.endswith(self, "_x")
 
     @property
     def version_token(self) -> int:
         stage = 0xFFFF if self.is_pixel else 0xFFFE
         return stage << 16 | self.major << 8 | self.minor
+
+
+_MAJOR = {"1": 1, "2": 2, "3": 3}
 
 
 class RegisterFile(StrEnum):
@@ -148,9 +154,9 @@ class Register:
     def __str__(self) -> str:
         if self.file is RegisterFile.ADDR:
             return f"a{self.index}"
-        if self.file.numbered:
-            return f"{self.file.value}{self.index}"
-        return self.file.value
+        if self.file not in _UNNUMBERED:
+            return f"{self.file:s}{self.index}"
+        return str.__str__(self.file)
 
     @property
     def name(self) -> str:
@@ -195,12 +201,10 @@ class Swizzle:
 
     def text(self) -> str:
         """Shortest canonical spelling, without the dot ('' for the identity)."""
-        if self.is_identity:
-            return ""
-        comps = list(self.components)
-        while len(comps) > 1 and comps[-1] == comps[-2]:
-            comps.pop()
-        return "".join(COMPONENTS[c] for c in comps)
+        text = _SWIZZLE_TEXT.get(self.components)
+        if text is None:
+            text = _SWIZZLE_TEXT[self.components] = _swizzle_text(self.components)
+        return text
 
     def __str__(self) -> str:
         t = self.text()
@@ -208,6 +212,17 @@ class Swizzle:
 
 
 IDENTITY = Swizzle()
+# the spelling of each swizzle met (at most 256; the printer and the GLSL comments ask often)
+_SWIZZLE_TEXT: dict[tuple[int, ...], str] = {}
+
+
+def _swizzle_text(components: tuple[int, ...]) -> str:
+    if components == (0, 1, 2, 3):
+        return ""
+    comps = list(components)
+    while len(comps) > 1 and comps[-1] == comps[-2]:
+        comps.pop()
+    return "".join(COMPONENTS[c] for c in comps)
 
 
 @dataclass(frozen=True)
@@ -231,7 +246,9 @@ class WriteMask:
 
     @property
     def components(self) -> tuple[int, ...]:
-        return tuple(i for i in range(4) if self.bits >> i & 1)
+        if 0 <= self.bits < 16:
+            return _MASK_COMPONENTS[self.bits]
+        return tuple(i for i in range(4) if self.bits >> i & 1)  # a malformed IR's mask
 
     @property
     def is_full(self) -> bool:
@@ -250,7 +267,9 @@ class WriteMask:
         return WriteMask(self.bits | other.bits)
 
     def text(self) -> str:
-        return "" if self.is_full else "".join(COMPONENTS[i] for i in self.components)
+        if 0 <= self.bits < 16:
+            return _MASK_TEXT[self.bits]
+        return "".join(COMPONENTS[i] for i in self.components)
 
     def __str__(self) -> str:
         t = self.text()
@@ -258,6 +277,10 @@ class WriteMask:
 
 
 FULL_MASK = WriteMask()
+# the components of each 4-bit mask (WriteMask.components, asked for every operand checked)
+_MASK_COMPONENTS = tuple(tuple(i for i in range(4) if bits >> i & 1) for bits in range(16))
+_MASK_TEXT = tuple("" if bits == 0b1111 else "".join(COMPONENTS[i] for i in comps)
+                   for bits, comps in enumerate(_MASK_COMPONENTS))
 
 
 def _letter_index(ch: str) -> int:
@@ -545,6 +568,17 @@ def format_float32(value: float) -> str:
     if value == 0:
         return "-0" if math.copysign(1.0, value) < 0 else "0"
     bits = float32_bits(value)
+    if float32_from_bits(bits) == value:
+        return _shortest_float32_text(bits)
+    return _shortest_text(value, bits)  # a double that is no float32: its own digits
+
+
+@lru_cache(maxsize=4096)  # a program's constants recur (every read of a def'd c#)
+def _shortest_float32_text(bits: int) -> str:
+    return _shortest_text(float32_from_bits(bits), bits)
+
+
+def _shortest_text(value: float, bits: int) -> str:
     for digits in range(1, 10):
         text = f"{value:.{digits}g}"
         if float32_bits(to_float32(float(text))) == bits:

@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import cached_property
 from typing import Any
 
 
@@ -234,7 +235,13 @@ class InstructionInfo:
 
     def slots(self, profile: str) -> int | None:
         """Slot cost in ``profile``; None where the profile lacks the instruction."""
-        return dict(self.profile_slots).get(str(profile))
+        return self._slots_by_profile.get(profile)
+
+    @cached_property
+    def _slots_by_profile(self) -> dict[str, int]:
+        # kept: the validator and back ends ask for every instruction they check (a Profile
+        # is the str of its value, so it finds its row)
+        return dict(self.profile_slots)
 
     @property
     def folds(self) -> bool:

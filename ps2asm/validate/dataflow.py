@@ -238,7 +238,7 @@ class DataFlow:
             comps = source_components(ins, i, coord)
             rows = info.matrix_rows if role is Role.MATRIX else 1
             for k in range(rows):
-                reg = Register(R.TEMP, src.register.index + k)
+                reg = src.register if k == 0 else Register(R.TEMP, src.register.index + k)
                 missing = [c for c in comps if (reg, c) not in state]
                 if missing:
                     rep.report("uninitialized-temp", f"{reg}.{comps_text(missing)} is read "
@@ -254,8 +254,14 @@ def _scope_message(routine) -> str:
 
 def apply_writes(ins: Instruction, state: State) -> State:
     """The state after ``ins`` (temps and a0 only)."""
-    written = set(state) - set(undefined_after(ins))  # the table's undefined components
+    undefined = undefined_after(ins)  # the table's undefined components
     dst = ins.dst
-    if dst is not None and dst.register.file in (R.TEMP, R.ADDR):
-        written |= {(dst.register, c) for c in dst.mask.components}
-    return frozenset(written)
+    writes = dst is not None and dst.register.file in (R.TEMP, R.ADDR)
+    if not undefined and not writes:
+        return state  # most instructions of a pixel shader's tail: nothing to copy
+    written = frozenset(state).difference(undefined) if undefined else frozenset(state)
+    if writes:
+        assert dst is not None  # writes implies a destination
+        register = dst.register
+        written = written.union([(register, c) for c in dst.mask.components])
+    return written

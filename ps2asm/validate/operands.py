@@ -15,9 +15,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from ..diagnostics import Span, plural
 from ..ir import (
+    INSTRUCTIONS,
     TEXTURE_LOOKUPS,
     Declaration,
     Dst,
@@ -30,6 +32,7 @@ from ..ir import (
     Role,
     SamplerType,
     Src,
+    WriteMask,
     components_read,
 )
 from ..ir.registry import registrar
@@ -68,11 +71,18 @@ def operand_span(operand: Src | Dst, ins: Instruction | Declaration) -> Span | N
 
 def source_components(ins: Instruction, index: int, coord_count: int = 2) -> tuple[int, ...]:
     """Register components source ``index`` reads (after its swizzle), sorted."""
-    info = ins.info
-    mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
-    positions = components_read(info, index, mask, coord_count)
-    src = ins.srcs[index]
-    return tuple(sorted({src.swizzle[p] for p in positions}))
+    mask = ins.dst.mask.bits if ins.dst is not None else 0b1111
+    return _source_components(ins.opcode, index, mask, ins.srcs[index].swizzle.components,
+                              coord_count)
+
+
+@lru_cache(maxsize=4096)  # a pure function of a few small values, asked for every source
+def _source_components(opcode: Opcode, index: int, mask_bits: int,
+                       swizzle: tuple[int, int, int, int],
+                       coord_count: int) -> tuple[int, ...]:
+    positions = components_read(INSTRUCTIONS[opcode], index, WriteMask(mask_bits).components,
+                                coord_count)
+    return tuple(sorted({swizzle[p] for p in positions}))
 
 
 def is_scalar_op(ins: Instruction) -> bool:
@@ -83,6 +93,10 @@ def is_scalar_op(ins: Instruction) -> bool:
 
 def comps_text(comps: Iterable[int]) -> str:
     return "".join("xyzw"[c] for c in comps)
+
+
+# the letters of each 4-bit write mask ("xyzw" for the full one), asked for every destination
+_MASK_LETTERS = tuple(comps_text(WriteMask(bits).components) for bits in range(16))
 
 
 def check_instruction(ins: Instruction, position: int, ctx: Context) -> bool:
@@ -172,7 +186,7 @@ def _check_destination(ins: Instruction, pos: int, ctx: Context) -> None:
         rep.report("write-mask", "the write mask must name at least one of x, y, z, w",
                    span, ins, pos)
         return
-    letters = comps_text(mask.components)
+    letters = _MASK_LETTERS[mask.bits]
     if info.dst_masks is not None and letters not in info.dst_masks:
         allowed = ", ".join("." + m for m in info.dst_masks)
         rep.report("write-mask", f"'{ins.opcode}' takes the mask {allowed}, not .{letters}",

@@ -24,17 +24,20 @@ def source_files(profile: Profile, role: Role) -> frozenset[RegisterFile]:
     """Register files an operand of this role may name."""
     if role in (Role.VALUE, Role.SCALAR, Role.MATRIX):
         return _VALUES[profile]
-    return {
-        Role.COORD: frozenset({R.TEMP, R.TEXCOORD}),
-        Role.KILL: frozenset({R.TEMP, R.TEXCOORD}),
-        Role.SAMPLER: frozenset({R.SAMPLER}),
-        Role.SINCOS_CONST: frozenset({R.CONST}),
-        Role.SCRATCH: frozenset({R.TEMP}),
-        Role.BOOL: frozenset({R.CONST_BOOL}),
-        Role.INT: frozenset({R.CONST_INT}),
-        Role.LABEL: frozenset({R.LABEL}),
-        Role.LOOP: frozenset({R.LOOP}),
-    }[role]
+    return _ROLE_FILES[role]
+
+
+_ROLE_FILES = {
+    Role.COORD: frozenset({R.TEMP, R.TEXCOORD}),
+    Role.KILL: frozenset({R.TEMP, R.TEXCOORD}),
+    Role.SAMPLER: frozenset({R.SAMPLER}),
+    Role.SINCOS_CONST: frozenset({R.CONST}),
+    Role.SCRATCH: frozenset({R.TEMP}),
+    Role.BOOL: frozenset({R.CONST_BOOL}),
+    Role.INT: frozenset({R.CONST_INT}),
+    Role.LABEL: frozenset({R.LABEL}),
+    Role.LOOP: frozenset({R.LOOP}),
+}
 
 
 # Inputs that must be declared before they are read.
