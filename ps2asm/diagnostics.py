@@ -98,7 +98,10 @@ class Span:
     @property
     def line(self) -> int:
         """The line as written (in the original file of preprocessed text)."""
-        file, offset, _, shift = self.source.original(self.start)
+        source = self.source
+        if source.origins is None:  # text as written (the emitter asks for every statement)
+            return bisect_right(source._starts, max(0, min(self.start, len(source.text))))
+        file, offset, _, shift = source.original(self.start)
         return file.location(offset)[0] + shift
 
     @property

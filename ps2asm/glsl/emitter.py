@@ -33,7 +33,7 @@ from ..shader import Shader, from_program
 from . import declarations, sm1
 from .glsl_module import GlslModule
 from .helpers import helper_source
-from .literals import float_literal
+from .literals import float_literal, vec4_literal
 from .operands import InstructionContext
 from .precision import (
     exact_step_helpers,
@@ -111,6 +111,7 @@ class Emitter:
         self.definitions: dict[Register, Definition] = dict(self.info.definitions)
         self._check_target()
         self._helpers: dict[str, str] = {}
+        self._baked_literals: dict[Register, str | None] = {}
         self.indent = 1
         self._flow_counter = 0
         self._span: Span | None = None  # span of the instruction being emitted (diagnostics)
@@ -236,6 +237,14 @@ class Emitter:
     def baked_constant(self, reg: Register) -> tuple[float, ...] | None:
         d = self.definitions.get(reg)
         return None if d is None else d.values
+
+    def baked_literal(self, reg: Register) -> str | None:
+        """The vec4 literal of a def'd constant (spelt once per emit: read many times)."""
+        if reg not in self._baked_literals:
+            values = self.baked_constant(reg)
+            self._baked_literals[reg] = None if values is None else \
+                vec4_literal(values, self.target)
+        return self._baked_literals[reg]
 
     def relative_fetch(self) -> str:
         return "d3d_c_rel"

@@ -9,6 +9,7 @@ engine does the same, ``ps2asm.interp.kernels``).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import NoReturn
 
 from ..diagnostics import Diagnostic, ShaderError
@@ -22,7 +23,7 @@ from ..ir import (
     Src,
 )
 from .emitter_view import EmitterView
-from .literals import FLT_MAX, float_literal, vec4_literal
+from .literals import FLT_MAX, float_literal
 from .precision import format_key
 from .sm1 import VALUE_MODIFIERS, apply_modifier, shift_scale, writes_texture_registers
 
@@ -124,9 +125,9 @@ class InstructionContext:
                               "appendix A: only constant-index-expressions)")
                 index = relative_index(src.relative, reg.index)
                 return em.full_read(f"{em.relative_fetch()}({index})")
-            baked = em.baked_constant(reg)
+            baked = em.baked_literal(reg)
             if baked is not None:
-                return em.full_read(vec4_literal(baked, self.target))
+                return em.full_read(baked)
             return em.full_read(f"{em.constant_array('c')}[{reg.index}]")
         alias = em.read_aliases.get(reg)
         if alias is not None:  # a co-issued half reads the register as before the pair
@@ -243,7 +244,7 @@ class InstructionContext:
         written where p0's swizzled component c is true) and a relative destination
         (vs_3_0 ``o[a0.x + n]``: an if-chain over the declared outputs, no array index)."""
         pred = self.ins.predicate
-        letters = "".join(COMPONENTS[c] for c in mask)
+        letters = _letters(tuple(mask))
         if dst.relative is not None:
             index = self.local(relative_index(dst.relative, dst.register.index), "int")
             v = self.local(value, glsl_type)
@@ -287,4 +288,9 @@ def relative_index(rel: RelativeAddress, offset: int) -> str:
 
 
 def _expand(src: Src) -> str:
-    return "".join(COMPONENTS[c] for c in src.swizzle.components)
+    return _letters(src.swizzle.components)
+
+
+@lru_cache(maxsize=512)  # every write and swizzled read spells a few of the 256 patterns
+def _letters(components: Sequence[int]) -> str:
+    return "".join(COMPONENTS[c] for c in components)

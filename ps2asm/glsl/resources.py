@@ -18,7 +18,7 @@ from ..ir import (
     Role,
     SamplerType,
     Usage,
-    components_read,
+    swizzled_reads,
 )
 
 # A relatively addressed constant file is declared as long as the profile's (any index can be
@@ -58,7 +58,7 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
     profile = program.profile
     for ins in program.instructions:
         info = INSTRUCTIONS[ins.opcode]
-        mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
+        mask_bits = ins.dst.mask.bits if ins.dst is not None else 0b1111
         if ins.predicate is not None:
             res.uses_p0 = True
         if ins.dst is not None:
@@ -73,7 +73,7 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
             elif reg.file is RegisterFile.PREDICATE:
                 res.uses_p0 = True
             elif reg.file.is_output and ins.dst.relative is None:
-                res.outputs.setdefault(reg, set()).update(mask)
+                res.outputs.setdefault(reg, set()).update(ins.dst.mask.components)
         if ins.opcode in DERIVATIVE_OPCODES:
             res.derivatives = True
         roles = info.roles_in(profile)
@@ -96,8 +96,8 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
             if role is Role.COORD and len(ins.srcs) > 1:  # ps_1_4 texld has no sampler
                 coord_count = sampler_types.get(ins.srcs[1].register.index,
                                                 SamplerType.TWO_D).coordinate_count
-            comps = {src.swizzle.components[c]
-                     for c in components_read(info, i, mask, coord_count)}
+            comps = set(swizzled_reads(ins.opcode, i, mask_bits, src.swizzle.components,
+                                       coord_count))
             if role in (Role.MATRIX, Role.COORD, Role.KILL, Role.VALUE, Role.SCALAR) and not comps:
                 comps = {0, 1, 2, 3}
             for k in range(rows):

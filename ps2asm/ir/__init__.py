@@ -48,6 +48,7 @@ from .opcodes import (
                     Trait,
                     components_read,
                     opcode_for_token,
+                    swizzled_reads,
                     undefined_after,
 )
 from .printer import format_instruction, format_src, format_statement, print_program
@@ -74,6 +75,7 @@ __all__ = [
     "COMPARISON_STEMS",
     "COMPONENTS",
     "components_read",
+    "swizzled_reads",
     "Declaration",
     "Definition",
     "DefinitionKind",

@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any
 
 
@@ -561,6 +561,17 @@ def components_read(info: InstructionInfo, src_index: int, dst_mask_components: 
     if info.opcode is Opcode.NRM:
         return tuple(sorted(set((0, 1, 2)) | set(dst_mask_components)))
     return tuple("xyzw".index(ch) for ch in spec)
+
+
+@lru_cache(maxsize=4096)  # a pure function of small values, asked for every source checked
+def swizzled_reads(opcode: Opcode, src_index: int, mask_bits: int,
+                   swizzle: tuple[int, ...], coord_count: int = 2) -> tuple[int, ...]:
+    """Register components source ``src_index`` reads, sorted: ``components_read`` of the
+    destination mask ``mask_bits`` (bit i: component i) taken through the source's swizzle
+    (its four components)."""
+    mask = tuple(c for c in range(4) if mask_bits >> c & 1)
+    positions = components_read(INSTRUCTIONS[opcode], src_index, mask, coord_count)
+    return tuple(sorted({swizzle[p] for p in positions}))
 
 
 def undefined_after(ins: Any) -> tuple[tuple[Any, int], ...]:

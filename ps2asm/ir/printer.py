@@ -60,7 +60,7 @@ def mnemonic_text(ins: Instruction) -> str:
     """``if_gt`` for IFC with a comparison, else the opcode's spelling."""
     if ins.comparison is not None and ins.opcode in COMPARISON_STEMS:
         return f"{COMPARISON_STEMS[ins.opcode]}_{ins.comparison.value}"
-    return ins.opcode.value
+    return str.__str__(ins.opcode)  # the value (an Opcode is its str), without Enum's descriptor
 
 
 def format_instruction(ins: Instruction) -> str:
@@ -69,9 +69,10 @@ def format_instruction(ins: Instruction) -> str:
         ("_sat" if ins.saturate else "")
     ops = [format_dst(ins.dst)] if ins.dst is not None else []
     ops += [format_src(s) for s in ins.srcs]
-    head = ("+" if ins.coissue else "") + \
-        (format_predicate(ins.predicate) + " " if ins.predicate is not None else "") + \
-        mnemonic_text(ins) + mods
+    head = mnemonic_text(ins) + mods
+    if ins.coissue or ins.predicate is not None:
+        head = ("+" if ins.coissue else "") + \
+            (format_predicate(ins.predicate) + " " if ins.predicate is not None else "") + head
     return f"{head} {', '.join(ops)}" if ops else head
 
 

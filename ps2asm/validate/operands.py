@@ -15,11 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 from ..diagnostics import Span, plural
 from ..ir import (
-    INSTRUCTIONS,
     TEXTURE_LOOKUPS,
     Declaration,
     Dst,
@@ -33,7 +31,7 @@ from ..ir import (
     SamplerType,
     Src,
     WriteMask,
-    components_read,
+    swizzled_reads,
 )
 from ..ir.registry import registrar
 from . import registers as regs
@@ -72,17 +70,8 @@ def operand_span(operand: Src | Dst, ins: Instruction | Declaration) -> Span | N
 def source_components(ins: Instruction, index: int, coord_count: int = 2) -> tuple[int, ...]:
     """Register components source ``index`` reads (after its swizzle), sorted."""
     mask = ins.dst.mask.bits if ins.dst is not None else 0b1111
-    return _source_components(ins.opcode, index, mask, ins.srcs[index].swizzle.components,
-                              coord_count)
-
-
-@lru_cache(maxsize=4096)  # a pure function of a few small values, asked for every source
-def _source_components(opcode: Opcode, index: int, mask_bits: int,
-                       swizzle: tuple[int, int, int, int],
-                       coord_count: int) -> tuple[int, ...]:
-    positions = components_read(INSTRUCTIONS[opcode], index, WriteMask(mask_bits).components,
-                                coord_count)
-    return tuple(sorted({swizzle[p] for p in positions}))
+    return swizzled_reads(ins.opcode, index, mask, ins.srcs[index].swizzle.components,
+                          coord_count)
 
 
 def is_scalar_op(ins: Instruction) -> bool:
