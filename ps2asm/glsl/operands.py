@@ -18,7 +18,7 @@ from ..ir import (
     Dst,
     Instruction,
     Register,
-    RegisterFile,
+    RegisterFiles,
     RelativeAddress,
     Src,
 )
@@ -26,6 +26,8 @@ from .emitter_view import EmitterView
 from .literals import FLT_MAX, float_literal
 from .precision import format_key
 from .sm1 import VALUE_MODIFIERS, apply_modifier, shift_scale, writes_texture_registers
+
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 
 
 class InstructionContext:
@@ -117,7 +119,7 @@ class InstructionContext:
         """vec4 expression of a register before swizzle/negate (rounded when emulating)."""
         em = self.em
         f = reg.file
-        if f is RegisterFile.CONST:
+        if f is R.CONST:
             if src is not None and src.relative is not None:
                 if self.target.constant_loop_bounds and not em.is_vertex:
                     self.fail(f"target {self.target.name} cannot index the constant file "
@@ -132,19 +134,19 @@ class InstructionContext:
         alias = em.read_aliases.get(reg)
         if alias is not None:  # a co-issued half reads the register as before the pair
             return alias
-        if f is RegisterFile.TEMP:
+        if f is R.TEMP:
             return f"r{reg.index}"
-        if f is RegisterFile.INPUT and src is not None and src.relative is not None:
+        if f is R.INPUT and src is not None and src.relative is not None:
             return em.relative_input(relative_index(src.relative, reg.index))
-        if f is RegisterFile.TEXCOORD and writes_texture_registers(em.program.profile):
+        if f is R.TEXCOORD and writes_texture_registers(em.program.profile):
             return em.register_variable(reg)
-        if f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+        if f in (R.INPUT, R.TEXCOORD):
             return em.input_read(reg)
-        if f is RegisterFile.POSITION_IN:
+        if f is R.POSITION_IN:
             return em.full_read("vec4(gl_FragCoord.xy - 0.5, 0.0, 0.0)")  # D3D9 centres: integers
-        if f is RegisterFile.FACE_IN:
+        if f is R.FACE_IN:
             return "vec4(gl_FrontFacing ? 1.0 : -1.0)"
-        if f is RegisterFile.OUTPUT:
+        if f is R.OUTPUT:
             return em.register_variable(reg)  # vs_3_0 may read back what it wrote
         self.fail(f"register {reg} cannot be read here")
 
@@ -283,7 +285,7 @@ class InstructionContext:
 
 def relative_index(rel: RelativeAddress, offset: int) -> str:
     """The GLSL int of ``[a0.c + n]`` / ``[aL + n]`` (the offset is the register's index)."""
-    index = "aL" if rel.register.file is RegisterFile.LOOP else f"a0.{COMPONENTS[rel.component]}"
+    index = "aL" if rel.register.file is R.LOOP else f"a0.{COMPONENTS[rel.component]}"
     return f"{index} + {offset}" if offset else index
 
 

@@ -14,19 +14,20 @@ from ..ir import (
     Profile,
     Program,
     Register,
-    RegisterFile,
+    RegisterFiles,
     Role,
     SamplerType,
     Usage,
     swizzled_reads,
 )
 
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 # A relatively addressed constant file is declared as long as the profile's (any index can be
 # reached through a0/aL).
-CONSTANT_FILE_SIZE = {str(p): n[RegisterFile.CONST] for p, n in REGISTER_COUNTS.items()}
+CONSTANT_FILE_SIZE = {str(p): n[R.CONST] for p, n in REGISTER_COUNTS.items()}
 # vs_3_0's vertex samplers take texture units / bindings 16-19, after the 16 pixel ones
 VERTEX_SAMPLER_BASE = 16
-INT_BOOL_FILE_SIZE = REGISTER_COUNTS[Profile.VS_2_0][RegisterFile.CONST_INT]
+INT_BOOL_FILE_SIZE = REGISTER_COUNTS[Profile.VS_2_0][R.CONST_INT]
 
 
 @dataclass
@@ -66,11 +67,11 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
             if ins.dst.relative is not None:
                 res.relative_outputs = True
                 _note_address(res, ins.dst.relative.register)
-            if reg.file is RegisterFile.TEMP:
+            if reg.file is R.TEMP:
                 res.temps.add(reg.index)
-            elif reg.file is RegisterFile.ADDR:
+            elif reg.file is R.ADDR:
                 res.uses_a0 = True
-            elif reg.file is RegisterFile.PREDICATE:
+            elif reg.file is R.PREDICATE:
                 res.uses_p0 = True
             elif reg.file.is_output and ins.dst.relative is None:
                 res.outputs.setdefault(reg, set()).update(ins.dst.mask.components)
@@ -89,7 +90,7 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
                 continue
             if src.relative is not None:
                 _note_address(res, src.relative.register)
-                if reg.file is RegisterFile.INPUT:
+                if reg.file is R.INPUT:
                     res.relative_inputs = True
             rows = info.matrix_rows if role is Role.MATRIX else 1
             coord_count = 2
@@ -112,7 +113,7 @@ DERIVATIVE_OPCODES = frozenset({Opcode.DSX, Opcode.DSY})
 
 
 def _note_address(res: Resources, reg: Register) -> None:
-    if reg.file is RegisterFile.LOOP:
+    if reg.file is R.LOOP:
         res.uses_aL = True
     else:
         res.uses_a0 = True
@@ -120,25 +121,25 @@ def _note_address(res: Resources, reg: Register) -> None:
 
 def _note_read(res: Resources, reg: Register, relative: bool, comps: set[int]) -> None:
     f = reg.file
-    if f is RegisterFile.TEMP:
+    if f is R.TEMP:
         res.temps.add(reg.index)
-    elif f is RegisterFile.CONST:
+    elif f is R.CONST:
         if relative:
             res.relative = True
         else:
             res.constants.add(reg.index)
-    elif f is RegisterFile.CONST_INT:
+    elif f is R.CONST_INT:
         res.ints.add(reg.index)
-    elif f is RegisterFile.CONST_BOOL:
+    elif f is R.CONST_BOOL:
         res.bools.add(reg.index)
-    elif f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+    elif f in (R.INPUT, R.TEXCOORD):
         if not relative:
             res.inputs.setdefault(reg, set()).update(comps)
-    elif f is RegisterFile.PREDICATE:
+    elif f is R.PREDICATE:
         res.uses_p0 = True
-    elif f is RegisterFile.POSITION_IN:
+    elif f is R.POSITION_IN:
         res.uses_position = True
-    elif f is RegisterFile.FACE_IN:
+    elif f is R.FACE_IN:
         res.uses_face = True
 
 
@@ -190,11 +191,11 @@ def semantic_location(usage: Usage | None, index: int) -> int | None:
 def varying_name(reg: Register) -> str:
     """The name both stages use for one link: vs oT#/oD#/oFog and ps t#/v#."""
     f = reg.file
-    if f in (RegisterFile.TEXCOORD, RegisterFile.TEXCOORD_OUT):
+    if f in (R.TEXCOORD, R.TEXCOORD_OUT):
         return f"v_t{reg.index}"
-    if f is RegisterFile.COLOR_OUT:
+    if f is R.COLOR_OUT:
         return f"v_d{reg.index}"
-    if f is RegisterFile.FOG_OUT:
+    if f is R.FOG_OUT:
         return "v_fog"
     raise ValueError(f"{reg} is no varying")
 
@@ -202,9 +203,9 @@ def varying_name(reg: Register) -> str:
 def varying_location(reg: Register) -> int:
     """Locations for targets that need them: t# at #, colours at 8 + #, fog at 10."""
     f = reg.file
-    if f in (RegisterFile.TEXCOORD, RegisterFile.TEXCOORD_OUT):
+    if f in (R.TEXCOORD, R.TEXCOORD_OUT):
         return reg.index
-    if f in (RegisterFile.COLOR_OUT, RegisterFile.INPUT):
+    if f in (R.COLOR_OUT, R.INPUT):
         return 8 + reg.index
     return 10
 
@@ -212,22 +213,22 @@ def varying_location(reg: Register) -> int:
 def register_variable(reg: Register) -> str:
     """The GLSL global that holds a writable register while main runs."""
     f = reg.file
-    if f is RegisterFile.TEMP:
+    if f is R.TEMP:
         return f"r{reg.index}"
-    if f is RegisterFile.ADDR:
+    if f is R.ADDR:
         return "a0"
-    if f is RegisterFile.PREDICATE:
+    if f is R.PREDICATE:
         return "p0"
-    if f is RegisterFile.OUTPUT:
+    if f is R.OUTPUT:
         return f"o_o{reg.index}"
-    if f is RegisterFile.TEXCOORD:
+    if f is R.TEXCOORD:
         return f"t{reg.index}"  # ps_1_1-1_3: the register a texture instruction writes
-    names = {RegisterFile.POSITION_OUT: "o_Pos", RegisterFile.FOG_OUT: "o_Fog",
-             RegisterFile.POINT_SIZE_OUT: "o_Pts", RegisterFile.DEPTH_OUT: "o_Depth"}
+    names = {R.POSITION_OUT: "o_Pos", R.FOG_OUT: "o_Fog",
+             R.POINT_SIZE_OUT: "o_Pts", R.DEPTH_OUT: "o_Depth"}
     if f in names:
         return names[f]
-    prefix = {RegisterFile.COLOR_OUT: "o_D", RegisterFile.TEXCOORD_OUT: "o_T",
-              RegisterFile.RENDER_TARGET: "o_C"}[f]
+    prefix = {R.COLOR_OUT: "o_D", R.TEXCOORD_OUT: "o_T",
+              R.RENDER_TARGET: "o_C"}[f]
     return f"{prefix}{reg.index}"
 
 
@@ -238,6 +239,6 @@ def input_name(profile: Profile | str, reg: Register, usage: Usage | None = None
         return f"vs_v{reg.index}"
     if prof.major == 3:
         return semantic_name(usage, usage_index)
-    if reg.file is RegisterFile.INPUT:
+    if reg.file is R.INPUT:
         return f"v_d{reg.index}"  # ps v0/v1 are the vs colour outputs oD0/oD1
     return varying_name(reg)

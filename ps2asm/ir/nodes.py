@@ -134,6 +134,36 @@ class RegisterFile(StrEnum):
         return self in _OUTPUTS
 
 
+class RegisterFiles:
+    """``RegisterFile``'s members as plain class attributes, for code that tests a register's
+    file per operand (the validator, the GLSL back end): on Python 3.11 every
+    ``RegisterFile.TEMP`` passes through ``EnumType.__getattr__``'s lookup hook, several
+    times the cost of a plain attribute.  ``RegisterFiles.TEMP is RegisterFile.TEMP``
+    (tests/ir/test_registries.py checks every member is here)."""
+
+    TEMP = RegisterFile.TEMP
+    INPUT = RegisterFile.INPUT
+    CONST = RegisterFile.CONST
+    TEXCOORD = RegisterFile.TEXCOORD
+    SAMPLER = RegisterFile.SAMPLER
+    CONST_INT = RegisterFile.CONST_INT
+    CONST_BOOL = RegisterFile.CONST_BOOL
+    ADDR = RegisterFile.ADDR
+    LOOP = RegisterFile.LOOP
+    LABEL = RegisterFile.LABEL
+    PREDICATE = RegisterFile.PREDICATE
+    POSITION_IN = RegisterFile.POSITION_IN
+    FACE_IN = RegisterFile.FACE_IN
+    POSITION_OUT = RegisterFile.POSITION_OUT
+    FOG_OUT = RegisterFile.FOG_OUT
+    POINT_SIZE_OUT = RegisterFile.POINT_SIZE_OUT
+    COLOR_OUT = RegisterFile.COLOR_OUT
+    TEXCOORD_OUT = RegisterFile.TEXCOORD_OUT
+    OUTPUT = RegisterFile.OUTPUT
+    RENDER_TARGET = RegisterFile.RENDER_TARGET
+    DEPTH_OUT = RegisterFile.DEPTH_OUT
+
+
 _UNNUMBERED = frozenset(
     {RegisterFile.LOOP, RegisterFile.POSITION_OUT, RegisterFile.FOG_OUT,
      RegisterFile.POINT_SIZE_OUT, RegisterFile.DEPTH_OUT, RegisterFile.POSITION_IN,
@@ -152,7 +182,7 @@ class Register:
     index: int = 0
 
     def __str__(self) -> str:
-        if self.file is RegisterFile.ADDR:
+        if self.file is RegisterFiles.ADDR:
             return f"a{self.index}"
         if self.file not in _UNNUMBERED:
             return f"{self.file:s}{self.index}"

@@ -28,6 +28,8 @@ from .nodes import (
 from .opcodes import COMPARISON_STEMS
 
 _NOT_SIGN = (RegisterFile.CONST_BOOL, RegisterFile.PREDICATE)  # negated with '!'
+# read for every source printed (module constants: no EnumType lookup hook on Python 3.11)
+_COMPLEMENT, _NO_MODIFIER = SourceModifier.COMPLEMENT, SourceModifier.NONE
 
 
 def format_src(src: Src) -> str:
@@ -36,9 +38,9 @@ def format_src(src: Src) -> str:
         base = f"{reg.file.value}{reg.index}[{src.relative.text()}]"
     else:
         base = str(reg)
-    if src.modifier is SourceModifier.COMPLEMENT:
+    if src.modifier is _COMPLEMENT:
         return f"1 - {base}{src.swizzle}"
-    if src.modifier is not SourceModifier.NONE:
+    if src.modifier is not _NO_MODIFIER:
         base += f"_{src.modifier.value}"
     if src.negate:
         base = ("!" if reg.file in _NOT_SIGN else "-") + base

@@ -43,7 +43,7 @@ from ..ir import (
     Profile,
     Program,
     Register,
-    RegisterFile,
+    RegisterFiles,
     Role,
 )
 from ..ir.profiles import SM3_2X, Caps2x, require
@@ -60,7 +60,7 @@ from .sm3 import check_sm3, resolve_caps
 
 __all__ = ["LENIENT_RULES", "RULES", "ProgramInfo", "validate"]
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 
 
 def validate(program: Program, *, lenient: bool = False,

@@ -16,11 +16,19 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..ir import TEXTURE_LOOKUPS, Instruction, Opcode, Register, RegisterFile, Role, undefined_after
+from ..ir import (
+    TEXTURE_LOOKUPS,
+    Instruction,
+    Opcode,
+    Register,
+    RegisterFiles,
+    Role,
+    undefined_after,
+)
 from .flow import Block, Routine, Step, Structure
 from .operands import Context, comps_text, operand_span, source_components
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 _READ_ROLES = frozenset({Role.VALUE, Role.SCALAR, Role.COORD, Role.MATRIX, Role.KILL})
 State = frozenset  # of (Register, component)
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFile, Role
+from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFiles, Role
 from .operands import op_span, operand_span
 from .rules import Reporter
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 PS_ARITHMETIC_SLOTS = 64
 PS_TEXTURE_SLOTS = 32
 VS_SLOTS = 256

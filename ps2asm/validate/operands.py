@@ -26,6 +26,7 @@ from ..ir import (
     Profile,
     Register,
     RegisterFile,
+    RegisterFiles,
     Result,
     Role,
     SamplerType,
@@ -37,7 +38,7 @@ from ..ir.registry import registrar
 from . import registers as regs
 from .rules import Reporter
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 _NO_SWIZZLE = frozenset({Role.COORD, Role.SAMPLER, Role.MATRIX, Role.SINCOS_CONST, Role.SCRATCH,
                          Role.BOOL, Role.INT, Role.LABEL, Role.LOOP, Role.KILL})
 _NEGATABLE = frozenset({Role.VALUE, Role.SCALAR, Role.BOOL})

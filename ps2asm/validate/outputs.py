@@ -7,11 +7,11 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from ..diagnostics import Span
-from ..ir import FULL_MASK, Instruction, Profile, Register, RegisterFile, WriteMask
+from ..ir import FULL_MASK, Instruction, Profile, Register, RegisterFiles, WriteMask
 from .operands import operand_span
 from .rules import Reporter
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 _TEXCOORD_MASKS = (0b0001, 0b0011, 0b0111, 0b1111)
 
 # output register -> the (position, instruction) writing it, in program order

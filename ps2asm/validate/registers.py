@@ -2,10 +2,10 @@
 may name them, and the per-instruction read-port limits."""
 from __future__ import annotations
 
-from ..ir import Profile, RegisterFile, Role
+from ..ir import Profile, RegisterFile, RegisterFiles, Role
 from ..ir.registers import REGISTER_COUNTS
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 
 COUNTS = REGISTER_COUNTS  # sizes live in ir.registers, beside the instruction table
 NATIVE_LABEL_COUNT = 2048  # the native assembler encodes l0..l2047

@@ -16,14 +16,14 @@ from ..ir import (
     Instruction,
     Profile,
     Register,
-    RegisterFile,
+    RegisterFiles,
     Statement,
 )
 from . import registers as regs
 from .operands import operand_span
 from .rules import Reporter
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 _DEF_FILE = {DefinitionKind.FLOAT: R.CONST, DefinitionKind.INT: R.CONST_INT,
              DefinitionKind.BOOL: R.CONST_BOOL}
 

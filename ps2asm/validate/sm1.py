@@ -33,7 +33,7 @@ from ..ir import (
     Profile,
     Program,
     Register,
-    RegisterFile,
+    RegisterFiles,
     Role,
     Src,
 )
@@ -46,7 +46,7 @@ from .outputs import collect_outputs
 from .rules import Reporter
 from .setup import check_order
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 P = Profile
 M = SourceModifier
 

@@ -39,6 +39,7 @@ from ..ir import (
     Profile,
     Register,
     RegisterFile,
+    RegisterFiles,
     Role,
     SourceModifier,
     Src,
@@ -59,7 +60,7 @@ from .registers import PS_SWIZZLES
 from .rules import Reporter
 from .setup import check_order
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 P = Profile
 
 # Files an instruction may write, per profile ("Registers - <profile>", output registers).

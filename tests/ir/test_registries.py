@@ -28,6 +28,7 @@ from ps2asm.ir import (
     Opcode,
     Register,
     RegisterFile,
+    RegisterFiles,
     Role,
     Trait,
     undefined_after,
@@ -239,3 +240,12 @@ def test_exact_results_need_no_rounding(op, profile):
             v = np.asarray(out[c], np.float32)
             ok = np.isin(v, (-1.0, 0.0, 1.0)) | (np.isnan(v) & np.isnan(s[0][c]))
         assert ok.all(), (op, c)
+
+
+def test_register_files_lists_every_member_itself():
+    # ir.RegisterFiles is RegisterFile's members as plain attributes (hot loops read them):
+    # every member, the very same objects, nothing else
+    listed = {name: value for name, value in vars(RegisterFiles).items()
+              if not name.startswith("_")}
+    assert listed.keys() == RegisterFile.__members__.keys()
+    assert all(listed[name] is member for name, member in RegisterFile.__members__.items())
