@@ -20,6 +20,7 @@ both paths; what is written twice is the operand checks' happy path, and
 """
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Callable
 from functools import lru_cache
@@ -73,6 +74,15 @@ _TERM = re.compile(rf"{_BL}(?:(?P<number>[0-9]+)|(?P<word>{_NAME})(?:{_BL}"
 # A statement's head: '+' (co-issue) or a '(...)' guard, then the instruction word.
 _HEAD = re.compile(rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OPERAND_BODY})"
                    rf"{_BL}\){_BL})?(?P<mnemonic>{_NAME}){_BL}")
+# A whole instruction line in one match: the head, then up to five operands (texldd's
+# count; more is an operand-count error, Lark's to report), each a group o1 ... o5.
+_OP = rf"[-!]?{_BL}{_NAME}(?:{_BL}\[[^\[\]]*\])?(?:{_BL}{_SWIZZLE})?"
+_OPERAND_GROUPS = ("o1", "o2", "o3", "o4", "o5")
+_LINE = re.compile(
+    rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OP}){_BL}\){_BL})?"
+    rf"(?P<mnemonic>{_NAME}){_BL}(?:(?P<o1>{_OP})(?:{_BL},{_BL}(?P<o2>{_OP})"
+    rf"(?:{_BL},{_BL}(?P<o3>{_OP})(?:{_BL},{_BL}(?P<o4>{_OP})"
+    rf"(?:{_BL},{_BL}(?P<o5>{_OP}))?)?)?)?{_BL})?\Z")
 _NUMBER = (r"0[xX][0-9A-Fa-f]+|(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?")
 _VALUE = re.compile(rf"{_BL},{_BL}(?P<sign>-)?{_BL}(?:(?P<number>{_NUMBER})|(?P<name>{_NAME}))"
                     rf"{_BL}(?=,|\Z)")
@@ -121,35 +131,26 @@ class FastLines:
         """The statement of the line ``code[start:end]`` (one statement, nothing else on
         it), or None: the line is the Lark path's."""
         code, source = self.code, self.source
-        head = _HEAD.match(code, start, end)
-        if head is None:
-            return None
-        word = head.group("mnemonic")
-        word_start, word_end = head.span("mnemonic")
-        at = head.end()
-        kind = _DEF_KINDS.get(word.lower())
-        plus, guard = head.group("plus", "guard")
-        if kind is not None:
-            # 'def' after '+' or '(p0)' is a NAME to the grammar, not the DEF keyword
-            return None if plus or guard else self._definition(kind, word_start, at, end)
+        line = _LINE.match(code, start, end)
+        if line is None or line.group("mnemonic").lower() in _DEF_KINDS:
+            return self._definition(start, end)
+        word = line.group("mnemonic")
         meaning = _meaning(word, self.profile)
         if meaning is None:
             return None
-        operands = []
-        while at < end:
-            operand = _OPERAND.match(code, at, end)
-            if operand is None:
-                return None
-            operands.append(operand)
-            at = operand.end()
-        if operands and code[at - 1] == ",":
-            return None  # a trailing comma
-        last = operands[-1].end("op") if operands else word_end
-        span = Span(source, word_start, last)
+        word_start, word_end = line.span("mnemonic")
+        plus, guard = line.group("plus", "guard")
+        operands = []  # (text, start, end) of each
+        for name, text in zip(_OPERAND_GROUPS, line.group(*_OPERAND_GROUPS)):
+            if text is None:
+                break
+            operands.append((text, *line.span(name)))
+        last = operands[-1][2] if operands else word_end
+        span = _span(source, word_start, last)
         if meaning.declaration is not None:
             if len(operands) != 1 or plus or guard:
                 return None
-            dst = self._dst(operands[0])
+            dst = self._dst(*operands[0])
             if dst is None:
                 return None
             suffix = meaning.declaration
@@ -160,45 +161,49 @@ class FastLines:
             return None
         dst = None
         if has_dst:
-            dst = self._dst(operands[0])
+            dst = self._dst(*operands[0])
             if dst is None:
                 return None
         srcs = []
         sm1, sm3 = self.sm1, self.sm3
-        for operand in operands[has_dst:]:
-            read = _source(operand.group("op"), sm1, sm3)
+        for text, op_start, op_end in operands[has_dst:]:
+            read = _source(text, sm1, sm3)
             if read is None:
                 return None
             register, swizzle, negate, relative, modifier = read
-            srcs.append(Src(register, swizzle, negate, relative,
-                            Span(source, *operand.span("op")), modifier))
-        assert meaning.opcode is not None  # every word but dcl names an opcode
+            srcs.append(_src(register, swizzle, negate, relative,
+                             _span(source, op_start, op_end), modifier))
         coissue, predicate = False, None
         if plus:
             if not self.ps1:
                 return None
-            coissue, span = True, Span(source, head.start("plus"), last)
+            coissue, span = True, _span(source, line.start("plus"), last)
         elif guard:
             guarded = _predicate(guard, sm3)
             if guarded is None:
                 return None
             predicate = Predicate(guarded[0], guarded[1], guarded[2],
-                                  Span(source, *head.span("guard")))
-            span = Span(source, head.start("open"), last)
-        return Instruction(meaning.opcode, dst, tuple(srcs), meaning.saturate,
-                           meaning.partial, meaning.centroid, span,
-                           Span(source, word_start, word_end), meaning.shift, coissue,
-                           predicate, meaning.comparison)
+                                  Span(source, *line.span("guard")))
+            span = Span(source, line.start("open"), last)
+        return _instruction(meaning, dst, tuple(srcs), span,
+                            _span(source, word_start, word_end), coissue, predicate)
 
-    def _dst(self, operand: re.Match[str]) -> Dst | None:
-        read = _destination(operand.group("op"), self.sm3)
+    def _dst(self, text: str, start: int, end: int) -> Dst | None:
+        read = _destination(text, self.sm3)
         if read is None:
             return None
-        return Dst(read[0], read[1], Span(self.source, *operand.span("op")), read[2])
+        return _dst(read[0], read[1], _span(self.source, start, end), read[2])
 
-    def _definition(self, kind: DefinitionKind, word_start: int, at: int,
-                    end: int) -> Definition | None:
+    def _definition(self, start: int, end: int) -> Definition | None:
+        """A def/defi/defb line (None for any other line _LINE did not take)."""
         code = self.code
+        head = _HEAD.match(code, start, end)
+        if head is None or head.group("plus") or head.group("guard"):
+            return None  # 'def' after '+' or '(p0)' is a NAME to the grammar, not DEF
+        kind = _DEF_KINDS.get(head.group("mnemonic").lower())
+        if kind is None:
+            return None
+        word_start, at = head.start("mnemonic"), head.end()
         target = _OPERAND.match(code, at, end)
         if target is None or code[target.end() - 1] != ",":
             return None
@@ -371,3 +376,83 @@ def _swizzle(letters: str) -> Swizzle | None:
         return Swizzle.parse(letters)
     except ValueError:
         return None
+
+
+# -- building the nodes ---------------------------------------------------------------------
+# A statement line makes a dozen frozen-dataclass nodes, and their generated __init__ sets
+# each field through object.__setattr__: most of a line's reading time.  The four nodes of
+# every instruction are built here field by field into the instance dict instead (what that
+# __init__ leaves behind), as long as their fields are the ones named below and none has a
+# __post_init__ or __slots__ (checked once, here; else the constructors are called).
+_FIELDS = {Span: ("source", "start", "end"),
+           Src: ("register", "swizzle", "negate", "relative", "span", "modifier"),
+           Dst: ("register", "mask", "span", "relative"),
+           Instruction: ("opcode", "dst", "srcs", "saturate", "partial", "centroid", "span",
+                         "opcode_span", "shift", "coissue", "predicate", "comparison")}
+_DIRECT = all(tuple(f.name for f in dataclasses.fields(cls)) == names
+              and not hasattr(cls, "__post_init__") and "__slots__" not in vars(cls)
+              for cls, names in _FIELDS.items())
+_new = object.__new__
+
+
+def _span(source: SourceFile, start: int, end: int) -> Span:
+    if not _DIRECT:
+        return Span(source, start, end)
+    node = _new(Span)
+    fields = node.__dict__
+    fields["source"] = source
+    fields["start"] = start
+    fields["end"] = end
+    return node
+
+
+def _src(register: Register, swizzle: Swizzle, negate: bool, relative: RelativeAddress | None,
+         span: Span, modifier: SourceModifier) -> Src:
+    if not _DIRECT:
+        return Src(register, swizzle, negate, relative, span, modifier)
+    node = _new(Src)
+    fields = node.__dict__
+    fields["register"] = register
+    fields["swizzle"] = swizzle
+    fields["negate"] = negate
+    fields["relative"] = relative
+    fields["span"] = span
+    fields["modifier"] = modifier
+    return node
+
+
+def _dst(register: Register, mask: WriteMask, span: Span,
+         relative: RelativeAddress | None) -> Dst:
+    if not _DIRECT:
+        return Dst(register, mask, span, relative)
+    node = _new(Dst)
+    fields = node.__dict__
+    fields["register"] = register
+    fields["mask"] = mask
+    fields["span"] = span
+    fields["relative"] = relative
+    return node
+
+
+def _instruction(meaning: Mnemonic, dst: Dst | None, srcs: tuple[Src, ...], span: Span,
+                 opcode_span: Span, coissue: bool, predicate: Predicate | None) -> Instruction:
+    assert meaning.opcode is not None  # every word but dcl names an opcode
+    if not _DIRECT:
+        return Instruction(meaning.opcode, dst, srcs, meaning.saturate, meaning.partial,
+                           meaning.centroid, span, opcode_span, meaning.shift, coissue,
+                           predicate, meaning.comparison)
+    node = _new(Instruction)
+    fields = node.__dict__
+    fields["opcode"] = meaning.opcode
+    fields["dst"] = dst
+    fields["srcs"] = srcs
+    fields["saturate"] = meaning.saturate
+    fields["partial"] = meaning.partial
+    fields["centroid"] = meaning.centroid
+    fields["span"] = span
+    fields["opcode_span"] = opcode_span
+    fields["shift"] = meaning.shift
+    fields["coissue"] = coissue
+    fields["predicate"] = predicate
+    fields["comparison"] = meaning.comparison
+    return node

@@ -275,3 +275,23 @@ def test_a_fast_line_has_every_span():
     assert [text[s.span.start:s.span.end] for s in ins.srcs] == ["-c[a0.x + 2].x", "r2_abs"]
     assert ins.srcs[0].register.index == 2 and ins.srcs[1].modifier.value == "abs"
     assert Profile(program.profile) is Profile.VS_3_0
+
+
+def test_nodes_built_field_by_field_are_the_constructors_nodes(monkeypatch):
+    """fast_lines fills the instance dicts of Span/Src/Dst/Instruction itself (their frozen
+    __init__ is most of a line's cost): the nodes must be the ones the constructors make,
+    field for field, and the plain constructors must take over when the check fails."""
+    assert fast_lines._DIRECT  # the fields named there are the dataclasses' own
+    text = SHADERS["hologram.psh"]
+    direct = outcome(text, fast=True)
+    monkeypatch.setattr(fast_lines, "_DIRECT", False)
+    assert outcome(text, fast=True) == direct == outcome(text, fast=False)
+    line = "vs_3_0\n(!p0.x) add_sat r1.xy, -c[a0.x + 2].x, r2_abs\n"
+    program = parse_program(SourceFile("<t>", line))
+    monkeypatch.setattr(fast_lines, "_DIRECT", True)
+    again = parse_program(SourceFile("<t>", line))
+    (ins,), (built,) = program.statements, again.statements
+    for node, other in [(ins, built), (ins.dst, built.dst), (ins.srcs[0], built.srcs[0]),
+                        (ins.span, built.span)]:
+        assert type(node) is type(other) and vars(node).keys() == vars(other).keys()
+        assert located(node) == located(other) and node == other and hash(node) == hash(other)
