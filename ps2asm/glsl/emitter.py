@@ -391,10 +391,10 @@ class Emitter:
             if position in snapshots:
                 self.read_aliases = {reg: f"pair{position - 1}_{self.register_variable(reg)}"
                                      for reg in snapshots[position]}
-            if op in (Opcode.CALL, Opcode.CALLNZ):
+            if op in _CALLS:
                 self._inline_call(ins, line, out)
                 continue
-            if op in (Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
+            if op in _BLOCK_CLOSERS:
                 self.indent -= 1
             self._span = ins.span
             ctx = InstructionContext(self, ins)
@@ -406,7 +406,7 @@ class Emitter:
             comment = f"  // asm line {line}: {format_instruction(ins)}"
             for ln in lines:
                 out.append(("    " * self.indent + ln + comment, line, ins.span))
-            if op in (Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.REP, Opcode.LOOP):
+            if op in _BLOCK_OPENERS:
                 self.indent += 1
 
     def _inline_call(self, ins: Instruction, line: int, out: list) -> None:
@@ -440,6 +440,10 @@ class Emitter:
 # flow statements open or close GLSL blocks themselves: never wrap them in { }
 RULES_WITHOUT_BLOCK = frozenset({Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.ENDIF, Opcode.REP,
                                  Opcode.ENDREP, Opcode.LOOP, Opcode.ENDLOOP})
+# the instruction words _body tests for every instruction (frozensets: no enum lookups)
+_CALLS = frozenset({Opcode.CALL, Opcode.CALLNZ})
+_BLOCK_CLOSERS = frozenset({Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP})
+_BLOCK_OPENERS = frozenset({Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.REP, Opcode.LOOP})
 _COMPARE = {Comparison.GT: ">", Comparison.EQ: "==", Comparison.GE: ">=", Comparison.LT: "<",
             Comparison.NE: "!=", Comparison.LE: "<="}
 

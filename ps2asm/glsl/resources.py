@@ -15,7 +15,7 @@ from ..ir import (
     Program,
     Register,
     RegisterFiles,
-    Role,
+    Roles,
     SamplerType,
     Usage,
     swizzled_reads,
@@ -80,26 +80,26 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
         roles = info.roles_in(profile)
         for i, (src, role) in enumerate(zip(ins.srcs, roles)):
             reg = src.register
-            if role is Role.SAMPLER:
+            if role is Roles.SAMPLER:
                 res.samplers[reg.index] = sampler_types.get(reg.index, SamplerType.TWO_D)
                 continue
-            if role in (Role.LABEL, Role.SINCOS_CONST, Role.SCRATCH):
+            if role in _UNREAD_ROLES:
                 continue  # sincos constants and sgn scratch registers are never read
-            if role is Role.LOOP:
+            if role is Roles.LOOP:
                 res.uses_aL = True
                 continue
             if src.relative is not None:
                 _note_address(res, src.relative.register)
                 if reg.file is R.INPUT:
                     res.relative_inputs = True
-            rows = info.matrix_rows if role is Role.MATRIX else 1
+            rows = info.matrix_rows if role is Roles.MATRIX else 1
             coord_count = 2
-            if role is Role.COORD and len(ins.srcs) > 1:  # ps_1_4 texld has no sampler
+            if role is Roles.COORD and len(ins.srcs) > 1:  # ps_1_4 texld has no sampler
                 coord_count = sampler_types.get(ins.srcs[1].register.index,
                                                 SamplerType.TWO_D).coordinate_count
             comps = set(swizzled_reads(ins.opcode, i, mask_bits, src.swizzle.components,
                                        coord_count))
-            if role in (Role.MATRIX, Role.COORD, Role.KILL, Role.VALUE, Role.SCALAR) and not comps:
+            if role in _VALUE_ROLES and not comps:
                 comps = {0, 1, 2, 3}
             for k in range(rows):
                 _note_read(res, reg if k == 0 else Register(reg.file, reg.index + k),
@@ -110,6 +110,9 @@ def scan(program: Program, sampler_types: dict[int, SamplerType]) -> Resources:
 # instructions whose value depends on the neighbours in the 2x2 quad: GLSL needs dFdx/dFdy or
 # an implicit-LOD lookup in a fragment shader for them (ES 1.00 has neither without extensions)
 DERIVATIVE_OPCODES = frozenset({Opcode.DSX, Opcode.DSY})
+# sincos constants and sgn scratch registers are never read; labels are no registers
+_UNREAD_ROLES = frozenset({Roles.LABEL, Roles.SINCOS_CONST, Roles.SCRATCH})
+_VALUE_ROLES = frozenset({Roles.MATRIX, Roles.COORD, Roles.KILL, Roles.VALUE, Roles.SCALAR})
 
 
 def _note_address(res: Resources, reg: Register) -> None:

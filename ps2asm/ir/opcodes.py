@@ -135,6 +135,27 @@ class Role(StrEnum):
     PREDICATE = "predicate"  # p0 with a replicate swizzle, or !p0 (breakp)
 
 
+class Roles:
+    """``Role``'s members as plain class attributes, for code that tests an operand's role
+    per operand (as ``nodes.RegisterFiles``: on Python 3.11 ``Role.MATRIX`` passes through
+    ``EnumType.__getattr__``'s lookup hook)."""
+
+    VALUE = Role.VALUE
+    SCALAR = Role.SCALAR
+    COORD = Role.COORD
+    SAMPLER = Role.SAMPLER
+    MATRIX = Role.MATRIX
+    SINCOS_CONST = Role.SINCOS_CONST
+    SCRATCH = Role.SCRATCH
+    BOOL = Role.BOOL
+    INT = Role.INT
+    LABEL = Role.LABEL
+    LOOP = Role.LOOP
+    KILL = Role.KILL
+    TEXTURE = Role.TEXTURE
+    PREDICATE = Role.PREDICATE
+
+
 class Result(StrEnum):
     """How the result relates to the destination mask."""
 

@@ -44,7 +44,7 @@ from ..ir import (
     Program,
     Register,
     RegisterFiles,
-    Role,
+    Roles,
 )
 from ..ir.profiles import SM3_2X, Caps2x, require
 from .dataflow import DataFlow
@@ -136,7 +136,7 @@ def _info(program, ctx, steps, definitions, masks, arithmetic, texture, depth, w
             temps.add(ins.dst.register.index)
         for src, role in zip(ins.srcs, ins.info.roles):
             reg = src.register
-            rows = ins.info.matrix_rows if role is Role.MATRIX else 1
+            rows = ins.info.matrix_rows if role is Roles.MATRIX else 1
             indices = range(reg.index, reg.index + rows)
             if reg.file is R.TEMP:
                 temps.update(indices)

@@ -22,15 +22,16 @@ from ..ir import (
     Opcode,
     Register,
     RegisterFiles,
-    Role,
+    Roles,
     undefined_after,
 )
 from .flow import Block, Routine, Step, Structure
 from .operands import Context, comps_text, operand_span, source_components
 
 R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
-_READ_ROLES = frozenset({Role.VALUE, Role.SCALAR, Role.COORD, Role.MATRIX, Role.KILL})
+_READ_ROLES = frozenset({Roles.VALUE, Roles.SCALAR, Roles.COORD, Roles.MATRIX, Roles.KILL})
 State = frozenset  # of (Register, component)
+_CALLS = frozenset({Opcode.CALL, Opcode.CALLNZ})
 
 
 class Summary:
@@ -143,7 +144,7 @@ class DataFlow:
     def _call_summary(self, node: Step) -> Summary:
         """A step of main: a forward ``call`` does what its routine does."""
         ins = node.ins
-        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and ins.srcs:
+        if ins.opcode in _CALLS and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > node.position:
                 assert target.label is not None  # only main has no label
@@ -215,7 +216,7 @@ class DataFlow:
     def _step(self, step: Step, state: State, in_loop: bool, routine) -> State:
         ins, pos = step.ins, step.position
         self._check_reads(ins, pos, state, in_loop, routine)
-        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and routine is None and ins.srcs:
+        if ins.opcode in _CALLS and routine is None and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > pos:
                 assert target.label is not None  # only main has no label
@@ -244,7 +245,7 @@ class DataFlow:
             if role not in _READ_ROLES or src.register.file is not R.TEMP:
                 continue
             comps = source_components(ins, i, coord)
-            rows = info.matrix_rows if role is Role.MATRIX else 1
+            rows = info.matrix_rows if role is Roles.MATRIX else 1
             for k in range(rows):
                 reg = src.register if k == 0 else Register(R.TEMP, src.register.index + k)
                 missing = [c for c in comps if (reg, c) not in state]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFiles, Role
+from ..ir import TEXTURE_LOOKUPS, Instruction, Kind, Profile, RegisterFiles, Roles
 from .operands import op_span, operand_span
 from .rules import Reporter
 
@@ -67,8 +67,8 @@ def dependent_read_depth(steps: Iterable[tuple[int, Instruction]], rep: Reporter
             continue
         value = 0
         for src, role in zip(ins.srcs, ins.info.roles):
-            if src.register.file is R.TEMP and role is not Role.SCRATCH:
-                rows = ins.info.matrix_rows if role is Role.MATRIX else 1
+            if src.register.file is R.TEMP and role is not Roles.SCRATCH:
+                rows = ins.info.matrix_rows if role is Roles.MATRIX else 1
                 for k in range(rows):
                     value = max(value, level.get(src.register.index + k, 0))
         _write(level, written, dst, value)

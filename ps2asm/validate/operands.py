@@ -29,6 +29,7 @@ from ..ir import (
     RegisterFiles,
     Result,
     Role,
+    Roles,
     SamplerType,
     Src,
     WriteMask,
@@ -39,10 +40,12 @@ from . import registers as regs
 from .rules import Reporter
 
 R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
-_NO_SWIZZLE = frozenset({Role.COORD, Role.SAMPLER, Role.MATRIX, Role.SINCOS_CONST, Role.SCRATCH,
-                         Role.BOOL, Role.INT, Role.LABEL, Role.LOOP, Role.KILL})
-_NEGATABLE = frozenset({Role.VALUE, Role.SCALAR, Role.BOOL})
-_VALUE_READS = frozenset({Role.VALUE, Role.SCALAR, Role.COORD, Role.MATRIX, Role.KILL})
+_NO_SWIZZLE = frozenset({Roles.COORD, Roles.SAMPLER, Roles.MATRIX, Roles.SINCOS_CONST,
+                         Roles.SCRATCH, Roles.BOOL, Roles.INT, Roles.LABEL, Roles.LOOP,
+                         Roles.KILL})
+_MOVA = Opcode.MOVA  # asked of every destination (a module constant: no enum lookup hook)
+_NEGATABLE = frozenset({Roles.VALUE, Roles.SCALAR, Roles.BOOL})
+_VALUE_READS = frozenset({Roles.VALUE, Roles.SCALAR, Roles.COORD, Roles.MATRIX, Roles.KILL})
 
 
 @dataclass
@@ -78,7 +81,7 @@ def source_components(ins: Instruction, index: int, coord_count: int = 2) -> tup
 def is_scalar_op(ins: Instruction) -> bool:
     info = ins.info
     return info.result is Result.REPLICATE and bool(info.roles) and \
-        all(r is Role.SCALAR for r in info.roles)
+        all(r is Roles.SCALAR for r in info.roles)
 
 
 def comps_text(comps: Iterable[int]) -> str:
@@ -163,9 +166,9 @@ def _check_destination(ins: Instruction, pos: int, ctx: Context) -> None:
         rep.report("register-type", f"{reg} is {kind}", span, ins, pos)
         return
     _check_register(reg, span, ins, pos, ctx)
-    if ins.opcode is Opcode.MOVA and reg.file is not R.ADDR:
+    if ins.opcode is _MOVA and reg.file is not R.ADDR:
         rep.report("register-type", f"mova writes a0, not {reg}", span, ins, pos)
-    elif reg.file is R.ADDR and ins.opcode is not Opcode.MOVA:
+    elif reg.file is R.ADDR and ins.opcode is not _MOVA:
         rep.report("address-write", f"a0 is written by mova in vs_2_0, not by '{ins.opcode}'",
                    span, ins, pos)
     if info.dst_temp_only and reg.file is not R.TEMP:
@@ -225,7 +228,7 @@ def _check_source(ins: Instruction, i: int, role: Role, pos: int, ctx: Context) 
     if reg.file not in allowed:
         rep.report("register-type", _type_message(reg, role, profile, allowed), span, ins, pos)
         return
-    _check_register(reg, span, ins, pos, ctx, rows=info.matrix_rows if role is Role.MATRIX else 1)
+    _check_register(reg, span, ins, pos, ctx, rows=info.matrix_rows if role is Roles.MATRIX else 1)
     if src.relative is not None:
         _check_relative(ins, i, role, pos, ctx)
     if src.negate and role not in _NEGATABLE:
@@ -236,7 +239,7 @@ def _check_source(ins: Instruction, i: int, role: Role, pos: int, ctx: Context) 
         if not src.swizzle.is_identity:
             rep.report("no-swizzle", f"the {_role_name(role, ins)} takes no swizzle",
                        span, ins, pos)
-    elif role is Role.SCALAR and not src.swizzle.is_replicate:
+    elif role is Roles.SCALAR and not src.swizzle.is_replicate:
         rep.report("replicate-swizzle", f"'{ins.opcode}' needs a replicate swizzle (.x, .y, .z "
                    f"or .w) on {reg}", span, ins, pos)
     elif profile.is_pixel and src.swizzle.components not in regs.PS_SWIZZLES:
@@ -250,7 +253,7 @@ def _check_source(ins: Instruction, i: int, role: Role, pos: int, ctx: Context) 
             comps = source_components(ins, i, ctx.coord_count(ins))
             missing = [c for c in comps if c not in dcl.dst.mask]
             if missing:
-                rule = "texture-coordinate-count" if role is Role.COORD else "input-component"
+                rule = "texture-coordinate-count" if role is Roles.COORD else "input-component"
                 rep.report(rule, f"{reg}.{comps_text(missing)} is read but {reg} is declared "
                            f"as {reg}{dcl.dst.mask}", span, ins, pos)
 
@@ -259,7 +262,7 @@ def _type_message(reg: Register, role: Role, profile: Profile, allowed) -> str:
     names = ", ".join(sorted(f"{f.value}{'#' if f.numbered else ''}" for f in allowed))
     if reg.file.is_output:
         return f"{reg} is an output and cannot be read"
-    if reg.file in (R.CONST_INT, R.CONST_BOOL) and role not in (Role.INT, Role.BOOL):
+    if reg.file in (R.CONST_INT, R.CONST_BOOL) and role not in (Roles.INT, Roles.BOOL):
         return f"{reg} can only be used by flow-control instructions"
     if regs.count(profile, reg.file) == 0:
         return f"{profile} has no {reg.file.value}{'#' if reg.file.numbered else ''} registers"
@@ -267,9 +270,9 @@ def _type_message(reg: Register, role: Role, profile: Profile, allowed) -> str:
 
 
 def _role_name(role: Role, ins: Instruction) -> str:
-    return {Role.COORD: "texture coordinate", Role.SAMPLER: "sampler",
-            Role.MATRIX: "matrix operand", Role.SINCOS_CONST: "sincos constant",
-            Role.SCRATCH: "scratch register", Role.KILL: "texkill operand"}.get(
+    return {Roles.COORD: "texture coordinate", Roles.SAMPLER: "sampler",
+            Roles.MATRIX: "matrix operand", Roles.SINCOS_CONST: "sincos constant",
+            Roles.SCRATCH: "scratch register", Roles.KILL: "texkill operand"}.get(
         role, f"{role.value} operand of '{ins.opcode}'")
 
 
@@ -282,7 +285,7 @@ def _check_relative(ins: Instruction, i: int, role: Role, pos: int, ctx: Context
     elif src.register.file is not R.CONST:
         rep.report("relative-addressing", f"only c# can be relatively addressed in vs_2_0, "
                    f"not {src.register.file.value}#", span, ins, pos)
-    elif role not in (Role.VALUE, Role.SCALAR, Role.MATRIX):
+    elif role not in (Roles.VALUE, Roles.SCALAR, Roles.MATRIX):
         rep.report("relative-addressing", f"the {_role_name(role, ins)} cannot be relatively "
                    f"addressed", span, ins, pos)
     elif rel.register.file is R.ADDR:
@@ -347,7 +350,7 @@ def _check_special(ins: Instruction, pos: int, ctx: Context) -> None:
         check(ins, pos, ctx)
     for j in info.dst_not_src:
         src = ins.srcs[j]
-        rows = info.matrix_rows if info.roles[j] is Role.MATRIX else 1
+        rows = info.matrix_rows if info.roles[j] is Roles.MATRIX else 1
         aliased = {Register(src.register.file, src.register.index + k) for k in range(rows)}
         # the table gives dst_not_src only to instructions with a destination
         assert ins.dst is not None

@@ -30,6 +30,7 @@ from ps2asm.ir import (
     RegisterFile,
     RegisterFiles,
     Role,
+    Roles,
     Trait,
     undefined_after,
 )
@@ -242,10 +243,10 @@ def test_exact_results_need_no_rounding(op, profile):
         assert ok.all(), (op, c)
 
 
-def test_register_files_lists_every_member_itself():
-    # ir.RegisterFiles is RegisterFile's members as plain attributes (hot loops read them):
-    # every member, the very same objects, nothing else
-    listed = {name: value for name, value in vars(RegisterFiles).items()
-              if not name.startswith("_")}
-    assert listed.keys() == RegisterFile.__members__.keys()
-    assert all(listed[name] is member for name, member in RegisterFile.__members__.items())
+@pytest.mark.parametrize("plain,enum", [(RegisterFiles, RegisterFile), (Roles, Role)])
+def test_plain_member_tables_list_every_member_itself(plain, enum):
+    # ir.RegisterFiles and ir.Roles are the enums' members as plain attributes (hot loops
+    # read them): every member, the very same objects, nothing else
+    listed = {name: value for name, value in vars(plain).items() if not name.startswith("_")}
+    assert listed.keys() == enum.__members__.keys()
+    assert all(listed[name] is member for name, member in enum.__members__.items())
