@@ -601,6 +601,8 @@ def undefined_after(ins: Any) -> tuple[tuple[Any, int], ...]:
     ``ins`` is an ``Instruction`` and the registers ``Register``s (``nodes`` imports this
     module, so they are not named here)."""
     info = INSTRUCTIONS[ins.opcode]
+    if not info.clobbers_srcs and not info.undefined_dst:
+        return ()  # nearly every instruction (the validator asks for each)
     out = [(ins.srcs[i].register, c) for i in info.clobbers_srcs if i < len(ins.srcs)
            for c in range(4)]
     if ins.dst is not None:

@@ -233,15 +233,15 @@ class DataFlow:
         info = ins.info
         coord = self.ctx.coord_count(ins) if ins.opcode in TEXTURE_LOOKUPS else 2
         for i, (src, role) in enumerate(zip(ins.srcs, info.roles)):
-            span = operand_span(src, ins)
             rel = src.relative
             if rel is not None and rel.register.file is R.ADDR:
                 comp = rel.component
                 if (Register(R.ADDR, 0), comp) not in state:
                     rep.report("uninitialized-address", f"a0.{'xyzw'[comp]} is used as an index "
-                               f"before mova writes it", span, ins, pos)
+                               f"before mova writes it", operand_span(src, ins), ins, pos)
             elif rel is not None and rel.register.file is R.LOOP and not in_loop:
-                rep.report("loop-counter-scope", _scope_message(routine), span, ins, pos)
+                rep.report("loop-counter-scope", _scope_message(routine),
+                           operand_span(src, ins), ins, pos)
             if role not in _READ_ROLES or src.register.file is not R.TEMP:
                 continue
             comps = source_components(ins, i, coord)
@@ -251,7 +251,7 @@ class DataFlow:
                 missing = [c for c in comps if (reg, c) not in state]
                 if missing:
                     rep.report("uninitialized-temp", f"{reg}.{comps_text(missing)} is read "
-                               f"before it is written", span, ins, pos)
+                               f"before it is written", operand_span(src, ins), ins, pos)
 
 
 def _scope_message(routine) -> str:

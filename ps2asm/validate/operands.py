@@ -142,6 +142,8 @@ def _check_modifiers(ins: Instruction, pos: int, ctx: Context) -> None:
 def _check_register(reg: Register, span, ins, pos, ctx: Context, rows: int = 1) -> None:
     rep, profile = ctx.reporter, ctx.profile
     n = regs.count(profile, reg.file)
+    if reg.file is not R.LABEL and 0 <= reg.index and reg.index + rows <= n:
+        return  # in range: what nearly every operand is
     if reg.file is R.LABEL:
         limit = regs.NATIVE_LABEL_COUNT
         if not 0 <= reg.index < limit:
@@ -301,6 +303,8 @@ def _check_relative(ins: Instruction, i: int, role: Role, pos: int, ctx: Context
 
 
 def _check_read_ports(ins: Instruction, pos: int, ctx: Context) -> None:
+    if len(ins.srcs) < 2:
+        return  # one register read: every file has a port for it
     seen: dict[RegisterFile, list] = {}
     for src, role in zip(ins.srcs, ins.info.roles):
         if role in regs.NON_READ_ROLES:
