@@ -23,6 +23,8 @@ from .nodes import (
     SourceModifier,
     Src,
     Statement,
+    Swizzle,
+    WriteMask,
     format_float32,
 )
 from .opcodes import COMPARISON_STEMS
@@ -34,24 +36,44 @@ _COMPLEMENT, _NO_MODIFIER = SourceModifier.COMPLEMENT, SourceModifier.NONE
 
 def format_src(src: Src) -> str:
     reg = src.register
+    file = reg.file
     if src.relative is not None:
-        base = f"{reg.file.value}{reg.index}[{src.relative.text()}]"
-    else:
-        base = str(reg)
-    if src.modifier is _COMPLEMENT:
-        return f"1 - {base}{src.swizzle}"
-    if src.modifier is not _NO_MODIFIER:
-        base += f"_{src.modifier.value}"
+        base = f"{file:s}{reg.index}[{src.relative.text()}]"
+    else:  # str(reg), without its method calls (the GLSL back end prints every instruction)
+        base = str.__str__(file) if file in _UNNUMBERED else f"{file:s}{reg.index}"
+    modifier = src.modifier
+    if modifier is _COMPLEMENT:
+        return f"1 - {base}{_swizzle_suffix(src.swizzle)}"
+    if modifier is not _NO_MODIFIER:
+        base += f"_{modifier:s}"
     if src.negate:
-        base = ("!" if reg.file in _NOT_SIGN else "-") + base
-    return f"{base}{src.swizzle}"
+        base = ("!" if file in _NOT_SIGN else "-") + base
+    return base + _swizzle_suffix(src.swizzle)
 
 
 def format_dst(dst: Dst) -> str:
+    reg = dst.register
+    file = reg.file
+    mask = dst.mask
+    suffix = _MASK_SUFFIX[mask.bits] if 0 <= mask.bits < 16 else str(mask)
     if dst.relative is not None:
-        reg = dst.register
-        return f"{reg.file.value}{reg.index}[{dst.relative.text()}]{dst.mask}"
-    return f"{dst.register}{dst.mask}"
+        return f"{file:s}{reg.index}[{dst.relative.text()}]{suffix}"
+    if file in _UNNUMBERED:
+        return str.__str__(file) + suffix
+    return f"{file:s}{reg.index}{suffix}"
+
+
+def _swizzle_suffix(swizzle: Swizzle) -> str:
+    """``str(swizzle)`` (``.xy``, or '' for the identity), kept per pattern."""
+    suffix = _SWIZZLE_SUFFIX.get(swizzle.components)
+    if suffix is None:
+        suffix = _SWIZZLE_SUFFIX[swizzle.components] = str(swizzle)
+    return suffix
+
+
+_UNNUMBERED = frozenset(f for f in RegisterFile if not f.numbered)
+_MASK_SUFFIX = tuple(str(WriteMask(bits)) for bits in range(16))
+_SWIZZLE_SUFFIX: dict[tuple[int, ...], str] = {}
 
 
 def format_predicate(pred: Predicate) -> str:
