@@ -351,12 +351,12 @@ class _Reader:
                 "encoding"))
         profile, statements, first, last = None, [], None, None
         slot_instructions = lines_read = 0
-        cap = MAX_SLOT_INSTRUCTIONS
+        cap, statements_cap = MAX_SLOT_INSTRUCTIONS, statement_cap(None)
         for start, end, fast in self._statement_ranges():
-            line = self.code[start:end]
             if first is None:
+                line = self.code[start:end]
                 first = start + len(line) - len(line.lstrip())
-            if profile is None and not line.lstrip().startswith("#"):
+            if profile is None and not self.code[start:end].lstrip().startswith("#"):
                 self.version_read = True
                 profile, last = self._version(start, end)
                 version_end = last
@@ -366,13 +366,14 @@ class _Reader:
                 if self.use_fast:
                     self.fast = FastLines(source, self.code, self.builder.profile)
                 cap = slot_instruction_cap(Profile(profile))
+                statements_cap = statement_cap(self.builder.profile)
                 continue
             if self.syntax_errors >= MAX_SYNTAX_ERRORS:
                 break
             lines_read += 1
-            if lines_read > statement_cap(self.builder.profile):
+            if lines_read > statements_cap:
                 self.problems.append(Diagnostic(
-                    f"more than {statement_cap(self.builder.profile)} statements: far more "
+                    f"more than {statements_cap} statements: far more "
                     f"than any {profile} program holds; the rest of the file is not read",
                     Span(source, start, end), "size-limit"))
                 break
