@@ -113,6 +113,7 @@ class RawGL:
                 raise GlUnavailable(f"the GL entry point {name} is missing")
             return ctypes.CFUNCTYPE(None, *args)(ptr)
 
+        self.active_texture = fn("glActiveTexture", u)
         self.bind_texture = fn("glBindTexture", u, u)
         self.tex_parameteri = fn("glTexParameteri", u, u, i)
         self.tex_parameterf = fn("glTexParameterf", u, u, f)
@@ -135,6 +136,14 @@ class RawGL:
         self.bind_framebuffer(0x8D40, fbo.glo)
         self.framebuffer_texture_2d(0x8D40, 0x8D00, self.TEXTURE_2D, name.value, 0)
         return name.value
+
+    def empty_unit(self, unit: int) -> None:
+        """Unbind every texture target this project samples (2D, cube, 3D) from ``unit``: a
+        unit keeps one binding per target from draw to draw, and a sampler reads its own
+        target's, whatever was bound to the others."""
+        self.active_texture(0x84C0 + unit)  # GL_TEXTURE0 + unit
+        for target in (self.TEXTURE_2D, self.TEXTURE_CUBE_MAP, self.TEXTURE_3D):
+            self.bind_texture(target, 0)
 
     def delete_texture(self, name: int) -> None:
         self.delete_textures(1, ctypes.byref(ctypes.c_uint(name)))

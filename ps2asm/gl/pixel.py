@@ -129,25 +129,36 @@ class _Target:
 
 
 # Framebuffers, input textures and triangle VAOs are kept between runs (a run of the same
-# size then only uploads and reads); the oldest goes when a pool is full.
+# size then only uploads and reads).  A full pool lets go of the least recently used entry
+# that the band being drawn does not use: letting go of one the band has already bound
+# (its earlier lane inputs, say) would leave that texture unit empty for the draw.
 _targets: dict[tuple[int, ...], _Target] = {}
 _inputs: dict[tuple[int, ...], GLObject] = {}
 _vaos: dict[int, tuple[GLObject, GLObject]] = {}  # GL program name -> (program, its VAO)
 _corners: list[GLObject] = []
 
 
-def _pooled(pool: dict[Any, Any], key: Any, make: Any) -> Any:
+def _pooled(pool: dict[Any, Any], key: Any, make: Any, in_use: set[Any]) -> tuple[Any, bool]:
+    """(the pool's item for ``key``, whether the pool keeps it).  ``in_use``: the keys this
+    band has taken so far (``key`` joins them); none of them is let go.  An item the pool
+    does not keep (too big, or every kept one in use) is the caller's to release."""
     if key[0] * key[1] > POOL_MAX_PIXELS:
-        return make()  # too big to keep: made for this run, released after it
-    item = pool.get(key)
+        return make(), False
+    item = pool.pop(key, None)  # re-inserted below: the most recently used goes last
     if item is None:
         if len(pool) >= _POOL_SIZE:
-            pool.pop(next(iter(pool))).release()
-        item = pool[key] = make()
-    return item
+            spare = next((k for k in pool if k not in in_use), None)
+            if spare is None:  # more inputs in one draw than the pool holds
+                return make(), False
+            pool.pop(spare).release()
+        item = make()
+    pool[key] = item
+    in_use.add(key)
+    return item, True
 
 
-def _target(width: int, rows: int, attachments: int, depth: bool) -> _Target:
+def _target(width: int, rows: int, attachments: int, depth: bool,
+            in_use: set[Any]) -> tuple[_Target, bool]:
     def make() -> _Target:
         ctx = context()
         colour = [ctx.texture((width, rows), 4, dtype="f4") for _ in range(attachments)]
@@ -157,15 +168,15 @@ def _target(width: int, rows: int, attachments: int, depth: bool) -> _Target:
         fbo = ctx.framebuffer(colour, depth_attachment=placeholder)
         depth_name = raw_gl().float_depth_texture(fbo, (width, rows))
         return _Target(fbo, colour + [placeholder], depth_name)
-    return _pooled(_targets, (width, rows, attachments, depth), make)  # type: ignore[no-any-return]
+    return _pooled(_targets, (width, rows, attachments, depth), make, in_use)
 
 
-def _input_texture(width: int, rows: int, slot: int) -> GLObject:
+def _input_texture(width: int, rows: int, slot: int, in_use: set[Any]) -> tuple[GLObject, bool]:
     def make() -> GLObject:
         tex = context().texture((width, rows), 4, dtype="f4")
         tex.filter = (moderngl_module().NEAREST, moderngl_module().NEAREST)
         return tex
-    return _pooled(_inputs, (width, rows, slot), make)
+    return _pooled(_inputs, (width, rows, slot), make, in_use)
 
 
 def _vao(prog: GLObject) -> GLObject:
@@ -228,14 +239,17 @@ def run_pixel(source: str, bindings: Bindings, inputs: dict[str, np.ndarray],
         ctx.front_face = "cw" if back else "ccw"
         for top in range(0, image.rows, MAX_ROWS):
             rows = min(MAX_ROWS, image.rows - top)
-            target = _target(image.width, rows, attachments + writes_depth, depth)
-            if image.width * rows > POOL_MAX_PIXELS:  # not kept: goes after this band
+            band_targets: set[Any] = set()
+            band_inputs: set[Any] = set()
+            target, kept = _target(image.width, rows, attachments + writes_depth, depth,
+                                   band_targets)
+            if not kept:  # goes after this run
                 keep.append(target)
             for slot, (reg, sampler) in enumerate(sorted(texel.samplers.items())):
                 if sampler not in prog:
                     continue
-                tex = _input_texture(image.width, rows, slot)
-                if image.width * rows > POOL_MAX_PIXELS:
+                tex, kept = _input_texture(image.width, rows, slot, band_inputs)
+                if not kept:
                     keep.append(tex)
                 tex.write(lane_images[reg][top:top + rows].data)
                 tex.use(location=INPUT_UNIT + slot)

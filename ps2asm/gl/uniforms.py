@@ -14,7 +14,7 @@ import numpy as np
 
 from ..diagnostics import UsageError
 from ..glsl.sm1 import bump_matrix_uniform, luminance_uniform, projected_uniform
-from .context import GLObject
+from .context import GLObject, raw_gl
 from .interface import Bindings
 
 _KEY = re.compile(r"^([cib])(\d+)$")
@@ -131,18 +131,24 @@ def bind_samplers(prog: GLObject, bindings: Bindings, textures: Mapping[str, Any
     for key in textures:
         if not re.fullmatch(r"s\d+", str(key)):
             raise UsageError("textures", f"{key!r} is not a sampler register (s0..s15)")
-    made = []
+    made, units = [], []
     for unit, (index, var) in enumerate(sorted(bindings.samplers.items())):
         if var.name not in prog:
             continue
         prog[var.name].value = unit
+        units.append(unit)
         tex = textures.get(f"s{index}")
         if tex is None:
-            # An unbound unit reads (0, 0, 0, 1) on llvmpipe, like D3D9 with no texture set.
+            # An empty unit reads (0, 0, 0, 1) on llvmpipe, like D3D9 with no texture set.
             continue
         got = make_texture(tex, f"textures['s{index}']")
         made.append((unit, got) if isinstance(got, tuple) else (unit, (got, True)))
     # Bind only after all are made: making one binds it to unit 0 to set its parameters.
+    # Each unit is emptied first: a unit keeps what an earlier run bound to it (on each of
+    # its targets), which an unbound sampler, or one of another kind, would read.
+    gl = raw_gl()
+    for unit in units:
+        gl.empty_unit(unit)
     for unit, (gl_tex, _) in made:
         gl_tex.use(location=unit)
     bind_stage_state(prog, textures, bindings.block)
