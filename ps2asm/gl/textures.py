@@ -159,10 +159,14 @@ def apply_state(tex: GLObject, target: int, state: Any, level_count: int) -> Non
     gl.tex_parameterf(target, gl.TEXTURE_LOD_BIAS, float(getattr(state, "mip_lod_bias", 0) or 0))
     top = min(int(getattr(state, "max_mip_level", 0) or 0), level_count - 1)
     gl.tex_parameteri(target, gl.TEXTURE_MAX_LEVEL, max(0, level_count - 1))
+    # Both are set every time: a kept texture whose state changes keeps whatever of the
+    # earlier state is not written again.
     if mip == "none":  # no mip filter: D3D reads level MAXMIPLEVEL, GL its base level
         gl.tex_parameteri(target, gl.TEXTURE_BASE_LEVEL, top)
+        gl.tex_parameterf(target, gl.TEXTURE_MIN_LOD, -1000.0)  # GL's default
     else:  # D3DSAMP_MAXMIPLEVEL clamps the LOD from below, measured from level 0
-        gl.tex_parameterf(target, 0x813A, float(top))  # GL_TEXTURE_MIN_LOD
+        gl.tex_parameteri(target, gl.TEXTURE_BASE_LEVEL, 0)
+        gl.tex_parameterf(target, gl.TEXTURE_MIN_LOD, float(top))
 
 
 def _border(value: int | Sequence[float]) -> tuple[float, float, float, float]:

@@ -129,3 +129,26 @@ def test_a_sampler_reads_only_its_own_kind_of_texture(gl_renderer):
     np.testing.assert_array_equal(first, np.full((2, 2, 4), 0.25, np.float32))
     second = run_glsl(SAMPLE_CUBE, {"t0": t0}, textures={"s0": flat})["oC0"]
     np.testing.assert_array_equal(second, np.broadcast_to(UNBOUND, (2, 2, 4)))
+
+
+def test_a_kept_texture_whose_state_changes_keeps_nothing_of_the_old_state(gl_renderer):
+    # A ps2asm Texture is uploaded once and its GL texture kept; replacing its state
+    # re-applies the state.  With no mip filter D3D reads level MAXMIPLEVEL (GL's base
+    # level); with one, MAXMIPLEVEL clamps the LOD from below.  The base level used to stay
+    # at 1 when the state went from "no mip filter, level 1" to "point mips, level 0", so
+    # the magnified lookup read level 1 instead of level 0.
+    from ps2asm.interp.textures import SamplerState
+    levels = [np.full((8 >> k, 8 >> k, 4), v, np.float32) for k, v in enumerate((0.1, 0.5, 0.9))]
+    tex = Texture(levels[0], format="rgba32f", mipmaps=levels[1:],
+                  state=SamplerState(mip_filter="none", max_mip_level=1))
+    # lanes 1/64 apart in u and v: far below one texel of level 0, so the LOD is < 0
+    y, x = np.mgrid[0:2, 0:2].astype(np.float32) / 64
+    t0 = np.stack([x + 0.3, y + 0.3, np.zeros_like(x), np.ones_like(x)], -1)
+    for state, level in ((SamplerState(mip_filter="none", max_mip_level=1), 1),
+                         (SamplerState(mip_filter="point", max_mip_level=0), 0),
+                         (SamplerState(mip_filter="point", max_mip_level=2), 2),
+                         (SamplerState(mip_filter="none", max_mip_level=0), 0)):
+        tex.state = state
+        got = run_glsl(SAMPLE_2D, {"t0": t0}, textures={"s0": tex})["oC0"]
+        np.testing.assert_array_equal(got, np.broadcast_to(levels[level][0, 0], got.shape),
+                                      err_msg=str(state))
