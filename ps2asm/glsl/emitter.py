@@ -213,9 +213,7 @@ class Emitter:
             expr = f"{self.helper('d3d_sat')}({expr})"  # ps_1_x colours are in [0, 1]
         if not self.is_vertex and reg.file is RegisterFile.INPUT and colour and \
                 getattr(self.numerics, "color_input_bits", None) == 8:
-            snap = "roundEven" if self.target.modern_io else "floor"  # ties are measure-zero
-            half = "" if self.target.modern_io else " + 0.5"
-            expr = f"({snap}({self.helper('d3d_sat')}({expr}) * 255.0{half}) / 255.0)"
+            expr = f"{self.helper('d3d_unorm8')}({self.helper('d3d_sat')}({expr}))"
         dcl = self.info.inputs.get(reg)
         fmt = self.partial_format if dcl is not None and dcl.partial else self.full_format
         return expr if fmt is None else f"{self.rounding(fmt)}({expr})"

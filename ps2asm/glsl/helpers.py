@@ -103,8 +103,25 @@ def _mova(t: Target) -> str:
             "}\n")
 
 
+def _unorm8(t: Target) -> str:
+    # round(x * 255) / 255 for x in [0, 1], as the interpreter's float64 quantise_unorm8:
+    # x * 255 rounded to float32 can land on a .5 tie (about 1 lane in 2^16 of each
+    # colour channel) and round the wrong way.  Near a tie, 256x - (n -+ 0.5) is exact
+    # (256x is, and the two are within a factor 2: Sterbenz), so comparing it with x
+    # compares 255x with n -+ 0.5 exactly.
+    return ("float d3d_unorm81(float x) {\n"
+            "    float n = floor(x * 255.0 + 0.5);\n"
+            "    if (x * 256.0 - (n - 0.5) < x) { n -= 1.0; }\n"
+            "    else if (x * 256.0 - (n + 0.5) >= x) { n += 1.0; }\n"
+            "    return n / 255.0;\n}\n"
+            "vec4 d3d_unorm8(vec4 v) {\n"
+            "    return vec4(d3d_unorm81(v.x), d3d_unorm81(v.y), d3d_unorm81(v.z), "
+            "d3d_unorm81(v.w));\n}\n")
+
+
 HELPERS = {
-    "d3d_sat": _sat, "d3d_min": _min_d3d9, "d3d_max": _max_d3d9, "d3d_minnum": _min_ieee,
+    "d3d_sat": _sat, "d3d_unorm8": _unorm8, "d3d_min": _min_d3d9, "d3d_max": _max_d3d9,
+    "d3d_minnum": _min_ieee,
     "d3d_maxnum": _max_ieee, "d3d_cmp": _cmp_src2, "d3d_cmp1": _cmp_src1, "d3d_slt": _slt,
     "d3d_sge": _sge, "d3d_sgn": _sgn, "d3d_lmul": _lmul, "d3d_mova": _mova,
 }
