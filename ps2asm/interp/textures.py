@@ -329,6 +329,19 @@ class Texture:
         data: np.ndarray = lv[0] if self.kind == "2d" else lv
         return data
 
+    def texel_store(self) -> np.ndarray:
+        """Every level's texels in one read-only store, as the sampler gathers them: rgba8
+        one little-endian uint32 word per texel, float formats (N, 4) rows."""
+        store: np.ndarray = self._store
+        return store
+
+    def level_geometry(self) -> np.ndarray:
+        """(levels, 4) int64, read-only: each level's first row in the store, its width,
+        height and depth (layers: 1 for 2d, 6 for cube)."""
+        table = np.stack([self._off, self._w, self._h, self._d], axis=1)
+        table.flags.writeable = False
+        return table
+
     def with_state(self, **changes: Any) -> Texture:
         """The same texels read with a changed sampler state (fields of SamplerState)."""
         names = {f.name for f in fields(SamplerState)}

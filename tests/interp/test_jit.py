@@ -110,9 +110,8 @@ def test_hologram_is_bit_identical_on_both_engines(filt: str, blend: float) -> N
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE
-    # the arithmetic is compiled; the three lookups run on the numpy sampler, and say so
-    assert b.extra["jit_steps"] == 40
-    assert [s[1] for s in b.extra["numpy_steps"]] == ["texld"] * 3
+    # the arithmetic and the three lookups are compiled (test_jit_sampling.py)
+    assert b.extra["jit_steps"] == 43 and b.extra["numpy_steps"] == []
     same_bits(a, b)
     # the output is not trivially equal: frames differ across the image
     assert len(np.unique(a["oC0"].reshape(-1, 4), axis=0)) > 10

@@ -22,7 +22,8 @@ import numpy as np
 
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
-from . import store
+from ..texturing import KillOp, TextureOp
+from . import sampling, store
 from .codegen import Rules, Segment, is_fp32, module_source, step_reason
 from .store import kernel_key, load_module
 
@@ -119,11 +120,26 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             items.append(("jit", segments[-1].name, None))
             run.clear()
 
+    holder: list[sampling.Resources] = []   # made once the segments are known
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
-            else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
+        if isinstance(op, (TextureOp, KillOp)):
+            why = sampling.lookup_reason(op, inputs, is_fp32(op.fmt))
+            if why is None:
+                entry = sampling.compiled_lookup(op, plan)
+                if isinstance(entry, sampling.CompiledLookup) and entry.needs_pass:
+                    close()   # the pass reads every lane's coordinates: a segment of its own
+                    run.append(sampling.LodPass(entry))
+                    close()
+                    # then numpy's log2 of the pass's row (sampling.py's docstring)
+                    items.append(("numpy", lambda st: holder[0].finish_lod(st), None))
+                run.append(entry)
+                jit_steps += 1
+                continue
+        else:
+            why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+                else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
             run.append(ins)
             jit_steps += 1
@@ -156,6 +172,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
+    resources = sampling.Resources([e for seg in segments for e in seg.instructions], plan)
+    holder.append(resources)
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
@@ -182,7 +200,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
-        rows = list(outs)
+        rows = list(outs) + list(resources.arguments(st))
         t = time.perf_counter()
         parts = _parts(n)
         with np.errstate(all="ignore"):
@@ -196,6 +214,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                 else:
                     st.aL = aL
                     op(st)
+        resources.apply_kills(st)
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]
             st.outputs[reg] = given[reg]

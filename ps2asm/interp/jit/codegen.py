@@ -36,6 +36,7 @@ from ...ir import (
     format_instruction,
 )
 from ...numerics.formats import Format
+from . import sampling
 
 if TYPE_CHECKING:
     from ...numerics.profiles import HardwareProfile
@@ -234,7 +235,9 @@ class Segment:
     """One generated function: its name and the instructions it runs, in order."""
 
     name: str
-    instructions: tuple[Instruction, ...]
+    # arithmetic instructions, and the lookups and kills sampling.py writes; a LOD pass
+    # (sampling.LodPass) is a segment of its own
+    instructions: tuple[Instruction | sampling.Entry, ...]
 
 
 def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[object],
@@ -252,18 +255,34 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
     w(0, f"MAXF64 = {rules.maxf!r}")
     w(0, f"BLOCK = {BLOCK}")
     out_names = [f"o{k}" for k in range(len(outputs))]
+    # texture lookups and kills: their parameters and sampling helpers (sampling.py)
+    entries = [ins for seg in segments for ins in seg.instructions]
+    extra = sampling.parameters(entries)
+    out_names += [name for name, _ in extra]
+    helpers = sampling.helper_names(entries)
+    w.lines += sampling.helper_source(entries)
+    layout = sampling.Layout(inputs, outputs, const_size)
     # one signature, C-contiguous arrays (the runner passes only those): compiled once,
     # eagerly, and the inner loops vectorise
     sig = "void(int64, int64, float32[:, :, ::1], float32[:, :, ::1], float32[:, ::1]" + \
-        ", float32[:, ::1]" * len(outputs) + ")"
+        ", float32[:, ::1]" * len(outputs) + "".join(", " + t for _, t in extra) + ")"
     for seg in segments:
         w(0, "")
         w(0, "")
         w(0, f'@njit("{sig}", nogil=True, cache=True, error_model="numpy")')
         w(0, f"def {seg.name}(start, stop, T, I, C{''.join(', ' + o for o in out_names)}):")
+        first = seg.instructions[0]
+        if isinstance(first, sampling.LodPass):
+            sampling.emit_lod_pass(first, layout, w)
+            continue
         w(1, "for lo in range(start, stop, BLOCK):")
         w(2, "hi = min(stop, lo + BLOCK)")
         for ins in seg.instructions:
+            if isinstance(ins, (sampling.CompiledLookup, sampling.CompiledKill)):
+                w(2, f"# {format_instruction(ins.ins)}")
+                sampling.emit_step(ins, layout, helpers, w)
+                continue
+            assert isinstance(ins, Instruction)   # a LodPass is alone in its segment
             _instruction(ins, rules, inputs, outputs, const_size, w)
     return "\n".join(w.lines) + "\n"
 
