@@ -13,11 +13,12 @@ out-of-range values sprinkled in.
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from test_jit import SPECIALS, _hologram_run, same_bits
+from test_jit import SPECIALS, _hologram_run, check_run
 
 import ps2asm
 from ps2asm.interp.jit import JIT_ENGINE
@@ -25,15 +26,15 @@ from ps2asm.interp.textures import ADDRESS_MODES
 
 pytest.importorskip("numba")
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[2]
 H, W = 128, 160
 _OPS = ("texld", "texldp", "texldb")
 
 
 @pytest.fixture(autouse=True)
-def _cache_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    # test_jit.py's cache directory: kernels built there are found again
-    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "jit-cache"))
+def _cache_dir(jit_cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the session's kernel cache (conftest.py): kernels built there are found again
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(jit_cache))
 
 
 def _coords(seed: int, h: int = H, w: int = W) -> dict[str, np.ndarray]:
@@ -98,7 +99,7 @@ def _check(textures: list[ps2asm.Texture | None], ops: list[str],
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE, b.extra
     assert len(b.extra["numpy_steps"]) == numpy_steps, b.extra["numpy_steps"]
-    same_bits(a, b)
+    check_run(a, b)
     return a, b
 
 
@@ -200,7 +201,7 @@ def test_texkill_is_compiled_and_kills_the_numpy_engines_lanes() -> None:
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE and b.extra["numpy_steps"] == []
-    same_bits(a, b)
+    check_run(a, b)
     assert 0 < a.killed.sum() < a.killed.size
 
 
@@ -213,4 +214,4 @@ def test_the_hologram_rows_run_wholly_compiled(filt: str, blend: float) -> None:
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE
     assert b.extra["numpy_steps"] == [] and b.extra["jit_steps"] == 43
-    same_bits(a, b)
+    check_run(a, b)

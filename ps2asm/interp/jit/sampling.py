@@ -328,6 +328,8 @@ def _helper(name: str, cfg: TextureConfig, has_lod: bool) -> list[str]:
     w(0, "@njit(nogil=True, cache=True, error_model=\"numpy\")")
     w(0, f"def {name}(x, y, z, lod, S, G, H):")
     w(1, f"# {cfg}")
+    w(1, "ZERO = np.float32(0.0)")
+    w(1, "ONE = np.float32(1.0)")
     axes = ["x", "y"] if cfg.kind == "2d" else ["x", "y", "z"]
     for a in axes:   # textures._sanitize: +/-inf -> +/-2**24, NaN -> 0
         w(1, f"{a} = min(max(np.float64({a}), {-_LIMIT!r}), {_LIMIT!r})")
@@ -535,7 +537,7 @@ class Layout:
         comp = src.swizzle.components[p]
         sign = "-" if src.negate else ""
         if reg.file is RegisterFile.CONST:
-            text = f"C[{reg.index}, {comp}]" if reg.index < self.const_size else "ZERO"
+            text = f"C[{reg.index}, {comp}]" if reg.index < self.const_size else "np.float32(0.0)"
         elif reg.file is RegisterFile.TEMP:
             text = f"T[{reg.index}, {comp}, {lane}]"
         else:
@@ -560,7 +562,7 @@ def emit_step(e: CompiledLookup | CompiledKill, layout: Layout,
     ins = e.ins
     w(2, "for i in range(hi - lo):")
     if isinstance(e, CompiledKill):   # KillOp: any of x, y, z, w < 0 (NaN is not)
-        tests = " or ".join(f"{layout.read(ins.srcs[0], p, lane)} < ZERO" for p in range(4))
+        tests = " or ".join(f"{layout.read(ins.srcs[0], p, lane)} < 0.0" for p in range(4))
         w(3, f"if {tests}:")
         w(4, "K[lo + i] = 1")
         return
@@ -569,7 +571,8 @@ def emit_step(e: CompiledLookup | CompiledKill, layout: Layout,
     cfg = e.config
     if cfg.format is None:   # no texture bound: (0, 0, 0, 1), texturing.TextureOp
         for c in mask:
-            w(3, f"{layout.write(ins.dst.register, c, lane)} = {'ONE' if c == 3 else 'ZERO'}")
+            one = "np.float32(1.0)" if c == 3 else "np.float32(0.0)"
+            w(3, f"{layout.write(ins.dst.register, c, lane)} = {one}")
         return
     for p in _coords(e):
         w(3, f"s0_{p} = {layout.read(ins.srcs[0], p, lane)}")
@@ -579,7 +582,7 @@ def emit_step(e: CompiledLookup | CompiledKill, layout: Layout,
     lod = {"none": "0.0", "w": "np.float64(s0_3)", "bias": "np.float64(s0_3)",
            "quads": "Q[lo + i]", "gradients": "Q[lo + i]",
            "quads+bias": "Q[lo + i] + np.float64(s0_3)"}[e.lod]
-    z = "c2" if n == 3 else "ZERO"
+    z = "c2" if n == 3 else "np.float32(0.0)"
     name = helpers[(cfg, e.lod != _NO_LOD)]
     half = "H" if cfg.format == "rgba16f" else f"G{e.sampler}"   # (unused when not rgba16f)
     w(3, f"r0, r1, r2, r3 = {name}(c0, c1, {z}, {lod}, S{e.sampler}, G{e.sampler}, {half})")
