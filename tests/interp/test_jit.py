@@ -194,9 +194,8 @@ def test_hologram_is_bit_identical_on_both_engines(filt: str, blend: float, jit_
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE
-    # the arithmetic is compiled; the three lookups run on the numpy sampler, and say so
-    assert b.extra["jit_steps"] == 40
-    assert [s[1] for s in b.extra["numpy_steps"]] == ["texld"] * 3
+    # the arithmetic and the three lookups are compiled (test_jit_sampling.py)
+    assert b.extra["jit_steps"] == 43 and b.extra["numpy_steps"] == []
     check_run(a, b)
     jit_tally("hologram, fp32", b)
     # the output is not trivially equal: frames differ across the image

@@ -22,8 +22,9 @@ import numpy as np
 
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
-from . import store
-from .codegen import Rules, Segment, module_source, step_reason
+from ..texturing import KillOp, TextureOp
+from . import sampling, store
+from .codegen import Rules, Segment, is_fp32, module_source, step_reason
 from .rounding import rounding_function
 from .store import kernel_key, load_module
 from .trace import Semantics
@@ -124,9 +125,27 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             run.clear()
             sems.clear()
 
+    holder: list[sampling.Resources] = []   # made once the segments are known
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
+        if isinstance(op, (TextureOp, KillOp)):
+            why = sampling.lookup_reason(op, inputs, is_fp32(op.fmt) and storage == "float32")
+            if why is None:
+                entry = sampling.compiled_lookup(op, plan)
+                if isinstance(entry, sampling.CompiledLookup) and entry.needs_pass:
+                    close()   # the pass reads every lane's coordinates: a segment of its own
+                    run.append(sampling.LodPass(entry))
+                    close()
+                    # then numpy's log2 of the pass's row (sampling.py's docstring)
+                    items.append(("numpy", lambda st: holder[0].finish_lod(st), None))
+                run.append(entry)
+                jit_steps += 1
+                continue
+            close()
+            items.append(("numpy", op, aL))
+            numpy_steps.append([op.line, ins.opcode.value, why])
+            continue
         sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
             if type(op) is CompiledOp and op.kern is not None else None
         why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
@@ -165,6 +184,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
+    resources = sampling.Resources([e for seg in segments for e in seg.instructions], plan)
+    holder.append(resources)
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
@@ -191,7 +212,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
-        rows = list(outs)
+        rows = list(outs) + list(resources.arguments(st))
         t = time.perf_counter()
         parts = _parts(n)
         with np.errstate(all="ignore"):
@@ -205,6 +226,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                 else:
                     st.aL = aL
                     op(st)
+        resources.apply_kills(st)
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]
             st.outputs[reg] = given[reg]
