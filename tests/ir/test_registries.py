@@ -28,7 +28,9 @@ from ps2asm.ir import (
     Opcode,
     Register,
     RegisterFile,
+    RegisterFiles,
     Role,
+    Roles,
     Trait,
     undefined_after,
 )
@@ -239,3 +241,12 @@ def test_exact_results_need_no_rounding(op, profile):
             v = np.asarray(out[c], np.float32)
             ok = np.isin(v, (-1.0, 0.0, 1.0)) | (np.isnan(v) & np.isnan(s[0][c]))
         assert ok.all(), (op, c)
+
+
+@pytest.mark.parametrize("plain,enum", [(RegisterFiles, RegisterFile), (Roles, Role)])
+def test_plain_member_tables_list_every_member_itself(plain, enum):
+    # ir.RegisterFiles and ir.Roles are the enums' members as plain attributes (hot loops
+    # read them): every member, the very same objects, nothing else
+    listed = {name: value for name, value in vars(plain).items() if not name.startswith("_")}
+    assert listed.keys() == enum.__members__.keys()
+    assert all(listed[name] is member for name, member in enum.__members__.items())
