@@ -33,7 +33,13 @@ from ps2asm.ir import Profile
 from ps2asm.numerics.formats import FORMATS, FixedFormat
 from ps2asm.numerics.profiles import PROFILES
 from ps2asm.shader import from_program
-from ps2asm.testing.strategies import DRAWN_PROFILES, engine_profiles, program_inputs, programs
+from ps2asm.testing.strategies import (
+    DRAWN_PROFILES,
+    engine_profiles,
+    lane_shape,
+    program_inputs,
+    programs,
+)
 
 pytest.importorskip("numba")
 
@@ -155,7 +161,9 @@ def test_every_model_format_and_profile_is_numpy_bit_for_bit_or_declined(
     profile = data.draw(st.sampled_from(_JIT_PROFILES), label="profile")
     program = data.draw(programs(model, max_instructions=12), label="program")
     drawn = data.draw(program_inputs(program, lanes=8), label="inputs")
-    lead = (_MANY,) if all(a.ndim == 2 for a in drawn["inputs"].values()) else (2, _MANY // 2)
+    # the drawer's lane shape, widened: (lanes,), or (2, lanes / 2) of whole 2x2 quads for
+    # derivatives (also where no input gives a shape: then ``shape`` does)
+    lead = (_MANY,) if len(lane_shape(program)) == 1 else (2, _MANY // 2)
     inputs = {name: many_lanes(arr, lead) for name, arr in drawn["inputs"].items()}
     run = dict(inputs=inputs, constants=drawn["constants"], textures=drawn["textures"],
                precision=precision, profile=profile, shape=lead)
