@@ -60,6 +60,7 @@ def scan(text: str) -> ScannedText:
     bad: list[int] = []
     unclosed = None
     pos = 0
+    undecodable = _SURROGATES.search(text) is not None  # one scan, not one per comment
     if text.startswith(BOM):  # a byte-order mark is not text
         pieces.append(" ")
         pos = 1
@@ -89,8 +90,8 @@ def scan(text: str) -> ScannedText:
             pos = start + 1
             continue
         # (CRLF inside a block comment is written back as the rest of the output: "\n")
-        comments.append(CommentText(as_latin1(text[start:end]).replace("\r\n", "\n"),
-                                    start, end))
+        written = as_latin1(text[start:end]) if undecodable else text[start:end]
+        comments.append(CommentText(written.replace("\r\n", "\n"), start, end))
         pieces.append(_blank(text[start:end]))
         pos = end
         if unclosed is not None:
