@@ -111,7 +111,7 @@ class Emitter:
         self.definitions: dict[Register, Definition] = dict(self.info.definitions)
         self._check_target()
         self._helpers: dict[str, str] = {}
-        self._baked_literals: dict[Register, str | None] = {}
+        self._baked_literals: dict[int, str | None] = {}  # c# index -> vec4 literal
         self.indent = 1
         self._flow_counter = 0
         self._span: Span | None = None  # span of the instruction being emitted (diagnostics)
@@ -239,12 +239,14 @@ class Emitter:
         return None if d is None else d.values
 
     def baked_literal(self, reg: Register) -> str | None:
-        """The vec4 literal of a def'd constant (spelt once per emit: read many times)."""
-        if reg not in self._baked_literals:
+        """The vec4 literal of a def'd c# (spelt once per emit: read many times; kept by
+        index, since hashing a Register costs more than the lookup)."""
+        index = reg.index
+        if index not in self._baked_literals:
             values = self.baked_constant(reg)
-            self._baked_literals[reg] = None if values is None else \
+            self._baked_literals[index] = None if values is None else \
                 vec4_literal(values, self.target)
-        return self._baked_literals[reg]
+        return self._baked_literals[index]
 
     def relative_fetch(self) -> str:
         return "d3d_c_rel"

@@ -131,7 +131,7 @@ class InstructionContext:
             if baked is not None:
                 return em.full_read(baked)
             return em.full_read(f"{em.constant_array('c')}[{reg.index}]")
-        alias = em.read_aliases.get(reg)
+        alias = em.read_aliases.get(reg) if em.read_aliases else None
         if alias is not None:  # a co-issued half reads the register as before the pair
             return alias
         if f is R.TEMP:

@@ -155,13 +155,16 @@ VALUE_MODIFIERS = frozenset({SourceModifier.BIAS, SourceModifier.SIGNED_SCALE,
                              SourceModifier.COMPLEMENT, SourceModifier.X2})
 
 
+_NO_MODIFIER = SourceModifier.NONE
+
+
 def apply_modifier(expr: str, modifier: SourceModifier) -> str:
     """A ps_1_x source modifier on a vec4 (or float) expression, before any negation
     ("Source Register Modifiers (ps_1_x)"): every form is exact in float32 for register
     values (a subtraction of 0.5 or 1 and a doubling), so the text needs no rounding."""
-    m = SourceModifier
-    if modifier is m.NONE:
+    if modifier is _NO_MODIFIER:  # every SM2/SM3 source (a module constant: no enum hook)
         return expr
+    m = SourceModifier
     if modifier is m.BIAS:
         return f"({expr} - 0.5)"
     if modifier is m.SIGNED_SCALE:
