@@ -24,7 +24,10 @@ Choices where the sources leave room (sm2-reference.md §1):
   inside comments and are errors elsewhere; a leading byte-order mark is skipped;
 * every line is parsed on its own, so after a syntax error parsing goes on with the next
   line: one run reports the errors of up to ``MAX_SYNTAX_ERRORS`` lines plus every bad
-  statement among them, and reading stops once the profile's limits are certainly exceeded.
+  statement among them, and reading stops once the profile's limits are certainly exceeded;
+* the common statement lines are read by hand (``fast_lines``) to exactly the IR and spans
+  the grammar's path builds; any other line, and every line with a problem, goes through
+  Lark and the builder, so the diagnostics are theirs.
 """
 from .grammar import grammar_path, sm2_parser
 from .parse import parse_program

@@ -60,12 +60,15 @@ from .names import RegisterName, WordProblem, register_name
 from .numbers import integer_value
 
 # Every pattern matches ASCII text only: Unicode digits and spaces are left to the grammar.
-_BL = r"[ \t\r\f\v]*"  # the grammar's BLANK
-_NAME = r"[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)*(?![A-Za-z0-9_])"  # a whole NAME token
-_SWIZZLE = r"\.[A-Za-z]*(?![A-Za-z])"
+# Blanks and words are possessive (*+, ++): no token starts with a blank or continues a
+# word, so nothing is lost, and a long run of blanks before a character that fails the
+# match costs one pass, not one retry per way of splitting it between adjacent blanks.
+_BL = r"[ \t\r\f\v]*+"  # the grammar's BLANK
+_NAME = r"[A-Za-z][A-Za-z0-9]*+(?:_[A-Za-z0-9]++)*+(?![A-Za-z0-9_])"  # a whole NAME token
+_SWIZZLE = r"\.[A-Za-z]*+"
 # An operand: sign, register word, optional [...] and swizzle; the groups are positions.
 _OPERAND_BODY = (rf"(?P<sign>[-!])?{_BL}(?P<word>{_NAME})"
-                 rf"(?:{_BL}\[(?P<address>[^\[\]]*)\])?(?:{_BL}(?P<swizzle>{_SWIZZLE}))?")
+                 rf"(?:{_BL}\[(?P<address>[^\[\]]*+)\])?(?:{_BL}(?P<swizzle>{_SWIZZLE}))?")
 # An operand and the comma after it (or the end); group 'op' is the operand's span.
 _OPERAND = re.compile(rf"{_BL}(?P<op>{_OPERAND_BODY}){_BL}(?:,|\Z)")
 _BODY = re.compile(_OPERAND_BODY)
@@ -76,7 +79,7 @@ _HEAD = re.compile(rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OPE
                    rf"{_BL}\){_BL})?(?P<mnemonic>{_NAME}){_BL}")
 # A whole instruction line in one match: the head, then up to five operands (texldd's
 # count; more is an operand-count error, Lark's to report), each a group o1 ... o5.
-_OP = rf"[-!]?{_BL}{_NAME}(?:{_BL}\[[^\[\]]*\])?(?:{_BL}{_SWIZZLE})?"
+_OP = rf"[-!]?{_BL}{_NAME}(?:{_BL}\[[^\[\]]*+\])?(?:{_BL}{_SWIZZLE})?"
 _OPERAND_GROUPS = ("o1", "o2", "o3", "o4", "o5")
 _LINE = re.compile(
     rf"{_BL}(?:(?P<plus>\+){_BL}|(?P<open>\(){_BL}(?P<guard>{_OP}){_BL}\){_BL})?"

@@ -17,6 +17,7 @@ import json
 import math
 import re
 import struct
+import time
 from pathlib import Path
 
 import pytest
@@ -295,3 +296,27 @@ def test_nodes_built_field_by_field_are_the_constructors_nodes(monkeypatch):
                         (ins.span, built.span)]:
         assert type(node) is type(other) and vars(node).keys() == vars(other).keys()
         assert located(node) == located(other) and node == other and hash(node) == hash(other)
+
+
+def _parse_seconds(text: str) -> float:
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        try:
+            parse_program(SourceFile("<t>", text))
+        except ShaderError:
+            pass
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+@pytest.mark.parametrize("prefix,suffix", [("mov", "("), ("mov r0.x", ")"), ("mov r0, c[", "1 x]"),
+                                           ("(p0", "x"), ("def c0,", "-"), ("", "x(")])
+def test_long_blank_runs_cost_linear_time(prefix, suffix):
+    """A line whose blanks run long before a character that fails the fast reader's match
+    (a block comment becomes blanks) is given up in one pass: 8 times the blanks cost about
+    8 times the time (a quadratic retry of every split of the run would cost 64 times)."""
+    def text(blanks: int) -> str:
+        return f"ps_2_0\n{prefix}{' ' * blanks}{suffix}\n" * 20
+    small, large = _parse_seconds(text(2000)), _parse_seconds(text(16000))
+    assert large <= 24 * small + 0.05, (small, large)
