@@ -363,14 +363,17 @@ PIECES = {
 
 
 def _check_seconds(text: str) -> float:
+    # CPU time of this process: on a loaded machine a run of a few ms is interrupted by
+    # other processes far more often than a sub-ms one, which wall time would count as a
+    # superlinear cost (measured: 1 ms -> 50 ms wall for 8x the text, 8.5x in CPU time)
     best = float("inf")
     for _ in range(3):  # the best of three takes the machine's load out
-        start = time.perf_counter()
+        start = time.process_time()
         try:
             ps2asm.parse(text)
         except ShaderError:
             pass
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
 
 

@@ -299,14 +299,16 @@ def test_nodes_built_field_by_field_are_the_constructors_nodes(monkeypatch):
 
 
 def _parse_seconds(text: str) -> float:
+    """Best CPU time of three parses (CPU time: wall time on a loaded machine counts the
+    other processes that interrupt the longer run)."""
     best = float("inf")
     for _ in range(3):
-        start = time.perf_counter()
+        start = time.process_time()
         try:
             parse_program(SourceFile("<t>", text))
         except ShaderError:
             pass
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
 
 
