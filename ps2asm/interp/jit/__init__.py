@@ -2,11 +2,11 @@
 
 ``tile_runner(plan, engine, traced)`` replaces ``Plan.run_tile`` for a run: the schedule is
 cut into segments (codegen.py), each maximal run of compiled arithmetic one generated
-function, and the steps between them (texture lookups, kill, anything outside the subset)
-run as the numpy engine's own closures on the same registers.  What ran where is in the
-result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
-or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
-a kernel is built.
+function (texture lookups and texkill included: sampling.py), and the steps between them
+(anything outside the subset) run as the numpy engine's own closures on the same registers.
+What ran where is in the result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps``
+([line, opcode, why] each), or ``jit_declined`` (why the whole run stayed on numpy).
+Nothing here imports numba until a kernel is built.
 """
 from __future__ import annotations
 
@@ -38,9 +38,10 @@ __all__ = ["ENGINES", "JIT_ENGINE", "AUTO_LANES", "AUTO_WARM_LANES", "tile_runne
 ENGINES = ("numpy", "jit", "auto")
 JIT_ENGINE = "interp-jit"   # RunResult.engine of a run with compiled kernels ("interp": numpy)
 # engine="auto": the JIT saves about 20 % of the numpy engine's CPU time on the hologram
-# (its lookups stay on numpy), and a fresh process pays about 2 s to import numba and load
-# a cached kernel (benchmarks/jit.py, 2-core machine): worth it from about 32M lanes; a
-# kernel already loaded in this process costs nothing more, worth it from a few tiles
+# (its lookups compiled or not: under the 2-core machine's load they cost the same), and a
+# fresh process pays about 2 s to import numba and load a cached kernel (benchmarks/jit.py,
+# 2-core machine): worth it from about 32M lanes; a kernel already loaded in this process
+# costs nothing more, worth it from a few tiles
 AUTO_LANES = 1 << 25
 AUTO_WARM_LANES = 1 << 16
 

@@ -1,11 +1,12 @@
 """Python source for numba: one structure-of-arrays kernel per run of compiled steps.
 
 The engine's schedule (engine.Plan) is cut into segments: maximal runs of arithmetic steps
-this module can write (``step_reason`` says why a step cannot), and the steps between them,
-which stay the numpy engine's own closures (texture lookups, kill, anything outside the
-subset).  Each segment becomes one function over a tile's registers, the same arrays the
-numpy engine uses: temps ``T`` (count, 4, n), the loaded inputs ``I`` (k, 4, n), the
-constant table ``C`` (size, 4) and one (4, n) array per output.  A call runs lanes
+this module can write (``step_reason`` says why a step cannot) with the texture lookups and
+kills sampling.py writes, and the steps between them, which stay the numpy engine's own
+closures (anything outside the subset).  Each segment becomes one function over a tile's
+registers, the same arrays the numpy engine uses: temps ``T`` (count, 4, n), the loaded
+inputs ``I`` (k, 4, n), the constant table ``C`` (size, 4) and one (4, n) array per output
+(and sampling.py's arrays after them).  A call runs lanes
 [start, stop) without the GIL (``nogil``), so the caller runs parts of a tile on threads;
 inside, lanes go in blocks, and each instruction is one loop over a block's lanes
 (structure of arrays: the block's rows stay in cache between instructions).
