@@ -43,8 +43,8 @@ from ..ir import (
     Profile,
     Program,
     Register,
-    RegisterFile,
-    Role,
+    RegisterFiles,
+    Roles,
 )
 from ..ir.profiles import SM3_2X, Caps2x, require
 from .dataflow import DataFlow
@@ -60,7 +60,7 @@ from .sm3 import check_sm3, resolve_caps
 
 __all__ = ["LENIENT_RULES", "RULES", "ProgramInfo", "validate"]
 
-R = RegisterFile
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 
 
 def validate(program: Program, *, lenient: bool = False,
@@ -136,7 +136,7 @@ def _info(program, ctx, steps, definitions, masks, arithmetic, texture, depth, w
             temps.add(ins.dst.register.index)
         for src, role in zip(ins.srcs, ins.info.roles):
             reg = src.register
-            rows = ins.info.matrix_rows if role is Role.MATRIX else 1
+            rows = ins.info.matrix_rows if role is Roles.MATRIX else 1
             indices = range(reg.index, reg.index + rows)
             if reg.file is R.TEMP:
                 temps.update(indices)
