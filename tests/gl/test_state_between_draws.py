@@ -1,8 +1,9 @@
 """Nothing of one GL draw reaches the next: the runner's pools and the context's texture
-units.  Each test fails on the leak it names (measured before the fix: a flaky SM1
-agreement example, a ps_1_3 ``texbeml`` program whose first run read an emptied input
-texture and passed on replay).  References are exact sums and D3D9's default
-for an unbound sampler, (0, 0, 0, 1)."""
+units.  Each test failed before its fix, on the leak it names.  The first is the flaky
+SM1 agreement example's pattern (a ps_1_3 ``texbeml`` program whose first run disagreed
+and whose replay passed): a draw's first run reads an input texture its own pool lookup
+let go of, the replay finds the pool rearranged and passes.  References are exact sums and
+D3D9's default for an unbound sampler, (0, 0, 0, 1)."""
 from __future__ import annotations
 
 from types import SimpleNamespace
