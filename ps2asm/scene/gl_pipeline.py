@@ -270,7 +270,12 @@ class GlScenePipeline:
         w, h = self.width, self.height
         table = constant_table(stage_constants(scene, eye, w, h), "vertex")
         upload_constants(self._prog, self.vs_bindings, table, extra=self._fixup)
-        for unit, tex in self._units:  # another GL user may have rebound the units
+        # another GL user may have rebound the units: every sampler unit is emptied (one
+        # the scene binds nothing to would read that user's texture), then ours are bound
+        gl = raw_gl()
+        for unit in self._sampler_units:
+            gl.empty_unit(unit)
+        for unit, tex in self._units:
             tex.use(location=unit)
         self._fbo.use()
         rows = h + h % 2  # the framebuffer's (see _build)
@@ -305,10 +310,12 @@ class GlScenePipeline:
         binds; an unbound sampler reads (0, 0, 0, 1) on llvmpipe, as in D3D9."""
         textures = self.prepared.textures or {}
         units = []
+        self._sampler_units: list[int] = []  # every unit a sampler reads, bound or not
         for unit, (index, var) in enumerate(sorted(self.ps_bindings.samplers.items())):
             if var.name not in self._prog:
                 continue
             self._prog[var.name].value = unit
+            self._sampler_units.append(unit)
             tex = textures.get(f"s{index}")
             if tex is not None:
                 upload: Texture | FloatTexels | np.ndarray = tex
