@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from types import ModuleType
 from typing import Any
 
@@ -171,9 +171,26 @@ def program(vertex_shader: str, fragment_shader: str | None = None,
         prog = context().program(vertex_shader=vertex_shader, fragment_shader=fragment_shader,
                                  varyings=list(varyings), fragment_outputs=fragment_outputs)
         if len(_programs) >= PROGRAM_CACHE_SIZE:
-            _programs.pop(next(iter(_programs))).release()
+            _release_program(_programs.pop(next(iter(_programs))))
         _programs[key] = prog
     return prog
+
+
+# Called with a program the cache lets go of, before it is released: what was made for it
+# (a VAO, say) goes with it rather than living on under a GL name that may be reused.
+_release_hooks: list[Callable[[GLObject], None]] = []
+
+
+def on_program_release(hook: Callable[[GLObject], None]) -> None:
+    """Have ``hook(program)`` called whenever the program cache lets a program go."""
+    if hook not in _release_hooks:
+        _release_hooks.append(hook)
+
+
+def _release_program(prog: GLObject) -> None:
+    for hook in _release_hooks:
+        hook(prog)
+    prog.release()
 
 
 def cached_programs() -> int:

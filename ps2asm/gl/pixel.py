@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from .context import GLObject, context, moderngl_module, program, raw_gl
+from .context import GLObject, context, moderngl_module, on_program_release, program, raw_gl
 from .interface import Bindings
 from .texel_inputs import rewrite
 from .textures import run_texture
@@ -191,6 +191,17 @@ def _vao(prog: GLObject) -> GLObject:
         entry = _vaos[prog.glo] = (prog, ctx.vertex_array(
             prog, [(_corners[0], "2f", "ps2asm_corner")]))
     return entry[1]
+
+
+def _forget_vao(prog: GLObject) -> None:
+    """The program cache lets ``prog`` go: its VAO goes with it."""
+    entry = _vaos.get(prog.glo)
+    if entry is not None and entry[0] is prog:
+        del _vaos[prog.glo]
+        entry[1].release()
+
+
+on_program_release(_forget_vao)
 
 
 def run_pixel(source: str, bindings: Bindings, inputs: dict[str, np.ndarray],

@@ -153,3 +153,37 @@ def test_a_kept_texture_whose_state_changes_keeps_nothing_of_the_old_state(gl_re
         got = run_glsl(SAMPLE_2D, {"t0": t0}, textures={"s0": tex})["oC0"]
         np.testing.assert_array_equal(got, np.broadcast_to(levels[level][0, 0], got.shape),
                                       err_msg=str(state))
+
+
+def test_a_program_the_cache_lets_go_takes_its_vao_with_it(gl_renderer, monkeypatch):
+    # The pixel runner keeps one VAO per linked program.  The program cache releases its
+    # oldest program when full; its VAO used to stay in the pool for the process (a leak
+    # that grew with every program past the cache's size).
+    import ps2asm.gl.context as gl_context
+    import ps2asm.gl.pixel as pixel
+    programs: dict = {}
+    vaos: dict = {}
+    monkeypatch.setattr(gl_context, "PROGRAM_CACHE_SIZE", 2)
+    monkeypatch.setattr(gl_context, "_programs", programs)
+    monkeypatch.setattr(pixel, "_vaos", vaos)
+    rng = np.random.default_rng(5)
+    t = [lanes(rng, (2, 4)) for _ in range(4)]
+    released = []
+    try:
+        for count in range(1, 5):  # four different programs through a cache of two
+            got = run_glsl(summing(count), {f"t{i}": t[i] for i in range(count)})["oC0"]
+            np.testing.assert_array_equal(got, exact_sum(t[:count]))
+            assert len(programs) <= 2
+            kept = [prog for prog, _ in vaos.values()]
+            # exactly one VAO per cached program, none for a program let go
+            assert len(kept) == len(programs)
+            assert all(any(p is q for q in programs.values()) for p in kept)
+            released += [vao for prog, vao in vaos.values()]
+        assert len(vaos) == 2
+        gone = [vao for vao in released if not any(vao is v for _, v in vaos.values())]
+        assert gone and all(type(vao.mglo).__name__ == "InvalidObject" for vao in gone)
+    finally:
+        for _, vao in vaos.values():
+            vao.release()
+        for prog in programs.values():
+            prog.release()
