@@ -85,3 +85,26 @@ def first_differences(a, b, lanes=5) -> str:
     bad = np.nonzero((bits(a2) != bits(b2)).any(axis=1))[0]
     rows = [f"lane {i}: interp {a2[i].tolist()} gl {b2[i].tolist()}" for i in bad[:lanes]]
     return f"{bad.size} lanes differ; " + "; ".join(rows)
+
+
+def defines_a_zero(shader) -> bool:
+    """Whether a ``def`` of the shader has a 0 component.  The emitter inlines def'd values
+    as literals, and Mesa folds arithmetic with a literal 0.0 even under ``precise`` without
+    keeping the sign of a zero result (measured on llvmpipe, every target: ``m4x4 r1, c0,
+    c0`` with ``def c1, 0, 0, 0, 0`` and c0 < 0 gives r1.y = +0 where IEEE, and the same
+    GLSL with c1 a uniform, give -0; and ``(-a) + vec4(0.0)`` with a = 0 gives -0 where
+    IEEE gives +0).  docs/shader-models.md, "Agreement with the interpreter"."""
+    return any(d.kind.value == "def" and any(v == 0 for v in d.values)
+               for d in shader.info.definitions.values())
+
+
+def same_bits(shader, want, got) -> np.ndarray:
+    """Per value: the same float32 bits (NaNs as one), or, in a shader that defines a zero
+    (``defines_a_zero``), both zeros of either sign: the one documented exception, the sign
+    of a zero result only, where a def'd zero meets Mesa's folding."""
+    want = np.asarray(want, np.float32)
+    got = np.asarray(got, np.float32)
+    same = bits(want) == bits(got)
+    if defines_a_zero(shader):
+        same |= (want == 0) & (got == 0)
+    return same

@@ -14,13 +14,16 @@
   the address arithmetic rounds once in the interpreter (float64) and per step here, so
   values agree within 4 float32 ulps of the largest operand magnitude instead.
 * vs_1_1 in 'ieee', exact operations only (as the SM2 property): bit-identical on the
-  outputs each target protects (tests/properties/gl_engines.exact_outputs).
+  outputs each target protects (tests/properties/gl_engines.exact_outputs), up to the sign
+  of a zero result in a program that defines a zero: the emitter inlines def'd values and
+  Mesa folds arithmetic with a literal 0.0 without keeping that sign, even under
+  ``precise`` (gl_engines.defines_a_zero; seed 102 found it).
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from gl_engines import bits, both, exact_outputs, first_differences, targets_where
+from gl_engines import bits, both, exact_outputs, first_differences, same_bits, targets_where
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -200,8 +203,35 @@ def test_vs_1_1_exact_programs_bit_identical(gl_renderer, tally, data, seed):
     exact = exact_outputs(target, "vertex")
     checked = [reg for reg in ref.keys() if exact(reg)]
     for reg in checked:
-        same = bits(ref[reg]) == bits(gl[reg])
+        # up to the sign of a zero where a def'd zero meets Mesa's folding (same_bits)
+        same = same_bits(shader, ref[reg], gl[reg])
         assert same.all(), f"{reg} on {target}:\n{shader.text()}\n" + \
             first_differences(ref[reg], gl[reg])
     tally(f"random vs_1_1 exact programs, {target} (bit-identical)", lanes=lanes,
           outputs=len(checked))
+
+
+def test_vs_1_1_zero_sign_from_a_defd_zero_is_the_only_exception(gl_renderer):
+    # --hypothesis-seed=102: r1.y = dp4(c0, c1) with c1 def'd 0 and c0 < 0 is four -0
+    # products, -0 in IEEE and on the interpreter; Mesa folds the inlined literal and gives
+    # +0 on every target, glsl450's precise included.  The same program with c1 a uniform
+    # zero (nothing to fold) keeps the sign: the interpreter's -0 is the IEEE answer, and
+    # the exception of same_bits is needed only for the def.
+    from gl_engines import defines_a_zero
+    body = "m4x4 r1, c0, c0\nmov oPos, r1\n"
+    defd = ps2asm.parse("vs_1_1\ndcl_position v0\ndef c1, 0, 0, 0, 0\n" + body)
+    loose = ps2asm.parse("vs_1_1\ndcl_position v0\n" + body)
+    assert defines_a_zero(defd) and not defines_a_zero(loose)
+    c0 = np.float32([-1, -2, -3, -4])
+    rows = {"c2": np.float32([1, 2, 3, 4]), "c3": np.float32([-4, 3, -2, 1])}
+    # exact small-integer sums: 1+4+9+16, four -0 products, -(1+4+9+16), 4-6+6-4 = +0
+    want = np.float32([30, -0.0, -30, 0.0])
+    inputs = {"v0": np.ones((4, 4), np.float32)}
+    for target in targets_where("vertex", "oPos", True):
+        for shader, constants in ((defd, {"c0": c0, **rows}),
+                                  (loose, {"c0": c0, "c1": np.zeros(4, np.float32), **rows})):
+            ref, gl = both(shader, inputs, constants, None, target=target)
+            np.testing.assert_array_equal(bits(ref["oPos"]), bits(np.broadcast_to(want, (4, 4))))
+            assert same_bits(shader, ref["oPos"], gl["oPos"]).all(), target
+            if shader is loose:
+                np.testing.assert_array_equal(bits(gl["oPos"]), bits(ref["oPos"]))

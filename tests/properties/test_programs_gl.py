@@ -4,7 +4,9 @@
   min max are IEEE float32, it never fuses, and the emitter writes dot products out) on
   every output the emitter protects from Mesa's inexact rewrites (``exact_outputs``:
   everything in glsl450; colours in glsl330/es300; gl_Position in glsl330/es100/es300;
-  es300 varyings).
+  es300 varyings), up to the sign of a zero result in a program that defines a zero (the
+  emitter inlines def'd values; Mesa folds arithmetic with a literal 0.0 without keeping
+  that sign, even under ``precise``: gl_engines.defines_a_zero).
 * The other outputs (glsl110; ES 1.00 fragments; glsl330/ES 1.00 varyings) Mesa may
   refactor: ``dp3 r0.x, c0.x, c0`` became c0.x * (c0.x + c0.y + c0.z) there, 1 ulp away.
   A rewritten sum can cancel differently, so no ULP bound holds for arbitrary signs; the
@@ -18,7 +20,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from gl_engines import bits, both, exact_outputs, first_differences, targets_where
+from gl_engines import both, exact_outputs, first_differences, same_bits, targets_where
 from gl_rounding import POSITIVE_OPS, relative_bound, rounding_exponents
 from hypothesis import assume, example, given
 from hypothesis import strategies as st
@@ -107,7 +109,8 @@ def test_exact_programs_bit_identical(gl_renderer, tally, case, seed):
             got = gl[reg][..., :1]
         else:
             want, got = ref[reg], gl[reg]
-        same = bits(want[live]) == bits(got[live])
+        # up to the sign of a zero where a def'd zero meets Mesa's folding (same_bits)
+        same = same_bits(shader, want[live], got[live])
         assert same.all(), f"{reg} on {target}:\n{shader.text()}\n" + first_differences(
             ref[reg][live], gl[reg][live])
 
