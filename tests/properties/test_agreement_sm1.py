@@ -116,7 +116,7 @@ def _emittable(shader, target):
     return True
 
 
-def _compare_pixel(ref, gl, shader, target, exact):
+def _compare_pixel(ref, gl, shader, target, exact, run=None):
     assert (ref.killed == gl.killed).all(), "killed masks differ:\n" + shader.text()
     live = ~ref.killed
     for reg in ("oC0", "oDepth"):
@@ -140,8 +140,60 @@ def _compare_pixel(ref, gl, shader, target, exact):
         else:
             scale = np.maximum(np.abs(want), 1.0).astype(np.float64)
             err = np.abs(got.astype(np.float64) - want) / scale
-            assert (err <= 4 * 2.0 ** -23).all(), f"{reg} on {target}:\n{shader.text()}\n" + \
+            bound = np.full(err.shape[0], 4 * 2.0 ** -23)
+            over = np.nonzero((err > bound[:, None]).any(axis=-1))[0]
+            if over.size and run is not None:
+                depth = _depth_bounds(shader, run, np.nonzero(live)[0][over])
+                if depth is not None:  # see _depth_bounds: oDepth itself, or 4x downstream
+                    bound[over] = np.maximum(bound[over],
+                                             depth if reg == "oDepth" else 4 * depth)
+            assert (err <= bound[:, None]).all(), f"{reg} on {target}:\n{shader.text()}\n" + \
                 first_differences(ref[reg][live], gl[reg][live])
+
+
+_U = 2.0 ** -24  # float32's unit roundoff
+_GAMMA3 = 3 * _U / (1 - 3 * _U)  # a float32 sum of three float32 products
+
+
+def _depth_bounds(shader, run, lanes):
+    """Per lane of ``lanes``: a bound on |GL depth - interpreter depth| for texm3x2depth, or
+    None when the program has none.  texm3x2pad t(m), t(n) and texm3x2depth t(m+1), t(n) give
+    z = T_m . t_n and w = T_(m+1) . t_n (T: the iterated coordinates), depth = z / w.
+
+    The interpreter forms z and w in float64 from float32 operands (products exact, two
+    additions: within 2^-51 of S, negligible) and rounds z / w once: within u |q| of the exact
+    q = z / w (u = 2^-24).  GL forms each dot product in float32: |z' - z| <= g3 Sz with
+    S = sum |T_i t_i| and g3 = 3u / (1 - 3u) (Higham, Accuracy and Stability, 3.1; every
+    product meets three roundings at most); then
+        |z'/w' - z/w| = |(z' - z) w - z (w' - w)| / |w w'| <= (g3 Sz + |q| g3 Sw) / |w'|,
+    |w'| >= |w| - g3 Sw, and its division adds u |z'/w'|.  Clamping to [0, 1] is 1-Lipschitz.
+    Where |w| is small beside Sw (w near 0 by cancellation) the bound is large: no fixed ULP
+    bound holds there (seed 237: `tex t0; texm3x2pad t1, t0; texm3x2depth t2, t0;
+    mov r0, t2_bx2`, 2.5 ulps in oDepth, 5 in r0).  The colour gets 4x that bound, the same
+    allowance as the 4-ulp budget of the other address results (an input error of about an
+    ulp, amplified up to 4x by the arithmetic after it: _bx2, _x2, mul)."""
+    program = shader.program
+    depth_at = [i for i, ins in enumerate(program.instructions)
+                if ins.opcode is Opcode.TEXM3X2DEPTH]
+    if not depth_at:
+        return None
+    inputs, constants, textures = run
+    lanes = [int(v) for v in lanes]
+    out = np.zeros(len(lanes))
+    traced = shader.run(inputs, constants, textures, profile="ieee", trace=lanes).trace
+    for at in depth_at:
+        m1 = program.instructions[at].dst.register.index
+        for k, lane in enumerate(lanes):
+            rec = next(r for r in traced if r.lane == lane and r.index == at)
+            tn = np.array(rec.sources[0].values[:3], np.float64)
+            rows = [np.asarray(inputs[f"t{m}"], np.float64)[lane, :3] for m in (m1 - 1, m1)]
+            z, w = (float(r @ tn) for r in rows)
+            sz, sw = (float(np.abs(r * tn).sum()) for r in rows)
+            q = abs(z / w) if w else np.inf  # unclamped: the clamp only shrinks errors
+            denom = abs(w) - _GAMMA3 * sw
+            gl_err = (_GAMMA3 * sz + q * _GAMMA3 * sw) / denom if denom > 0 else np.inf
+            out[k] = max(out[k], gl_err + _U * (q + gl_err) + _U * q + 2.0 ** -50)
+    return out
 
 
 # The drawer may read an r# before writing it (SM1 allows it; the GLSL side of that is
@@ -179,7 +231,7 @@ def test_fp32_pixel_programs_within_4_ulps(gl_renderer, tally, data, seed):
     shader = ps2asm.from_program(program)
     inputs, constants, textures = _pixel_arguments(profile, np.random.default_rng(seed))
     ref, gl = both(shader, inputs, constants, textures, target=target, profile="ieee")
-    _compare_pixel(ref, gl, shader, target, exact=False)
+    _compare_pixel(ref, gl, shader, target, exact=False, run=(inputs, constants, textures))
     tally(f"random {profile} programs, ieee {target} (4 ulps)",
           lanes=int((~ref.killed).sum()))
 
@@ -235,3 +287,25 @@ def test_vs_1_1_zero_sign_from_a_defd_zero_is_the_only_exception(gl_renderer):
             assert same_bits(shader, ref["oPos"], gl["oPos"]).all(), target
             if shader is loose:
                 np.testing.assert_array_equal(bits(gl["oPos"]), bits(ref["oPos"]))
+
+
+SEED_237 = "ps_1_3\ntex t0\ntexm3x2pad t1, t0\ntexm3x2depth t2, t0\nmov r0, t2_bx2\n"
+
+
+def test_texm3x2depth_within_its_per_lane_bound(gl_renderer):
+    # The example the property found (input seed 237, glsl330, ieee): r0 5 ulps off, beyond
+    # the fixed 4, on a lane where w is small beside its terms.  Every lane's depth must lie
+    # within _depth_bounds (the derivation, checked on all 256 lanes, not only the bad
+    # one), and the property's comparison must pass with it.
+    shader = ps2asm.parse(SEED_237)
+    inputs, constants, textures = _pixel_arguments("ps_1_3", np.random.default_rng(237))
+    ref, gl = both(shader, inputs, constants, textures, target="glsl330", profile="ieee")
+    want = ref["oDepth"][:, 0].astype(np.float64)
+    err = np.abs(gl["oDepth"][:, 0].astype(np.float64) - want)
+    bound = _depth_bounds(shader, (inputs, constants, textures), np.arange(want.size))
+    assert (err <= bound).all()
+    colour = np.abs(gl["oC0"].astype(np.float64) - ref["oC0"]).max(-1)
+    assert colour.max() > 4 * 2.0 ** -23  # the lane that needs the per-lane bound
+    assert (colour <= 4 * bound).all()
+    _compare_pixel(ref, gl, shader, "glsl330", exact=False,
+                   run=(inputs, constants, textures))
