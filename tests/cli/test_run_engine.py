@@ -91,25 +91,30 @@ def test_a_bad_engine_exits_1_naming_the_choices(tmp_path, capsys, value):
     assert not out.exists()   # checked before anything runs or is written
 
 
-def test_engine_jit_runs_kernels_and_names_the_lookup_left_to_numpy(tmp_path, capsys, cache):
+def test_engine_jit_compiles_the_whole_program_lookup_included(tmp_path, capsys, cache):
     pytest.importorskip("numba")
     out = tmp_path / "o.npz"
     assert main(["run", write(tmp_path, LOOKUP), "-t", quarter_texture(tmp_path),
                  "--engine", "jit", "--compare", "ref", "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "compare: interp-jit fp32 against interp ref (65536 lanes)" in text
-    line = next(ln for ln in text.splitlines() if ln.startswith("engine:"))
-    assert line.startswith("engine: interp-jit (jit requested; 4 steps compiled, 1 on numpy: ")
-    assert "texld" in line
+    assert "engine: interp-jit (jit requested; 5 steps compiled, 0 on numpy)" in text
     np.testing.assert_array_equal(np.load(out)["oC0"], lookup_expected())
 
 
-def test_engine_jit_at_fp24_runs_numpy_and_says_why(tmp_path, capsys):
-    assert main(["run", write(tmp_path, LOOKUP), "-t", quarter_texture(tmp_path),
-                 "--engine", "jit", "--precision", "fp24"]) == 0
+def test_engine_jit_at_fp24_runs_compiled_and_matches_the_numpy_engine(tmp_path, capsys,
+                                                                       cache):
+    pytest.importorskip("numba")
+    outs = {}
+    for engine in ("jit", "numpy"):
+        outs[engine] = tmp_path / f"{engine}.npz"
+        assert main(["run", write(tmp_path, LOOKUP), "-t", quarter_texture(tmp_path),
+                     "--engine", engine, "--precision", "fp24", "-o", str(outs[engine])]) == 0
     text = capsys.readouterr().out
-    assert "engine: interp (numpy; jit requested: registers in fp24: only fp32 is " \
-           "compiled yet)" in text
+    assert "engine: interp-jit (jit requested; " in text   # fp24 arithmetic is compiled
+    assert re.search(r"(?m)^engine: interp \(numpy\)$", text)
+    jit, ref = (np.load(outs[e])["oC0"] for e in ("jit", "numpy"))
+    np.testing.assert_array_equal(jit.view(np.uint32), ref.view(np.uint32))
 
 
 def small_scene(tmp_path, size=32, steps=3) -> Path:
