@@ -27,44 +27,61 @@ class RoundingFunction:
 
 
 def rounding_function(fmt: Format) -> RoundingFunction | None:
-    """The rounding to ``fmt`` as numba source, or None where it is not written here."""
+    """The rounding to ``fmt`` as a numba function's source, or None where it is not
+    written here."""
+    body = rounding_lines(fmt, "x", "r", "_")
+    if body is None:
+        return None
+    name = f"_round_{_tag(fmt)}"
+    lines = [f"def {name}(x):", f"    # {fmt.name}: {fmt.mantissa_bits} fraction bits, "
+             f"{fmt.exponent_bits} exponent bits"] + ["    " + ln for ln in body] + \
+        ["    return r"]
+    return RoundingFunction(name, "\n".join(lines) + "\n")
+
+
+def _tag(fmt: Format) -> str:
+    return f"m{fmt.mantissa_bits}e{fmt.exponent_bits}{'d' if fmt.denormals else 'f'}" \
+           f"{fmt.overflow[0]}{fmt.rounding[0]}{'n' if fmt.nan else 'x'}"
+
+
+def rounding_lines(fmt: Format, x: str, out: str, tmp: str) -> list[str] | None:
+    """Straight-line statements setting ``out`` to ``fmt.round(x)`` (float64 scalars; the
+    temporaries are named ``tmp`` + a letter), or None where the format is not written here.
+
+    Each special case is a select, not a branch, and the statements go inline into the
+    generated loop (a call per step would stop LLVM inlining once a function grows), so
+    the loops stay vectorised; NaN compares false everywhere until its own select."""
     if getattr(fmt, "is_fixed", False):
         return None
-    m, e = fmt.mantissa_bits, fmt.exponent_bits
-    tag = f"m{m}e{e}{'d' if fmt.denormals else 'f'}{fmt.overflow[0]}{fmt.rounding[0]}" \
-          f"{'n' if fmt.nan else 'x'}"
-    name = f"_round_{tag}"
-    drop = 52 - m
+    a, u, r = f"{tmp}a", f"{tmp}u", f"{tmp}r"
+    drop = 52 - fmt.mantissa_bits
     maxf = repr(fmt.max_finite)
-    # straight-line code, each special case a select (no branches: the loops it is inlined
-    # into stay vectorised); NaN compares false everywhere until its own select
-    lines = [f"def {name}(x):",
-             f"    # {fmt.name}: {m} fraction bits, {e} exponent bits",
-             "    a = abs(x)"]
+    lines = [f"{a} = abs({x})"]
     if drop > 0:
         keep = (1 << 63) - (1 << drop)     # the magnitude's kept bits (the sign is 0)
-        lines.append("    u = np.float64(a).view(np.int64)")
+        lines.append(f"{u} = np.float64({a}).view(np.int64)")
         if fmt.rounding == "nearest_even":
-            lines.append(f"    u = (u + ((u >> {drop}) & 1) + {(1 << (drop - 1)) - 1}) & {keep}")
+            lines.append(f"{u} = ({u} + (({u} >> {drop}) & 1) + {(1 << (drop - 1)) - 1}) & {keep}")
         else:
-            lines.append(f"    u = u & {keep}")
-        lines.append("    r = np.int64(u).view(np.float64)")
+            lines.append(f"{u} = {u} & {keep}")
+        lines.append(f"{r} = np.int64({u}).view(np.float64)")
     else:
-        lines.append("    r = a")
+        lines.append(f"{r} = {a}")
     if fmt.overflow == "saturate":
         over = maxf                      # overflow and infinities
     elif fmt.rounding == "nearest_even":
         over = "np.inf"                  # IEEE: a finite overflow rounds to inf
     else:
-        over = f"(a if a == np.inf else {maxf})"   # truncation stops at max_finite
-    lines.append(f"    r = {over} if r > {maxf} else r")
+        over = f"({a} if {a} == np.inf else {maxf})"   # truncation stops at max_finite
+    lines.append(f"{r} = {over} if {r} > {maxf} else {r}")
     if not fmt.denormals:   # a rounded magnitude below min_normal flushes (0 itself too)
-        lines.append(f"    r = 0.0 if r < {fmt.min_normal!r} else r")
+        lines.append(f"{r} = 0.0 if {r} < {fmt.min_normal!r} else {r}")
     else:
         step = "np.rint" if fmt.rounding == "nearest_even" else "np.trunc"
         sub = fmt.min_subnormal
-        lines.append(f"    r = {step}(a / {sub!r}) * {sub!r} if r < {fmt.min_normal!r} else r")
-    lines.append("    r = math.copysign(r, x)")
-    lines.append("    return x if x != x else r" if fmt.nan else
-                 f"    return {maxf} if x != x else r")
-    return RoundingFunction(name, "\n".join(lines) + "\n")
+        lines.append(f"{r} = {step}({a} / {sub!r}) * {sub!r} if {r} < {fmt.min_normal!r} "
+                     f"else {r}")
+    lines.append(f"{r} = math.copysign({r}, {x})")
+    lines.append(f"{out} = {x} if {x} != {x} else {r}" if fmt.nan else
+                 f"{out} = {maxf} if {x} != {x} else {r}")
+    return lines

@@ -300,12 +300,13 @@ def round_to(tracer: Tracer, x: Any, fmt: Format, cdt: np.dtype[Any]) -> Any:
         return x.astype(np.float32).astype(cdt)
     if x.dtype.kind != "f":
         raise TraceError(f"rounding a {x.dtype} value")
-    fn = rounding.rounding_function(fmt)
-    if fn is None:
+    wide = tracer.new(tracer.cast(x, np.dtype(np.float64)), np.dtype(np.float64))
+    rounded = tracer.new("0.0", np.dtype(np.float64))   # named here, set by the lines below
+    lines = rounding.rounding_lines(fmt, wide.name, rounded.name, f"{rounded.name}_")
+    if lines is None:
         raise TraceError(f"no compiled rounding to {fmt.name}")
-    name = tracer.helper(fn.name, fn.source)
-    wide = tracer.cast(x, np.dtype(np.float64))
-    return tracer.new(f"{_TYPES[cdt.name]}({name}({wide}))", cdt)
+    tracer.lines[-1:] = lines
+    return rounded.astype(cdt)
 
 
 def trace_kernel(kern: Kernel, arith: SymArith, srcs: list[Any], mask: Sequence[int]
@@ -393,6 +394,9 @@ def trace_instruction(ins: Instruction, sem: Semantics, prefix: str = "t") -> Tr
     arith = SymArith(sem.fmt, sem.profile, compute, tracer)
     arith.comparison = ins.comparison
     vals = trace_kernel(sem.kernel, arith, srcs, mask)
+    # a result that is one of the (rounded) sources, its negation, 0 or 1, in the registers'
+    # format, is not rounded again (the numpy engine's ``selecting`` store)
+    selecting = info.exact_result and not sem.narrow and not ins.shift
     results = []
     for c in mask:
         v = vals[c]
@@ -400,7 +404,8 @@ def trace_instruction(ins: Instruction, sem: Semantics, prefix: str = "t") -> Tr
             continue
         if ins.saturate:
             v = saturate(v)
-        v = round_to(tracer, v, sem.fmt, storage)
+        v = v.astype(storage) if selecting and isinstance(v, Sym) else \
+            round_to(tracer, v, sem.fmt, storage)
         if isinstance(v, Sym) and v.dtype.kind != "f":
             raise TraceError(f"a {v.dtype} result")
         results.append((c, tracer.cast(v, storage)))
