@@ -217,7 +217,9 @@ def test_the_hologram_in_each_format_is_bit_identical(precision: str) -> None:
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE
-    assert [s[1] for s in b.extra["numpy_steps"]] == ["texld"] * 3   # only the lookups
+    # the arithmetic is compiled in every format: only lookups may be left on numpy
+    assert b.extra["jit_steps"] >= 40
+    assert {s[1] for s in b.extra["numpy_steps"]} <= {"texld"}
     same_bits(a, b)
     if precision == "ref":
         assert a["oC0"].dtype == np.float64
