@@ -22,7 +22,7 @@ import numpy as np
 
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
-from . import store
+from . import sm1, store
 from .codegen import Rules, Segment, is_fp32, module_source, step_reason
 from .store import kernel_key, load_module
 
@@ -75,9 +75,11 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return "a trace was requested: traces are recorded by the numpy engine"
     if plan.dynamic or plan.flow is not None:
         return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
-    if plan.sm1_pixel or plan.vs_1_1:
-        return f"{plan.shader.profile}: shader model 1 is not compiled yet"
-    if np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
+    if sm1.applies(plan):   # fp32 or fixed point (jit/sm1.py)
+        why = sm1.run_reason(plan)
+        if why is not None:
+            return why
+    elif np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
         return f"registers in {plan.reg_fmt.name}: only fp32 is compiled yet"
     if not available():
         return "numba is not installed"
@@ -87,10 +89,11 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
 @lru_cache(maxsize=256)
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
-                    profile_name: str, version: str) -> tuple[str, str]:
+                    profile_name: str, version: str, sm1_code: sm1.Sm1Code | None = None
+                    ) -> tuple[str, str]:
     """The generated module and its cache key (memoised: a program run again, for each
     frame say, is not generated and hashed again)."""
-    source = module_source(segments, rules, inputs, outputs, const_size)
+    source = module_source(segments, rules, inputs, outputs, const_size, sm1_code)
     return source, kernel_key(source, format_name, profile_name, version)
 
 
@@ -112,6 +115,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     run: list[Any] = []
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
+    sm1_code = sm1.Sm1Code.of(plan) if sm1.applies(plan) else None
+    sm1_why = sm1.step_reasons(plan, rules) if sm1_code is not None else {}
 
     def close() -> None:
         if run:
@@ -122,8 +127,11 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
-            else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
+        if sm1_code is not None:
+            why = sm1_why[index]
+        else:
+            why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+                else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
             run.append(ins)
             jit_steps += 1
@@ -136,11 +144,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
-    table = np.ascontiguousarray(plan.consts.table, np.float32)
+    dtype = np.dtype(plan.cdt)   # float32; float64 for SM1's fixed-point formats
+    table = np.ascontiguousarray(plan.consts.table, dtype)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
-                                  store.ps2asm_version())
+                                  store.ps2asm_version(), sm1_code)
     lanes = plan.args.lanes
     if engine == "auto" and lanes < AUTO_LANES and not (
             store.is_loaded(key) and lanes >= AUTO_WARM_LANES):
@@ -159,6 +168,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
+    # SM1: a numpy texture step that writes t# (its rows, refreshed in the kernels' copy),
+    # temps zeroed per tile (reads of unwritten r# give 0), r0 as the colour
+    refresh = [sm1.input_written(op, inputs) if sm1_code is not None and fn is None else None
+               for fn, op, _ in calls]
+    zero_temps = plan.unwritten_reads
+    colour = sm1.colour_row(plan, outputs)
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     first = [True]
 
@@ -169,10 +184,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         n = st.n
         if n not in buffers:
             buffers.clear()   # tiles have one size but the last
-            buffers[n] = (np.zeros((len(inputs), 4, n), np.float32),
-                          np.zeros((st.temps.shape[0], 4, n), np.float32),
-                          np.zeros((len(outputs), 4, n), np.float32))
+            buffers[n] = (np.zeros((len(inputs), 4, n), dtype),
+                          np.zeros((st.temps.shape[0], 4, n), dtype),
+                          np.zeros((len(outputs), 4, n), dtype))
         arr, temps, outs = buffers[n]
+        if zero_temps:
+            temps.fill(0)
         for k, reg in enumerate(inputs):
             for c, row in enumerate(st.inputs[reg]):
                 if row is not None:
@@ -186,7 +203,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         t = time.perf_counter()
         parts = _parts(n)
         with np.errstate(all="ignore"):
-            for fn, op, aL in calls:
+            for (fn, op, aL), written in zip(calls, refresh):
                 if fn is not None:
                     if len(parts) == 1:
                         fn(0, n, temps, arr, table, *rows)
@@ -196,6 +213,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                 else:
                     st.aL = aL
                     op(st)
+                    if written is not None:
+                        for c, row in enumerate(st.inputs[inputs[written]]):
+                            if row is not None:
+                                arr[written, c] = row
+        if colour is not None:
+            outs[colour] = temps[0]
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]
             st.outputs[reg] = given[reg]
