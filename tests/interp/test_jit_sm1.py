@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+import test_sm1_arith_wine as wine_arith
+import test_wine_visual_sm1 as wine_visual
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_jit import SPECIALS, same_bits
@@ -36,9 +38,10 @@ PIXEL_NUMERICS = [(name, None) for name in sorted(PROFILES)] + \
     [(base, fx) for base in ("ieee", "d3d9") for fx in ("fx8", "fx9_nv2x", "fx_r200", "fx12")]
 
 
-@pytest.fixture(autouse=True)
-def _cache_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    # one cache for the module's tests (kernels built once), never the user's
+@pytest.fixture
+def _tmp_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    # random programs: one cache for the session's draws, never the user's (the Wine cases,
+    # the same programs every run, keep theirs in the user's cache, as test_jit_wine does)
     monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "jit-cache"))
 
 
@@ -97,6 +100,7 @@ def _check(a: ps2asm.RunResult, b: ps2asm.RunResult, shader: ps2asm.Shader) -> N
     same_bits(a, b)
 
 
+@pytest.mark.usefixtures("_tmp_cache")
 @settings(max_examples=12, deadline=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data(), model=st.sampled_from(PIXEL),
        numerics=st.sampled_from(PIXEL_NUMERICS), seed=st.integers(0, 2**32 - 1))
@@ -116,6 +120,7 @@ def test_random_ps_1_x_programs_agree_bit_for_bit(data: st.DataObject, model: st
         assert b.engine == JIT_ENGINE and b.extra["jit_steps"] > 0, b.extra
 
 
+@pytest.mark.usefixtures("_tmp_cache")
 @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data(), profile=st.sampled_from(sorted(PROFILES)))
 def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject, profile: str) -> None:
@@ -147,3 +152,74 @@ def test_the_sm1_writer_covers_the_models_arithmetic() -> None:
         missing = {op for op, info in INSTRUCTIONS.items()
                    if info.available(prof) and info.kind is Kind.ARITHMETIC} - ops
         assert missing <= {Opcode.BEM, Opcode.PHASE}, (prof, missing)
+
+
+# -- the Wine SM1 cases on both engines ---------------------------------------------------
+
+def _both_engines(monkeypatch: pytest.MonkeyPatch) -> list[tuple[ps2asm.Shader, Any]]:
+    """Every ``Shader.run`` of a case runs on both engines, the results compared bit for
+    bit; the case goes on with the JIT's.  Returns the (shader, JIT result) list."""
+    runs: list[tuple[ps2asm.Shader, Any]] = []
+
+    def run(self: ps2asm.Shader, *args: Any, **kw: Any) -> ps2asm.RunResult:
+        kw.pop("engine", None)
+        want = _run(self, *args, engine="numpy", **kw)
+        got = _run(self, *args, engine="jit", **kw)
+        same_bits(want, got)
+        runs.append((self, got))
+        return got
+
+    monkeypatch.setattr(ps2asm.Shader, "run", run)
+    return runs
+
+
+_run = ps2asm.Shader.run
+
+
+def _really_compiled(runs: list[tuple[ps2asm.Shader, Any]]) -> None:
+    """A run whose program has arithmetic the JIT takes, in fp32 or fixed point, ran it."""
+    assert runs   # the case ran its shaders through Shader.run
+    for shader, res in runs:
+        fmt = ps2asm.numerics.formats.get_format(res.precision)
+        if (isinstance(fmt, FixedFormat) or fmt.name == "fp32") and \
+                _compiled_arithmetic(shader):
+            assert res.engine == JIT_ENGINE and res.extra["jit_steps"] > 0, \
+                (shader.text(), res.extra)
+        elif res.engine != JIT_ENGINE:
+            why = res.extra["jit_declined"]
+            assert "fixed-point formats only" in why or why.startswith("no instruction"), why
+
+
+_VISUAL = wine_visual
+_ARITH = wine_arith
+
+
+@pytest.mark.parametrize("profile", _VISUAL.PROFILES)
+@pytest.mark.parametrize("case", _VISUAL.CASES, ids=lambda c: c["id"])
+def test_wine_visual_sm1_case_on_both_engines(case: dict[str, Any], profile: str,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each probe as test_wine_visual_sm1 checks it (Wine's colour), every run of it on
+    both engines bit for bit."""
+    if case["id"] in _VISUAL.SKIPPED:
+        pytest.skip(_VISUAL.SKIPPED[case["id"]])
+    runs = _both_engines(monkeypatch)
+    checked = 0
+    for index in range(len(case["probes"])):
+        try:
+            _VISUAL.test_wine_visual_sm1_probe(case, index, profile)
+        except pytest.skip.Exception:
+            continue
+        checked += 1
+    if not checked:
+        pytest.skip("every probe is pending in this profile (test_wine_visual_sm1)")
+    _really_compiled(runs)
+
+
+@pytest.mark.parametrize("profile", _ARITH.PROFILES)
+@pytest.mark.parametrize("case", _ARITH.ARITH_CASES, ids=lambda c: c["id"])
+def test_wine_sm1_arithmetic_case_on_both_engines(case: dict[str, Any], profile: str,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    runs = _both_engines(monkeypatch)
+    for index in range(len(case["probes"])):
+        _ARITH.test_wine_sm1_arithmetic_probe(case, index, profile)
+    _really_compiled(runs)
