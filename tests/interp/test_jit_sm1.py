@@ -21,10 +21,9 @@ from test_jit import SPECIALS, same_bits
 
 import ps2asm
 from ps2asm.interp.jit import JIT_ENGINE
-from ps2asm.interp.jit.sm1 import PIXEL_OPCODES, VERTEX_OPCODES
+from ps2asm.interp.jit.trace import UNTRACED, traced_opcodes
 from ps2asm.ir import INSTRUCTIONS, Kind, Opcode, Profile, RegisterFile
 from ps2asm.ir.registers import register_count
-from ps2asm.numerics.formats import FixedFormat
 from ps2asm.numerics.profiles import PROFILES
 from ps2asm.shader import from_program
 from ps2asm.testing.strategies import program_inputs, programs
@@ -46,10 +45,10 @@ def _tmp_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.Mon
 
 
 def _compiled_arithmetic(shader: ps2asm.Shader) -> bool:
-    """Whether some instruction is one the SM1 writer takes (what a run must compile)."""
-    ops = PIXEL_OPCODES if shader.profile.is_pixel else VERTEX_OPCODES
+    """Whether some instruction is one the JIT must compile: traced arithmetic (the
+    kernels.py kernels trace.py follows) that writes no a0 and reads no c[a0.x + n]."""
     for ins in shader.program.instructions:
-        if ins.opcode not in ops or ins.opcode is Opcode.NOP:
+        if ins.opcode not in traced_opcodes() or ins.opcode is Opcode.NOP:
             continue
         if ins.dst is not None and ins.dst.register.file is RegisterFile.ADDR:
             continue
@@ -92,11 +91,11 @@ def _pixel_arguments(profile: str, rng: np.random.Generator, lanes: int) -> dict
 def _check(a: ps2asm.RunResult, b: ps2asm.RunResult, shader: ps2asm.Shader) -> None:
     assert a.engine == "interp"
     assert "did not build" not in b.extra.get("jit_declined", ""), b.extra
-    if b.engine != JIT_ENGINE:
-        # declined as a whole: the run says why (fp24/fp16/... registers, or nothing left)
-        why = b.extra["jit_declined"]
-        assert "compiled in fp32 and the fixed-point formats only" in why or \
-            why.startswith("no instruction"), why
+    if b.engine != JIT_ENGINE:   # declined as a whole: only a program with nothing to compile
+        assert b.extra["jit_declined"].startswith("no instruction"), b.extra
+        assert not _compiled_arithmetic(shader), b.extra
+    else:
+        assert b.extra["jit_steps"] > 0
     same_bits(a, b)
 
 
@@ -115,9 +114,6 @@ def test_random_ps_1_x_programs_agree_bit_for_bit(data: st.DataObject, model: st
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     _check(a, b, shader)
-    fmt = ps2asm.numerics.profiles.get_profile(profile, precision).model_format("ps", True)
-    if (isinstance(fmt, FixedFormat) or fmt.name == "fp32") and _compiled_arithmetic(shader):
-        assert b.engine == JIT_ENGINE and b.extra["jit_steps"] > 0, b.extra
 
 
 @pytest.mark.usefixtures("_tmp_cache")
@@ -140,18 +136,17 @@ def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject, profile: 
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     _check(a, b, shader)
-    if PROFILES[profile].vertex.name == "fp32" and _compiled_arithmetic(shader):
-        assert b.engine == JIT_ENGINE and b.extra["jit_steps"] > 0, b.extra
 
 
-def test_the_sm1_writer_covers_the_models_arithmetic() -> None:
-    """Every arithmetic instruction of ps_1_x and vs_1_1 is compiled or named as a numpy
-    step here: bem (stage state, sm1_texture.py), and mov a0.x (the address register)."""
-    for prof, ops in ((Profile.PS_1_4, PIXEL_OPCODES), (Profile.PS_1_1, PIXEL_OPCODES),
-                      (Profile.VS_1_1, VERTEX_OPCODES)):
+def test_every_sm1_arithmetic_instruction_traces_but_bem() -> None:
+    """Every arithmetic instruction of ps_1_x and vs_1_1 is compiled (its kernel traces)
+    but bem, which reads texture-stage state (trace.UNTRACED says so), and phase, a marker
+    (a numpy step of sm1_texture.py, recorded in numpy_steps)."""
+    for prof in (Profile.PS_1_1, Profile.PS_1_3, Profile.PS_1_4, Profile.VS_1_1):
         missing = {op for op, info in INSTRUCTIONS.items()
-                   if info.available(prof) and info.kind is Kind.ARITHMETIC} - ops
+                   if info.available(prof) and info.kind is Kind.ARITHMETIC} - traced_opcodes()
         assert missing <= {Opcode.BEM, Opcode.PHASE}, (prof, missing)
+        assert Opcode.BEM in UNTRACED
 
 
 # -- the Wine SM1 cases on both engines ---------------------------------------------------
@@ -177,17 +172,15 @@ _run = ps2asm.Shader.run
 
 
 def _really_compiled(runs: list[tuple[ps2asm.Shader, Any]]) -> None:
-    """A run whose program has arithmetic the JIT takes, in fp32 or fixed point, ran it."""
+    """A run whose program has arithmetic the JIT takes ran it, in every format."""
     assert runs   # the case ran its shaders through Shader.run
     for shader, res in runs:
-        fmt = ps2asm.numerics.formats.get_format(res.precision)
-        if (isinstance(fmt, FixedFormat) or fmt.name == "fp32") and \
-                _compiled_arithmetic(shader):
+        if _compiled_arithmetic(shader):
             assert res.engine == JIT_ENGINE and res.extra["jit_steps"] > 0, \
                 (shader.text(), res.extra)
-        elif res.engine != JIT_ENGINE:
-            why = res.extra["jit_declined"]
-            assert "fixed-point formats only" in why or why.startswith("no instruction"), why
+        else:
+            assert res.engine == JIT_ENGINE or \
+                res.extra["jit_declined"].startswith("no instruction"), res.extra
 
 
 _VISUAL = wine_visual
@@ -223,3 +216,89 @@ def test_wine_sm1_arithmetic_case_on_both_engines(case: dict[str, Any], profile:
     for index in range(len(case["probes"])):
         _ARITH.test_wine_sm1_arithmetic_probe(case, index, profile)
     _really_compiled(runs)
+
+
+# -- chosen programs against exact references ---------------------------------------------
+
+def _fixed(x: np.ndarray, bits: int, low: int, high: int, truncate: bool) -> np.ndarray:
+    """Integer steps k of x * 2**bits rounded (ties to even) or truncated, clamped to
+    [low, high] steps: the register value is k / 2**bits (an exact reference in int64)."""
+    v = np.asarray(x, np.float64) * (1 << bits)   # exact: a power-of-two scaling
+    k = np.trunc(v) if truncate else np.rint(v)
+    return np.clip(k, low, high).astype(np.int64)
+
+
+@pytest.mark.usefixtures("_tmp_cache")
+@pytest.mark.parametrize("profile,bits,low,high,truncate", [
+    ("ps1_min", 8, -256, 256, False), ("nv2x", 8, -256, 256, True),
+    ("r200", 8, -2048, 2048, False), ("nv30", 10, -2048, 2047, False)])
+def test_fixed_point_modifiers_shift_and_sat_match_integer_arithmetic(
+        profile: str, bits: int, low: int, high: int, truncate: bool) -> None:
+    """``mad_x2_sat r0.rgb, v0_bx2, c0, -v1`` + ``mov_d2 r0.a, 1 - v0.b`` on the JIT,
+    against the same steps in integers: inputs and constants quantised, the modified
+    source rounded and clamped, the product rounded, the sum, the shift, _sat, the write
+    rounded (the co-issued alpha reads v0 as the colour half does)."""
+    sh = ps2asm.parse("ps_1_4\ndef c0, 0.75, -0.5, 1.25, 0.3\n"
+                      "mad_x2_sat r0.rgb, v0_bx2, c0, -v1\n+mov_d2 r0.a, 1-v0.b\n",
+                      lenient=True)   # c0.z = 1.25 beyond [-1, 1]: clamped on read
+    rng = np.random.default_rng(5)
+    lanes = 4096
+    v0 = rng.integers(0, 257, (lanes, 4)) / 256 + rng.choice([0, 1 / 1024], (lanes, 4))
+    v1 = rng.uniform(0, 1, (lanes, 4))
+    res = sh.run(inputs={"v0": v0.astype(np.float32), "v1": v1.astype(np.float32)},
+                 profile=profile, engine="jit")
+    assert res.engine == JIT_ENGINE and res.extra["jit_steps"] == 2, res.extra
+    one = 1 << bits
+    q = lambda x: _fixed(x, bits, low, high, truncate)   # noqa: E731
+    # colour inputs: 8-bit UNORM on these profiles, then the register format
+    k0 = q(np.rint(np.clip(v0.astype(np.float32), 0, 1) * 255) / 255)
+    k1 = q(np.rint(np.clip(v1.astype(np.float32), 0, 1) * 255) / 255)
+    kc = q(np.clip(np.array([0.75, -0.5, 1.25, 0.3]), -1, 1))
+    bx2 = q((2 * (k0 - one / 2)) / one)                   # v0_bx2, clamped to the range
+    prod = q(bx2 * kc / one / one)                        # round(s0 * s1), exact in int64
+    val = (prod - k1) * 2                                 # + (-v1), then _x2 (exact)
+    val = np.clip(val, 0, one)                            # _sat
+    rgb = q(val / one)
+    alpha = q((one - k0[:, 2]) / one / 2)                 # 1 - v0.b (rounded), _d2
+    want = np.concatenate([rgb[:, :3], alpha[:, None]], axis=1) / one
+    got = res["oC0"].astype(np.float64)
+    assert np.array_equal(got, want), np.argwhere(got != want)[:3]
+    same_bits(sh.run(inputs={"v0": v0.astype(np.float32), "v1": v1.astype(np.float32)},
+                     profile=profile, engine="numpy"), res)
+
+
+@pytest.mark.usefixtures("_tmp_cache")
+def test_vs_1_1_address_register_steps_stay_on_numpy_and_say_so() -> None:
+    """``mov a0.x`` (floor, Wine's test_mova) and ``c[a0.x + n]`` run as numpy steps on
+    the same state between the compiled arithmetic; the result is the numpy engine's."""
+    sh = ps2asm.parse("vs_1_1\ndcl_position v0\ndef c1, 10, 11, 12, 13\ndef c2, 20, 21, 22, 23\n"
+                      "def c3, 30, 31, 32, 33\nmul r0, v0, c1\nmov a0.x, v0.x\n"
+                      "add oPos, c[a0.x + 2], r0\n")
+    v0 = np.zeros((4096, 4), np.float32)
+    v0[:, 0] = np.tile(np.float32([-1.6, -0.4, 0.4, 1.6, 0.0, -1.0, 2.5, -7.0]), 512)
+    v0[:, 1:] = 1
+    a = sh.run(inputs={"v0": v0}, engine="numpy")
+    b = sh.run(inputs={"v0": v0}, engine="jit")
+    assert b.engine == JIT_ENGINE and b.extra["jit_steps"] == 1
+    assert [s[1] for s in b.extra["numpy_steps"]] == ["mov", "add"]
+    assert "address register" in b.extra["numpy_steps"][0][2]
+    same_bits(a, b)
+    # floor(-1.6) = -2 reads c0 (never set: 0), floor(-0.4) = -1 reads c1, 0.4 -> c2,
+    # 1.6 -> c3; .y adds r0.y = 1 * 11
+    want = {-1.6: 0.0, -0.4: 11.0, 0.4: 21.0, 1.6: 31.0}
+    for x, cy in want.items():
+        row = np.flatnonzero(v0[:, 0] == np.float32(x))[0]
+        assert b["oPos"][row, 1] == np.float32(cy + 11), (x, b["oPos"][row])
+
+
+@pytest.mark.usefixtures("_tmp_cache")
+def test_ps_1_1_arithmetic_reads_the_texture_result_a_numpy_step_wrote() -> None:
+    """``tex t0`` (numpy) replaces t0's rows; the compiled ``mul`` after it must read the
+    texel, not the coordinate: a one-colour texture makes r0 that colour times c0."""
+    sh = ps2asm.parse("ps_1_1\ndef c0, 0.5, 0.25, 1, 1\ntex t0\nmul r0, t0, c0\n")
+    tex = ps2asm.Texture(np.full((4, 4, 4), 0.5, np.float32), format="rgba32f")
+    uv = np.random.default_rng(2).uniform(0, 1, (4096, 4)).astype(np.float32)
+    for profile in ("ps1_min", "ieee"):
+        res = sh.run(inputs={"t0": uv}, textures={"s0": tex}, profile=profile, engine="jit")
+        assert res.engine == JIT_ENGINE and res.extra["jit_steps"] == 1
+        assert (res["oC0"] == np.float32([0.25, 0.125, 0.5, 0.5])).all(), profile

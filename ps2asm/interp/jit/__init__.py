@@ -23,8 +23,10 @@ import numpy as np
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
 from . import sm1, store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason
+from .codegen import Rules, Segment, module_source, step_reason
+from .rounding import rounding_function
 from .store import kernel_key, load_module
+from .trace import Semantics
 
 if TYPE_CHECKING:
     from ..engine import Plan
@@ -75,12 +77,8 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return "a trace was requested: traces are recorded by the numpy engine"
     if plan.dynamic or plan.flow is not None:
         return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
-    if sm1.applies(plan):   # fp32 or fixed point (jit/sm1.py)
-        why = sm1.run_reason(plan)
-        if why is not None:
-            return why
-    elif np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
-        return f"registers in {plan.reg_fmt.name}: only fp32 is compiled yet"
+    if rounding_function(plan.reg_fmt) is None:
+        return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
         return "numba is not installed"
     return None
@@ -89,11 +87,11 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
 @lru_cache(maxsize=256)
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
-                    profile_name: str, version: str, sm1_code: sm1.Sm1Code | None = None
-                    ) -> tuple[str, str]:
+                    profile_name: str, version: str,
+                    writer: sm1.Sm1Writer | None = None) -> tuple[str, str]:
     """The generated module and its cache key (memoised: a program run again, for each
     frame say, is not generated and hashed again)."""
-    source = module_source(segments, rules, inputs, outputs, const_size, sm1_code)
+    source = module_source(segments, rules, inputs, outputs, const_size, writer)
     return source, kernel_key(source, format_name, profile_name, version)
 
 
@@ -113,27 +111,35 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     items: list[tuple[str, Any, int | None]] = []   # ("jit", segment name) / ("numpy", op, aL)
     segments: list[Segment] = []
     run: list[Any] = []
+    sems: list[Semantics] = []
+    storage = np.dtype(plan.cdt).name
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
-    sm1_code = sm1.Sm1Code.of(plan) if sm1.applies(plan) else None
-    sm1_why = sm1.step_reasons(plan, rules) if sm1_code is not None else {}
+    # shader model 1 (jit/sm1.py): its own step rules and segment writer
+    writer = sm1.SM1_WRITER[bool(plan.sm1_pixel)] if sm1.applies(plan) else None
+    sm1_steps = sm1.step_reasons(plan, rules, storage) if writer is not None else {}
 
     def close() -> None:
         if run:
-            segments.append(Segment(f"seg{len(segments)}", tuple(run)))
+            segments.append(Segment(f"seg{len(segments)}", tuple(run), tuple(sems)))
             items.append(("jit", segments[-1].name, None))
             run.clear()
+            sems.clear()
 
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        if sm1_code is not None:
-            why = sm1_why[index]
+        if writer is not None:
+            why, sem = sm1_steps[index]
         else:
-            why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+            sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt,
+                            storage) if type(op) is CompiledOp and op.kern is not None else None
+            why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
                 else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
+            assert sem is not None   # step_reason admits only traced steps
             run.append(ins)
+            sems.append(sem)
             jit_steps += 1
             continue
         close()
@@ -144,12 +150,11 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
-    dtype = np.dtype(plan.cdt)   # float32; float64 for SM1's fixed-point formats
-    table = np.ascontiguousarray(plan.consts.table, dtype)
+    table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
-                                  store.ps2asm_version(), sm1_code)
+                                  store.ps2asm_version(), writer)
     lanes = plan.args.lanes
     if engine == "auto" and lanes < AUTO_LANES and not (
             store.is_loaded(key) and lanes >= AUTO_WARM_LANES):
@@ -168,9 +173,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
-    # SM1: a numpy texture step that writes t# (its rows, refreshed in the kernels' copy),
+    # SM1: a numpy texture step that writes t# (its rows refreshed in the kernels' copy),
     # temps zeroed per tile (reads of unwritten r# give 0), r0 as the colour
-    refresh = [sm1.input_written(op, inputs) if sm1_code is not None and fn is None else None
+    refresh = [sm1.input_written(op, inputs) if writer is not None and fn is None else None
                for fn, op, _ in calls]
     zero_temps = plan.unwritten_reads
     colour = sm1.colour_row(plan, outputs)
@@ -184,9 +189,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         n = st.n
         if n not in buffers:
             buffers.clear()   # tiles have one size but the last
-            buffers[n] = (np.zeros((len(inputs), 4, n), dtype),
-                          np.zeros((st.temps.shape[0], 4, n), dtype),
-                          np.zeros((len(outputs), 4, n), dtype))
+            buffers[n] = (np.zeros((len(inputs), 4, n), storage),
+                          np.zeros((st.temps.shape[0], 4, n), storage),
+                          np.zeros((len(outputs), 4, n), storage))
         arr, temps, outs = buffers[n]
         if zero_temps:
             temps.fill(0)
