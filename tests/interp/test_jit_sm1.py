@@ -34,7 +34,11 @@ PIXEL = ("ps_1_1", "ps_1_2", "ps_1_3", "ps_1_4")
 # every profile (their ps_1_x formats: fx8, fx9_nv2x, fx_r200, fx12, fp24, fp32 ...), and
 # the fixed-point formats as precisions on top of the fp32 profiles
 PIXEL_NUMERICS = [(name, None) for name in sorted(PROFILES)] + \
-    [(base, fx) for base in ("ieee", "d3d9") for fx in ("fx8", "fx9_nv2x", "fx_r200", "fx12")]
+    [(base, fx) for base in ("ieee", "d3d9") for fx in ("fx8", "fx9_nv2x", "fx_r200", "fx12")] + \
+    [("d3d9", "fp24"), ("ieee", "fp16"), ("ieee", "ref")]
+# vs_1_1: every profile's vertex format (fp32, r500's fp32 without NaN) and the others
+VERTEX_NUMERICS = [(name, None) for name in sorted(PROFILES)] + \
+    [("d3d9", "fp24"), ("ieee", "fp16"), ("ieee", "ref")]
 
 
 @pytest.fixture
@@ -88,6 +92,20 @@ def _pixel_arguments(profile: str, rng: np.random.Generator, lanes: int) -> dict
     return dict(inputs=inputs, constants=constants, textures=textures)
 
 
+def _same_words(a: ps2asm.RunResult, b: ps2asm.RunResult) -> None:
+    """test_jit.same_bits for float32 results; float64 ones ('ref') word for word too."""
+    if all(a[k].dtype == np.float32 for k in a.keys()):
+        same_bits(a, b)
+        return
+    assert a.keys() == b.keys()
+    for name in a.keys():
+        x, y = a[name], b[name]
+        assert x.dtype == y.dtype == np.float64
+        bad = (x.view(np.uint64) != y.view(np.uint64)) & ~(np.isnan(x) & np.isnan(y))
+        assert not bad.any(), f"{name}: {np.count_nonzero(bad)} words differ"
+    assert np.array_equal(a.killed, b.killed)
+
+
 def _check(a: ps2asm.RunResult, b: ps2asm.RunResult, shader: ps2asm.Shader) -> None:
     assert a.engine == "interp"
     assert "did not build" not in b.extra.get("jit_declined", ""), b.extra
@@ -96,7 +114,7 @@ def _check(a: ps2asm.RunResult, b: ps2asm.RunResult, shader: ps2asm.Shader) -> N
         assert not _compiled_arithmetic(shader), b.extra
     else:
         assert b.extra["jit_steps"] > 0
-    same_bits(a, b)
+    _same_words(a, b)
 
 
 @pytest.mark.usefixtures("_tmp_cache")
@@ -118,8 +136,9 @@ def test_random_ps_1_x_programs_agree_bit_for_bit(data: st.DataObject, model: st
 
 @pytest.mark.usefixtures("_tmp_cache")
 @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
-@given(data=st.data(), profile=st.sampled_from(sorted(PROFILES)))
-def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject, profile: str) -> None:
+@given(data=st.data(), numerics=st.sampled_from(VERTEX_NUMERICS))
+def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject,
+                                                  numerics: tuple[str, str | None]) -> None:
     program = data.draw(programs("vs_1_1", max_instructions=14), label="program")
     drawn = data.draw(program_inputs(program, lanes=8), label="inputs")
     shader = from_program(program)
@@ -132,7 +151,9 @@ def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject, profile: 
             big[c * k:(c + 1) * k, c] = SPECIALS
             big[2048 + c * k:2048 + (c + 1) * k] = np.roll(SPECIALS, c)[:, None]
         inputs[name] = big
-    run = dict(inputs=inputs, constants=drawn["constants"], profile=profile, shape=lanes)
+    profile, precision = numerics
+    run = dict(inputs=inputs, constants=drawn["constants"], profile=profile,
+               precision=precision, shape=lanes)
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     _check(a, b, shader)
