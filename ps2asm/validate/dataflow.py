@@ -16,13 +16,22 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..ir import TEXTURE_LOOKUPS, Instruction, Opcode, Register, RegisterFile, Role, undefined_after
+from ..ir import (
+    TEXTURE_LOOKUPS,
+    Instruction,
+    Opcode,
+    Register,
+    RegisterFiles,
+    Roles,
+    undefined_after,
+)
 from .flow import Block, Routine, Step, Structure
 from .operands import Context, comps_text, operand_span, source_components
 
-R = RegisterFile
-_READ_ROLES = frozenset({Role.VALUE, Role.SCALAR, Role.COORD, Role.MATRIX, Role.KILL})
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
+_READ_ROLES = frozenset({Roles.VALUE, Roles.SCALAR, Roles.COORD, Roles.MATRIX, Roles.KILL})
 State = frozenset  # of (Register, component)
+_CALLS = frozenset({Opcode.CALL, Opcode.CALLNZ})
 
 
 class Summary:
@@ -135,7 +144,7 @@ class DataFlow:
     def _call_summary(self, node: Step) -> Summary:
         """A step of main: a forward ``call`` does what its routine does."""
         ins = node.ins
-        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and ins.srcs:
+        if ins.opcode in _CALLS and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > node.position:
                 assert target.label is not None  # only main has no label
@@ -207,7 +216,7 @@ class DataFlow:
     def _step(self, step: Step, state: State, in_loop: bool, routine) -> State:
         ins, pos = step.ins, step.position
         self._check_reads(ins, pos, state, in_loop, routine)
-        if ins.opcode in (Opcode.CALL, Opcode.CALLNZ) and routine is None and ins.srcs:
+        if ins.opcode in _CALLS and routine is None and ins.srcs:
             target = self.structure.subroutines.get(ins.srcs[0].register.index)
             if target is not None and target.position > pos:
                 assert target.label is not None  # only main has no label
@@ -224,25 +233,25 @@ class DataFlow:
         info = ins.info
         coord = self.ctx.coord_count(ins) if ins.opcode in TEXTURE_LOOKUPS else 2
         for i, (src, role) in enumerate(zip(ins.srcs, info.roles)):
-            span = operand_span(src, ins)
             rel = src.relative
             if rel is not None and rel.register.file is R.ADDR:
                 comp = rel.component
                 if (Register(R.ADDR, 0), comp) not in state:
                     rep.report("uninitialized-address", f"a0.{'xyzw'[comp]} is used as an index "
-                               f"before mova writes it", span, ins, pos)
+                               f"before mova writes it", operand_span(src, ins), ins, pos)
             elif rel is not None and rel.register.file is R.LOOP and not in_loop:
-                rep.report("loop-counter-scope", _scope_message(routine), span, ins, pos)
+                rep.report("loop-counter-scope", _scope_message(routine),
+                           operand_span(src, ins), ins, pos)
             if role not in _READ_ROLES or src.register.file is not R.TEMP:
                 continue
             comps = source_components(ins, i, coord)
-            rows = info.matrix_rows if role is Role.MATRIX else 1
+            rows = info.matrix_rows if role is Roles.MATRIX else 1
             for k in range(rows):
-                reg = Register(R.TEMP, src.register.index + k)
+                reg = src.register if k == 0 else Register(R.TEMP, src.register.index + k)
                 missing = [c for c in comps if (reg, c) not in state]
                 if missing:
                     rep.report("uninitialized-temp", f"{reg}.{comps_text(missing)} is read "
-                               f"before it is written", span, ins, pos)
+                               f"before it is written", operand_span(src, ins), ins, pos)
 
 
 def _scope_message(routine) -> str:
@@ -254,8 +263,14 @@ def _scope_message(routine) -> str:
 
 def apply_writes(ins: Instruction, state: State) -> State:
     """The state after ``ins`` (temps and a0 only)."""
-    written = set(state) - set(undefined_after(ins))  # the table's undefined components
+    undefined = undefined_after(ins)  # the table's undefined components
     dst = ins.dst
-    if dst is not None and dst.register.file in (R.TEMP, R.ADDR):
-        written |= {(dst.register, c) for c in dst.mask.components}
-    return frozenset(written)
+    writes = dst is not None and dst.register.file in (R.TEMP, R.ADDR)
+    if not undefined and not writes:
+        return state  # most instructions of a pixel shader's tail: nothing to copy
+    written = frozenset(state).difference(undefined) if undefined else frozenset(state)
+    if writes:
+        assert dst is not None  # writes implies a destination
+        register = dst.register
+        written = written.union([(register, c) for c in dst.mask.components])
+    return written

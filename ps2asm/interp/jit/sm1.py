@@ -132,7 +132,10 @@ class Sm1Writer:
         """The segment's lines into ``w``; returns the helpers they call.  ``count``:
         the module's running instruction number (trace prefixes stay unique)."""
         helpers: dict[str, str] = {}
-        pairs = list(zip(seg.instructions, seg.semantics))
+        # SM1 segments hold instructions only (its lookups are sm1_texture's numpy steps)
+        pairs = [(ins, sem) for ins, sem in zip(seg.instructions, seg.semantics)
+                 if isinstance(ins, Instruction)]
+        assert len(pairs) == len(seg.instructions)
         k = 0
         while k < len(pairs):
             group = pairs[k:k + 2] if k + 1 < len(pairs) and pairs[k + 1][0].coissue \
