@@ -132,8 +132,22 @@ def test_rounding_functions_equal_format_round(fmt: Format) -> None:
         assert bad.size == 0, [(x32[i], got32[i], want32[i]) for i in bad[:5]]
 
 
-def test_fixed_point_formats_are_not_written_here() -> None:
-    assert all(rounding_function(f) is None for f in FIXED_FORMATS)
+@pytest.mark.parametrize("fmt", FIXED_FORMATS, ids=lambda f: f.name)
+def test_fixed_point_rounding_functions_equal_format_round(fmt: Format) -> None:
+    """The ps_1_x formats (jit/sm1.py's registers): steps, ties between steps (to even,
+    or truncated), the range's ends and beyond, infinities, NaN and -0, as float64."""
+    over = _compiled(fmt)
+    rng = np.random.default_rng(4)
+    scale = float(1 << fmt.fraction_bits)
+    k = np.arange(-4200, 4200, dtype=np.float64)
+    x = np.concatenate([k / scale, (k + 0.5) / scale, (k + 0.25) / scale,
+                        np.nextafter((k + 0.5) / scale, 0), rng.uniform(-20, 20, 4000),
+                        [np.inf, -np.inf, np.nan, -0.0, 0.0, 1e300, -1e300, 5e-324]])
+    with np.errstate(all="ignore"):
+        got = over(x)
+        want = np.asarray(fmt.round(x), np.float64)
+    bad = np.flatnonzero(got.view(np.uint64) != want.view(np.uint64))
+    assert bad.size == 0, [(x[i], got[i], want[i]) for i in bad[:5]]
 
 
 # --- random programs in every format ------------------------------------------------------
@@ -217,7 +231,9 @@ def test_the_hologram_in_each_format_is_bit_identical(precision: str) -> None:
     a = shader.run(**run, engine="numpy")
     b = shader.run(**run, engine="jit")
     assert b.engine == JIT_ENGINE
-    assert [s[1] for s in b.extra["numpy_steps"]] == ["texld"] * 3   # only the lookups
+    # the arithmetic is compiled in every format: only lookups may be left on numpy
+    assert b.extra["jit_steps"] >= 40
+    assert {s[1] for s in b.extra["numpy_steps"]} <= {"texld"}
     same_bits(a, b)
     if precision == "ref":
         assert a["oC0"].dtype == np.float64
