@@ -23,7 +23,7 @@ import numpy as np
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
-from . import sampling, store
+from . import sampling, sm1, store
 from .codegen import Rules, Segment, is_fp32, module_source, step_reason
 from .rounding import rounding_function
 from .store import kernel_key, load_module
@@ -79,8 +79,6 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return "a trace was requested: traces are recorded by the numpy engine"
     if plan.dynamic or plan.flow is not None:
         return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
-    if plan.sm1_pixel or plan.vs_1_1:
-        return f"{plan.shader.profile}: shader model 1 is not compiled yet"
     if rounding_function(plan.reg_fmt) is None:
         return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
@@ -91,10 +89,11 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
 @lru_cache(maxsize=256)
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
-                    profile_name: str, version: str) -> tuple[str, str]:
+                    profile_name: str, version: str,
+                    writer: sm1.Sm1Writer | None = None) -> tuple[str, str]:
     """The generated module and its cache key (memoised: a program run again, for each
     frame say, is not generated and hashed again)."""
-    source = module_source(segments, rules, inputs, outputs, const_size)
+    source = module_source(segments, rules, inputs, outputs, const_size, writer)
     return source, kernel_key(source, format_name, profile_name, version)
 
 
@@ -118,6 +117,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     storage = np.dtype(plan.cdt).name
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
+    # shader model 1 (jit/sm1.py): its own step rules and segment writer
+    writer = sm1.SM1_WRITER[bool(plan.sm1_pixel)] if sm1.applies(plan) else None
+    sm1_steps = sm1.step_reasons(plan, rules, storage) if writer is not None else {}
 
     def close() -> None:
         if run:
@@ -130,7 +132,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        if isinstance(op, (TextureOp, KillOp)):
+        if writer is None and isinstance(op, (TextureOp, KillOp)):
             why = sampling.lookup_reason(op, inputs, is_fp32(op.fmt) and storage == "float32")
             if why is None:
                 entry = sampling.compiled_lookup(op, plan)
@@ -147,10 +149,13 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             items.append(("numpy", op, aL))
             numpy_steps.append([op.line, ins.opcode.value, why])
             continue
-        sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
-            if type(op) is CompiledOp and op.kern is not None else None
-        why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
-            else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
+        if writer is not None:   # shader model 1: jit/sm1.py's rules
+            why, sem = sm1_steps[index]
+        else:
+            sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt,
+                            storage) if type(op) is CompiledOp and op.kern is not None else None
+            why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
+                else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
             assert sem is not None   # step_reason admits only traced steps
             run.append(ins)
@@ -169,7 +174,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
-                                  store.ps2asm_version())
+                                  store.ps2asm_version(), writer)
     lanes = plan.args.lanes
     if engine == "auto" and lanes < AUTO_LANES and not (
             store.is_loaded(key) and lanes >= AUTO_WARM_LANES):
@@ -190,6 +195,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
+    # SM1: a numpy texture step that writes t# (its rows refreshed in the kernels' copy),
+    # temps zeroed per tile (reads of unwritten r# give 0), r0 as the colour
+    refresh = [sm1.input_written(op, inputs) if writer is not None and fn is None else None
+               for fn, op, _ in calls]
+    zero_temps = plan.unwritten_reads
+    colour = sm1.colour_row(plan, outputs)
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     first = [True]
 
@@ -204,6 +215,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                           np.zeros((st.temps.shape[0], 4, n), storage),
                           np.zeros((len(outputs), 4, n), storage))
         arr, temps, outs = buffers[n]
+        if zero_temps:
+            temps.fill(0)
         for k, reg in enumerate(inputs):
             for c, row in enumerate(st.inputs[reg]):
                 if row is not None:
@@ -217,7 +230,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         t = time.perf_counter()
         parts = _parts(n)
         with np.errstate(all="ignore"):
-            for fn, op, aL in calls:
+            for (fn, op, aL), written in zip(calls, refresh):
                 if fn is not None:
                     if len(parts) == 1:
                         fn(0, n, temps, arr, table, *rows)
@@ -227,6 +240,12 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                 else:
                     st.aL = aL
                     op(st)
+                    if written is not None:
+                        for c, row in enumerate(st.inputs[inputs[written]]):
+                            if row is not None:
+                                arr[written, c] = row
+        if colour is not None:
+            outs[colour] = temps[0]
         resources.apply_kills(st)
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -143,6 +143,14 @@ class Segment:
     semantics: tuple[Semantics, ...] = ()
 
 
+class ModelWriter(Protocol):
+    """Writes whole segments for a model with more than one instruction per loop
+    (jit/sm1.py: co-issued pairs, SM1's source modifiers)."""
+
+    def body(self, seg: Segment, inputs: Sequence[object], outputs: Sequence[object],
+             const_size: int, w: _Writer, count: int) -> dict[str, str]: ...
+
+
 def storage_of(segments: Sequence[Segment]) -> str:
     """The registers' dtype name (the run's compute dtype: float32, or float64 for ref)."""
     found = {sem.storage for seg in segments for sem in seg.semantics}
@@ -150,8 +158,10 @@ def storage_of(segments: Sequence[Segment]) -> str:
 
 
 def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[object],
-                  outputs: Sequence[object], const_size: int) -> str:
-    """The source of one module holding every segment's function."""
+                  outputs: Sequence[object], const_size: int,
+                  writer: ModelWriter | None = None) -> str:
+    """The source of one module holding every segment's function (``writer``: the
+    segments' bodies, for shader model 1)."""
     storage = storage_of(segments)
     st = np.dtype(storage)
     bodies: list[list[str]] = []
@@ -164,6 +174,11 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
     layout = sampling.Layout(inputs, outputs, const_size)
     for seg in segments:
         body = _Writer()
+        if writer is not None:   # shader model 1 (jit/sm1.py): no lookups in its segments
+            helpers.update(writer.body(seg, inputs, outputs, const_size, body, count))
+            count += len(seg.instructions)
+            bodies.append(body.lines)
+            continue
         sems = iter(seg.semantics)
         for ins in seg.instructions:
             if isinstance(ins, sampling.LodPass):   # alone in its segment: no block loop

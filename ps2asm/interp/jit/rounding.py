@@ -2,7 +2,9 @@
 
 ``rounding_function(fmt)`` gives the source of one scalar function ``x (float64) ->
 fmt.round(x)`` (as float64; every value of a format no wider than binary32 converts to
-float32 exactly), or None for a format it does not write (fixed point).  It follows
+float32 exactly), or None for a format it does not write.  The ps_1_x fixed-point formats
+(``FixedFormat.round``) have their own lines: scale by 2**fraction_bits, rint or trunc,
+clamp to the range (infinities too), NaN to 0, scale back, -0 to +0.  It follows
 ``numerics/formats.py`` case by case: the magnitude's bits rounded to the format's
 precision (ties to even, or truncation), then the lanes the numpy code fixes by index:
 NaN (kept, or +max_finite for a format without NaN), infinities and overflow (inf, or
@@ -15,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ...numerics.formats import Format
+from ...numerics.formats import FixedFormat, Format
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,9 @@ def rounding_function(fmt: Format) -> RoundingFunction | None:
 
 
 def _tag(fmt: Format) -> str:
+    if isinstance(fmt, FixedFormat):
+        k = 1 << fmt.fraction_bits
+        return f"fx{fmt.fraction_bits}{fmt.rounding[0]}_{int(-fmt.low * k)}_{int(fmt.high * k)}"
     return f"m{fmt.mantissa_bits}e{fmt.exponent_bits}{'d' if fmt.denormals else 'f'}" \
            f"{fmt.overflow[0]}{fmt.rounding[0]}{'n' if fmt.nan else 'x'}"
 
@@ -52,7 +57,7 @@ def rounding_lines(fmt: Format, x: str, out: str, tmp: str) -> list[str] | None:
     generated loop (a call per step would stop LLVM inlining once a function grows), so
     the loops stay vectorised; NaN compares false everywhere until its own select."""
     if getattr(fmt, "is_fixed", False):
-        return None
+        return _fixed_lines(fmt, x, out, tmp)
     a, u, r = f"{tmp}a", f"{tmp}u", f"{tmp}r"
     drop = 52 - fmt.mantissa_bits
     maxf = repr(fmt.max_finite)
@@ -85,3 +90,16 @@ def rounding_lines(fmt: Format, x: str, out: str, tmp: str) -> list[str] | None:
     lines.append(f"{out} = {x} if {x} != {x} else {r}" if fmt.nan else
                  f"{out} = {maxf} if {x} != {x} else {r}")
     return lines
+
+
+def _fixed_lines(fmt: Format, x: str, out: str, tmp: str) -> list[str]:
+    """FixedFormat.round: every step exact in float64 but the one to an integer."""
+    assert isinstance(fmt, FixedFormat)   # rounding_lines sends only those here
+    scale = float(1 << fmt.fraction_bits)
+    lo, hi = float(fmt.low) * scale, float(fmt.high) * scale
+    step = "np.rint" if fmt.rounding == "nearest_even" else "np.trunc"
+    v = f"{tmp}v"
+    return [f"{v} = {step}({x} * {scale!r})",
+            f"{v} = {lo!r} if {v} < {lo!r} else ({hi!r} if {v} > {hi!r} else {v})",
+            f"{v} = 0.0 if {v} != {v} else {v}",
+            f"{out} = {v} / {scale!r} + 0.0"]
