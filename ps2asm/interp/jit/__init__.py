@@ -1,9 +1,11 @@
 """The compiled engine: a run's arithmetic as numba kernels, bit-identical to numpy's.
 
 ``tile_runner(plan, engine, traced)`` replaces ``Plan.run_tile`` for a run: the schedule is
-cut into segments (codegen.py), each maximal run of compiled arithmetic one generated
-function, and the steps between them (texture lookups, kill, anything outside the subset)
-run as the numpy engine's own closures on the same registers.  What ran where is in the
+cut into segments (codegen.py), each maximal run of compiled arithmetic one branch of the
+program's one generated function, and the steps between them (texture lookups, kill,
+anything outside the subset) run as the numpy engine's own closures on the same registers.
+Each segment knows which temp components a later step may read (``_with_live``), and
+stores only those.  What ran where is in the
 result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
 or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
 a kernel is built.
@@ -15,15 +17,18 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 from functools import cache, lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...diagnostics import UsageError
+from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, components_read
 from ..engine import CompiledOp
+from ..texturing import KillOp, TextureOp
 from . import store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason
+from .codegen import Rules, Segment, is_fp32, module_source, step_reason, writes
 from .store import kernel_key, load_module
 
 if TYPE_CHECKING:
@@ -84,6 +89,56 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
     return None
 
 
+def _temp_reads(ins: Instruction) -> set[tuple[Register, int]]:
+    """The temp components a compiled instruction reads."""
+    info = INSTRUCTIONS[ins.opcode]
+    mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
+    out: set[tuple[Register, int]] = set()
+    for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+        if role in (Role.VALUE, Role.SCALAR) and src.register.file is RegisterFile.TEMP:
+            swz = src.swizzle.components
+            out.update((src.register, swz[p]) for p in components_read(info, k, mask))
+    return out
+
+
+def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]],
+               plan: Plan) -> list[Segment]:
+    """The segments, each with the temp components a later step may read (``Segment.live``).
+    Conservative where it is cheap to be: a numpy step of a kind known here may read every
+    component of every temp it names (destination and matrix rows included), one of any
+    other kind every temp (the segments before it keep all they write: live None), and a
+    numpy step's write does not end a component's life (a compiled one's does)."""
+    live: set[tuple[Register, int]] | None = set()
+    if plan.sm1_pixel:   # ps_1_x: r0 is the colour, read after the schedule (Plan.run_tile)
+        live = None
+    by_name = {seg.name: seg for seg in segments}
+    out: dict[str, Segment] = {}
+    for kind, thing, _ in reversed(items):
+        if kind == "jit":
+            seg = by_name[thing]
+            out[thing] = replace(seg, live=None if live is None else frozenset(live))
+            if live is not None:
+                for ins in reversed(seg.instructions):   # compiled writes are unconditional
+                    assert ins.dst is not None
+                    if ins.dst.register.file is RegisterFile.TEMP:
+                        live -= {(ins.dst.register, c) for c in writes(ins)}
+                    live |= _temp_reads(ins)
+        elif type(thing) not in (CompiledOp, TextureOp, KillOp):
+            live = None
+        elif live is not None:
+            ins = thing.ins
+            info = INSTRUCTIONS[ins.opcode]
+            named = [(opnd.register, info.matrix_rows if role is Role.MATRIX else 1)
+                     for opnd, role in zip(ins.srcs, info.roles)]
+            if ins.dst is not None:
+                named.append((ins.dst.register, 1))
+            for reg, rows in named:
+                if reg.file is RegisterFile.TEMP:
+                    live.update((Register(RegisterFile.TEMP, reg.index + k), c)
+                                for k in range(rows) for c in range(4))
+    return [out[seg.name] for seg in segments]
+
+
 @lru_cache(maxsize=256)
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
@@ -136,6 +191,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
+    segments = _with_live(segments, items, plan)
     table = np.ascontiguousarray(plan.consts.table, np.float32)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
@@ -156,8 +212,10 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
-    calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
-        (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
+    kernel = module.kernel
+    names = [seg.name for seg in segments]
+    calls: list[tuple[int | None, Any, int | None]] = [
+        (names.index(item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     first = [True]
@@ -182,17 +240,16 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
-        rows = list(outs)
         t = time.perf_counter()
         parts = _parts(n)
         with np.errstate(all="ignore"):
-            for fn, op, aL in calls:
-                if fn is not None:
+            for seg, op, aL in calls:
+                if seg is not None:
                     if len(parts) == 1:
-                        fn(0, n, temps, arr, table, *rows)
+                        kernel(seg, 0, n, temps, arr, table, outs)
                     else:
-                        list(_pool().map(lambda p, f=fn: f(p[0], p[1], temps, arr, table,
-                                                           *rows), parts))
+                        list(_pool().map(lambda p, s=seg: kernel(s, p[0], p[1], temps, arr,
+                                                                 table, outs), parts))
                 else:
                     st.aL = aL
                     op(st)
