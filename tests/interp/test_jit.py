@@ -194,15 +194,16 @@ def test_the_cache_is_invalidated_when_the_program_or_version_changes(
 
 def test_a_written_kernel_file_is_found_again(tmp_path: pytest.TempPathFactory,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    # the module loader itself, on a source without numba: written once, then reused
+    # the kernel store itself: built and written once, then loaded from its files
     monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
-    source = "VALUE = 42\n"
-    key = store.kernel_key(source, "fp32", "ieee")
-    module, existed = store.load_module(source, key)
-    assert module.VALUE == 42 and not existed
-    store._loaded.clear()
-    module, existed = store.load_module(source, key)
-    assert module.VALUE == 42 and existed
+    monkeypatch.setattr(store, "_loaded", {})
+    sh = ps2asm.parse("ps_2_0\ndcl t0\nmul r0, t0, t0\nmov oC0, r0\n")
+    uv = {"t0": np.full((64, 4), 3, np.float32)}
+    first = sh.run(inputs=uv, engine="jit")
+    assert first.engine == JIT_ENGINE and not first.extra["jit_file_cached"]
+    store._loaded.clear()   # as in a new process
+    again = sh.run(inputs=uv, engine="jit")
+    assert again.extra["jit_file_cached"] and again["oC0"][0, 0] == 9.0
     assert not list((tmp_path / "jit").glob(".k_*"))   # no temporary left behind
 
 

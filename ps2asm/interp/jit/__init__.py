@@ -28,7 +28,7 @@ from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, compo
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
 from . import store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason, writes
+from .codegen import BLOCK, Rules, Segment, is_fp32, module_source, step_reason, writes
 from .store import kernel_key, load_module
 
 if TYPE_CHECKING:
@@ -205,19 +205,19 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     t0 = time.perf_counter()
     try:
-        module, cached = load_module(source, key)
+        kernel, cached = load_module(source, key)
     except Exception as exc:   # numba's errors have no common base; the run goes on numpy
         extra["jit_declined"] = f"the kernel did not build: {type(exc).__name__}: " \
             f"{str(exc).splitlines()[0] if str(exc) else ''}"
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
-    kernel = module.kernel
     names = [seg.name for seg in segments]
     calls: list[tuple[int | None, Any, int | None]] = [
         (names.index(item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    blocks: list[np.ndarray] = []
     first = [True]
 
     def run_tile(st: TileState) -> None:
@@ -242,14 +242,17 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         st.temps = temps
         t = time.perf_counter()
         parts = _parts(n)
+        while len(blocks) < len(parts):   # a block buffer per concurrent call
+            blocks.append(np.empty((kernel.slots, BLOCK), np.float32))
         with np.errstate(all="ignore"):
             for seg, op, aL in calls:
                 if seg is not None:
                     if len(parts) == 1:
-                        kernel(seg, 0, n, temps, arr, table, outs)
+                        kernel(seg, 0, n, temps, arr, table, outs, blocks[0])
                     else:
-                        list(_pool().map(lambda p, s=seg: kernel(s, p[0], p[1], temps, arr,
-                                                                 table, outs), parts))
+                        list(_pool().map(lambda p, b, s=seg: kernel(s, p[0], p[1], temps, arr,
+                                                                    table, outs, b),
+                                         parts, blocks))
                 else:
                     st.aL = aL
                     op(st)
