@@ -28,8 +28,10 @@ from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, compo
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
 from . import store
-from .codegen import BLOCK, Rules, Segment, is_fp32, module_source, step_reason, writes
+from .codegen import BLOCK, Rules, Segment, module_source, step_reason, writes
+from .rounding import rounding_function
 from .store import kernel_key, load_module
+from .trace import Semantics
 
 if TYPE_CHECKING:
     from ..engine import Plan
@@ -82,22 +84,28 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
     if plan.sm1_pixel or plan.vs_1_1:
         return f"{plan.shader.profile}: shader model 1 is not compiled yet"
-    if np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
-        return f"registers in {plan.reg_fmt.name}: only fp32 is compiled yet"
+    if rounding_function(plan.reg_fmt) is None:
+        return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
         return "numba is not installed"
     return None
 
 
 def _temp_reads(ins: Instruction) -> set[tuple[Register, int]]:
-    """The temp components a compiled instruction reads."""
+    """The temp components a compiled instruction reads (matrix rows included)."""
     info = INSTRUCTIONS[ins.opcode]
     mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
     out: set[tuple[Register, int]] = set()
     for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
-        if role in (Role.VALUE, Role.SCALAR) and src.register.file is RegisterFile.TEMP:
+        if src.register.file is not RegisterFile.TEMP:
+            continue
+        comps = components_read(info, k, mask)
+        if role is Role.MATRIX:
+            out.update((Register(RegisterFile.TEMP, src.register.index + r), p)
+                       for r in range(info.matrix_rows) for p in comps)
+        elif role in (Role.VALUE, Role.SCALAR):
             swz = src.swizzle.components
-            out.update((src.register, swz[p]) for p in components_read(info, k, mask))
+            out.update((src.register, swz[p]) for p in comps)
     return out
 
 
@@ -118,10 +126,11 @@ def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]]
             seg = by_name[thing]
             out[thing] = replace(seg, live=None if live is None else frozenset(live))
             if live is not None:
-                for ins in reversed(seg.instructions):   # compiled writes are unconditional
+                # compiled writes are unconditional: a write ends a component's life
+                for ins, sem in zip(reversed(seg.instructions), reversed(seg.semantics)):
                     assert ins.dst is not None
                     if ins.dst.register.file is RegisterFile.TEMP:
-                        live -= {(ins.dst.register, c) for c in writes(ins)}
+                        live -= {(ins.dst.register, c) for c in writes(ins, sem)}
                     live |= _temp_reads(ins)
         elif type(thing) not in (CompiledOp, TextureOp, KillOp):
             live = None
@@ -165,22 +174,29 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     items: list[tuple[str, Any, int | None]] = []   # ("jit", segment name) / ("numpy", op, aL)
     segments: list[Segment] = []
     run: list[Any] = []
+    sems: list[Semantics] = []
+    storage = np.dtype(plan.cdt).name
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
 
     def close() -> None:
         if run:
-            segments.append(Segment(f"seg{len(segments)}", tuple(run)))
+            segments.append(Segment(f"seg{len(segments)}", tuple(run), tuple(sems)))
             items.append(("jit", segments[-1].name, None))
             run.clear()
+            sems.clear()
 
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+        sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
+            if type(op) is CompiledOp and op.kern is not None else None
+        why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
             else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
+            assert sem is not None   # step_reason admits only traced steps
             run.append(ins)
+            sems.append(sem)
             jit_steps += 1
             continue
         close()
@@ -192,7 +208,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["numpy_steps"] = numpy_steps
         return None, extra
     segments = _with_live(segments, items, plan)
-    table = np.ascontiguousarray(plan.consts.table, np.float32)
+    table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
@@ -227,9 +243,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         n = st.n
         if n not in buffers:
             buffers.clear()   # tiles have one size but the last
-            buffers[n] = (np.zeros((len(inputs), 4, n), np.float32),
-                          np.zeros((st.temps.shape[0], 4, n), np.float32),
-                          np.zeros((len(outputs), 4, n), np.float32))
+            buffers[n] = (np.zeros((len(inputs), 4, n), storage),
+                          np.zeros((st.temps.shape[0], 4, n), storage),
+                          np.zeros((len(outputs), 4, n), storage))
         arr, temps, outs = buffers[n]
         for k, reg in enumerate(inputs):
             for c, row in enumerate(st.inputs[reg]):
@@ -243,7 +259,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         t = time.perf_counter()
         parts = _parts(n)
         while len(blocks) < len(parts):   # a block buffer per concurrent call
-            blocks.append(np.empty((kernel.slots, BLOCK), np.float32))
+            blocks.append(np.empty((kernel.slots, BLOCK), storage))
         with np.errstate(all="ignore"):
             for seg, op, aL in calls:
                 if seg is not None:

@@ -69,6 +69,7 @@ class Kernel:
 
     function: Callable[..., None]
     slots: int
+    dtype: np.dtype[Any]   # of every array argument: the registers' storage dtype
     owner: Any   # the execution engine holding the machine code: alive as long as this
 
     def __call__(self, seg: int, start: int, stop: int, temps: np.ndarray,
@@ -79,9 +80,9 @@ class Kernel:
         for a, shape in ((temps, (temps.shape[0], 4, n)), (inputs, (inputs.shape[0], 4, n)),
                          (consts, (consts.shape[0], 4)), (outputs, (outputs.shape[0], 4, n)),
                          (block, (self.slots, BLOCK))):
-            if a.dtype != np.float32 or not a.flags.c_contiguous or a.shape != shape:
+            if a.dtype != self.dtype or not a.flags.c_contiguous or a.shape != shape:
                 raise ValueError(f"kernel argument of shape {a.shape}, {a.dtype}: expected "
-                                 f"{shape} float32, C-contiguous")
+                                 f"{shape} {self.dtype}, C-contiguous")
         if not 0 <= start <= stop <= n:
             raise ValueError(f"lanes [{start}, {stop}) of {n}")
         self.function(seg, start, stop, n, temps.ctypes.data, temps.shape[0],
@@ -200,7 +201,8 @@ def read_kernel_file(path: Path) -> tuple[bytes, dict[str, Any]]:
         ok = sep and isinstance(header, dict) and header.get("size") == len(obj) and \
             header.get("sha256") == hashlib.sha256(obj).hexdigest() and \
             isinstance(header.get("symbol"), str) and isinstance(header.get("slots"), int) \
-            and isinstance(header.get("undefined"), list)
+            and isinstance(header.get("undefined"), list) and \
+            header.get("dtype") in ("float32", "float64")
     except ValueError:
         ok = False
     if not ok:
@@ -240,7 +242,9 @@ def _build(key: str, path: Path) -> tuple[bytes, dict[str, Any]]:
                         and not f.name.startswith("llvm.")} |
                        {g.name for g in library._final_module.global_variables
                         if g.is_declaration})
+    dtype = str(np.dtype(module.F.dtype.name))   # the pointers' element type
     return obj, {"symbol": module.kernel.native_name, "slots": int(module.SLOTS),
+                 "dtype": dtype,
                  "undefined": undefined, "size": len(obj),
                  "sha256": hashlib.sha256(obj).hexdigest()}
 
@@ -262,7 +266,7 @@ def _link(obj: bytes, header: dict[str, Any]) -> Kernel:
     if not address:
         raise KernelFileError(f"no symbol {header['symbol']}")
     function = ctypes.CFUNCTYPE(None, *_CTYPES)(address)
-    return Kernel(function, header["slots"], engine)
+    return Kernel(function, header["slots"], np.dtype(header["dtype"]), engine)
 
 
 @cache
