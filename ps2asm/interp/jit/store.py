@@ -235,9 +235,10 @@ def _build(key: str, path: Path) -> tuple[bytes, dict[str, Any]]:
     finally:
         del sys.modules[name]   # what is kept is the machine code, not the module
     library = module.kernel._library
-    # the object numba's MCJIT made is not kept unless object caching was on before the
-    # library was finalised; emitting it again from the optimised module is the cheap way
-    obj = bytes(library._codegen._tm.emit_object(library._final_module))
+    try:   # the object numba's MCJIT made (numba keeps it for its own cache)
+        obj = bytes(library._get_compiled_object())
+    except (ValueError, RuntimeError):   # not kept: made again from the optimised module
+        obj = bytes(library._codegen._tm.emit_object(library._final_module))
     undefined = sorted({f.name for f in library._final_module.functions if f.is_declaration
                         and not f.name.startswith("llvm.")} |
                        {g.name for g in library._final_module.global_variables
