@@ -42,9 +42,11 @@ __all__ = ["ENGINES", "JIT_ENGINE", "AUTO_LANES", "AUTO_WARM_LANES", "tile_runne
 ENGINES = ("numpy", "jit", "auto")
 JIT_ENGINE = "interp-jit"   # RunResult.engine of a run with compiled kernels ("interp": numpy)
 # engine="auto": the JIT saves about 20 % of the numpy engine's CPU time on the hologram
-# (its lookups stay on numpy), and a fresh process pays about 2 s to import numba and load
+# (its lookups stay on numpy), and a fresh process paid about 2 s to import numba and load
 # a cached kernel (benchmarks/jit.py, 2-core machine): worth it from about 32M lanes; a
-# kernel already loaded in this process costs nothing more, worth it from a few tiles
+# kernel already loaded in this process costs nothing more, worth it from a few tiles.
+# (A kernel in the disk cache now loads in under 0.1 s without numba, store.py: the
+# threshold for one on disk is yet to be measured again.)
 AUTO_LANES = 1 << 25
 AUTO_WARM_LANES = 1 << 16
 
