@@ -9,6 +9,7 @@ engine does the same, ``ps2asm.interp.kernels``).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import NoReturn
 
 from ..diagnostics import Diagnostic, ShaderError
@@ -17,14 +18,16 @@ from ..ir import (
     Dst,
     Instruction,
     Register,
-    RegisterFile,
+    RegisterFiles,
     RelativeAddress,
     Src,
 )
 from .emitter_view import EmitterView
-from .literals import FLT_MAX, float_literal, vec4_literal
+from .literals import FLT_MAX, float_literal
 from .precision import format_key
 from .sm1 import VALUE_MODIFIERS, apply_modifier, shift_scale, writes_texture_registers
+
+R = RegisterFiles  # RegisterFile's members, read per operand without the enum's hook
 
 
 class InstructionContext:
@@ -116,7 +119,7 @@ class InstructionContext:
         """vec4 expression of a register before swizzle/negate (rounded when emulating)."""
         em = self.em
         f = reg.file
-        if f is RegisterFile.CONST:
+        if f is R.CONST:
             if src is not None and src.relative is not None:
                 if self.target.constant_loop_bounds and not em.is_vertex:
                     self.fail(f"target {self.target.name} cannot index the constant file "
@@ -124,26 +127,26 @@ class InstructionContext:
                               "appendix A: only constant-index-expressions)")
                 index = relative_index(src.relative, reg.index)
                 return em.full_read(f"{em.relative_fetch()}({index})")
-            baked = em.baked_constant(reg)
+            baked = em.baked_literal(reg)
             if baked is not None:
-                return em.full_read(vec4_literal(baked, self.target))
+                return em.full_read(baked)
             return em.full_read(f"{em.constant_array('c')}[{reg.index}]")
-        alias = em.read_aliases.get(reg)
+        alias = em.read_aliases.get(reg) if em.read_aliases else None
         if alias is not None:  # a co-issued half reads the register as before the pair
             return alias
-        if f is RegisterFile.TEMP:
+        if f is R.TEMP:
             return f"r{reg.index}"
-        if f is RegisterFile.INPUT and src is not None and src.relative is not None:
+        if f is R.INPUT and src is not None and src.relative is not None:
             return em.relative_input(relative_index(src.relative, reg.index))
-        if f is RegisterFile.TEXCOORD and writes_texture_registers(em.program.profile):
+        if f is R.TEXCOORD and writes_texture_registers(em.program.profile):
             return em.register_variable(reg)
-        if f in (RegisterFile.INPUT, RegisterFile.TEXCOORD):
+        if f in (R.INPUT, R.TEXCOORD):
             return em.input_read(reg)
-        if f is RegisterFile.POSITION_IN:
+        if f is R.POSITION_IN:
             return em.full_read("vec4(gl_FragCoord.xy - 0.5, 0.0, 0.0)")  # D3D9 centres: integers
-        if f is RegisterFile.FACE_IN:
+        if f is R.FACE_IN:
             return "vec4(gl_FrontFacing ? 1.0 : -1.0)"
-        if f is RegisterFile.OUTPUT:
+        if f is R.OUTPUT:
             return em.register_variable(reg)  # vs_3_0 may read back what it wrote
         self.fail(f"register {reg} cannot be read here")
 
@@ -243,7 +246,7 @@ class InstructionContext:
         written where p0's swizzled component c is true) and a relative destination
         (vs_3_0 ``o[a0.x + n]``: an if-chain over the declared outputs, no array index)."""
         pred = self.ins.predicate
-        letters = "".join(COMPONENTS[c] for c in mask)
+        letters = _letters(tuple(mask))
         if dst.relative is not None:
             index = self.local(relative_index(dst.relative, dst.register.index), "int")
             v = self.local(value, glsl_type)
@@ -282,9 +285,14 @@ class InstructionContext:
 
 def relative_index(rel: RelativeAddress, offset: int) -> str:
     """The GLSL int of ``[a0.c + n]`` / ``[aL + n]`` (the offset is the register's index)."""
-    index = "aL" if rel.register.file is RegisterFile.LOOP else f"a0.{COMPONENTS[rel.component]}"
+    index = "aL" if rel.register.file is R.LOOP else f"a0.{COMPONENTS[rel.component]}"
     return f"{index} + {offset}" if offset else index
 
 
 def _expand(src: Src) -> str:
-    return "".join(COMPONENTS[c] for c in src.swizzle.components)
+    return _letters(src.swizzle.components)
+
+
+@lru_cache(maxsize=512)  # every write and swizzled read spells a few of the 256 patterns
+def _letters(components: Sequence[int]) -> str:
+    return "".join(COMPONENTS[c] for c in components)

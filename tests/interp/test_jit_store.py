@@ -179,3 +179,11 @@ def test_a_tile_in_several_parts_on_threads_is_bit_identical(cache: Path) -> Non
     a, b = _numpy(STAGES, lanes), _run(STAGES, lanes)
     assert b.engine == JIT_ENGINE
     same_bits(a, b)
+
+
+def test_sampling_array_types_become_c_arguments() -> None:
+    from ps2asm.interp.jit.codegen import array_type
+    assert array_type("uint8[::1]") == ("uint8", 1)
+    assert array_type("float64[:, ::1]") == ("float64", 2)
+    assert array_type("Array(uint32, 1, 'C', readonly=True)") == ("uint32", 1)
+    assert array_type("Array(int64, 2, 'C', readonly=True)") == ("int64", 2)

@@ -27,8 +27,8 @@ from ...diagnostics import UsageError
 from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, components_read
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
-from . import store
-from .codegen import BLOCK, Rules, Segment, module_source, step_reason, writes
+from . import sampling, store
+from .codegen import BLOCK, Rules, Segment, is_fp32, module_source, step_reason, writes
 from .rounding import rounding_function
 from .store import kernel_key, load_module
 from .trace import Semantics
@@ -111,6 +111,13 @@ def _temp_reads(ins: Instruction) -> set[tuple[Register, int]]:
     return out
 
 
+def _entry_reads(entry: Any) -> set[tuple[Register, int]]:
+    """Every component of every temp a compiled lookup, kill or LOD pass names."""
+    ins = entry.lookup.ins if isinstance(entry, sampling.LodPass) else entry.ins
+    return {(opnd.register, c) for opnd in ins.srcs if opnd.register.file is RegisterFile.TEMP
+            for c in range(4)}
+
+
 def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]],
                plan: Plan) -> list[Segment]:
     """The segments, each with the temp components a later step may read (``Segment.live``).
@@ -128,8 +135,13 @@ def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]]
             seg = by_name[thing]
             out[thing] = replace(seg, live=None if live is None else frozenset(live))
             if live is not None:
-                # compiled writes are unconditional: a write ends a component's life
-                for ins, sem in zip(reversed(seg.instructions), reversed(seg.semantics)):
+                sems = list(seg.semantics)
+                for ins in reversed(seg.instructions):
+                    if not isinstance(ins, Instruction):   # a lookup, kill or LOD pass
+                        live |= _entry_reads(ins)
+                        continue
+                    # compiled writes are unconditional: a write ends a component's life
+                    sem = sems.pop()
                     assert ins.dst is not None
                     if ins.dst.register.file is RegisterFile.TEMP:
                         live -= {(ins.dst.register, c) for c in writes(ins, sem)}
@@ -188,9 +200,27 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             run.clear()
             sems.clear()
 
+    holder: list[sampling.Resources] = []   # made once the segments are known
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
+        if isinstance(op, (TextureOp, KillOp)):
+            why = sampling.lookup_reason(op, inputs, is_fp32(op.fmt) and storage == "float32")
+            if why is None:
+                entry = sampling.compiled_lookup(op, plan)
+                if isinstance(entry, sampling.CompiledLookup) and entry.needs_pass:
+                    close()   # the pass reads every lane's coordinates: a segment of its own
+                    run.append(sampling.LodPass(entry))
+                    close()
+                    # then numpy's log2 of the pass's row (sampling.py's docstring)
+                    items.append(("numpy", lambda st: holder[0].finish_lod(st), None))
+                run.append(entry)
+                jit_steps += 1
+                continue
+            close()
+            items.append(("numpy", op, aL))
+            numpy_steps.append([op.line, ins.opcode.value, why])
+            continue
         sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
             if type(op) is CompiledOp and op.kern is not None else None
         why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
@@ -230,6 +260,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
+    resources = sampling.Resources([e for seg in segments for e in seg.instructions], plan)
+    holder.append(resources)
     names = [seg.name for seg in segments]
     calls: list[tuple[int | None, Any, int | None]] = [
         (names.index(item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
@@ -258,6 +290,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
+        more = resources.arguments(st)
         t = time.perf_counter()
         parts = _parts(n)
         while len(blocks) < len(parts):   # a block buffer per concurrent call
@@ -266,14 +299,15 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             for seg, op, aL in calls:
                 if seg is not None:
                     if len(parts) == 1:
-                        kernel(seg, 0, n, temps, arr, table, outs, blocks[0])
+                        kernel(seg, 0, n, temps, arr, table, outs, blocks[0], *more)
                     else:
                         list(_pool().map(lambda p, b, s=seg: kernel(s, p[0], p[1], temps, arr,
-                                                                    table, outs, b),
+                                                                    table, outs, b, *more),
                                          parts, blocks))
                 else:
                     st.aL = aL
                     op(st)
+        resources.apply_kills(st)
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]
             st.outputs[reg] = given[reg]

@@ -11,6 +11,10 @@ temps ``T`` (count, 4, n), the loaded inputs ``I`` (k, 4, n), the constant table
 lock, so the caller runs parts of a tile on threads.  Inside, lanes go in blocks of ``BLOCK``; a
 segment is one lane loop per block ("stage", ``_Lane``) with the register values in
 locals, its stores going to a block buffer ``_S`` copied to the registers after the loop.
+Texture lookups and kills (sampling.py) run as a lane loop of their own (their helpers
+loop over taps), reading and writing registers through ``_Lane`` like any instruction; a
+LOD pass is a segment of its own over every lane of the part.  sampling.py's arrays
+(``sampling.parameters``) follow the block buffer, each as a pointer and its dimensions.
 Names that start with ``_`` are the layout's; the op templates use others.
 
 Why this shape, measured on hologram.psh (40 compiled instructions, two segments) with
@@ -55,6 +59,7 @@ from ...ir import (
     format_instruction,
 )
 from ...numerics.formats import Format
+from . import sampling
 from .trace import Semantics, Traced, TraceError, literal, trace_instruction, traced_opcodes
 
 if TYPE_CHECKING:
@@ -155,7 +160,9 @@ class Segment:
     component it writes and nothing reads later is left in a local, not stored."""
 
     name: str
-    instructions: tuple[Instruction, ...]
+    # arithmetic instructions, and the lookups and kills sampling.py writes (they have no
+    # semantics); a LOD pass (sampling.LodPass) is a segment of its own
+    instructions: tuple[Instruction | sampling.Entry, ...]
     semantics: tuple[Semantics, ...] = ()
     live: frozenset[tuple[Register, int]] | None = None
 
@@ -187,13 +194,32 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
     """The source of one module: one C function, ``kernel``, running segment ``seg``."""
     storage = storage_of(segments)
     st = np.dtype(storage)
+    # texture lookups and kills: their parameters and sampling helpers (sampling.py)
+    entries = [ins for seg in segments for ins in seg.instructions]
+    extras = [(name, *array_type(text)) for name, text in sampling.parameters(entries)]
+    samplers = sampling.helper_names(entries)
+    layout = sampling.Layout(inputs, outputs, const_size)
     bodies = []
     helpers: dict[str, str] = {}
     count = 0
     for seg in segments:
+        if isinstance(seg.instructions[0], sampling.LodPass):   # alone: over every lane
+            pass_lines = _Writer()
+            sampling.emit_lod_pass(seg.instructions[0], layout, pass_lines)
+            bodies.append(_Body([line[4:] for line in pass_lines.lines], 0))
+            continue
         lane = _Lane(inputs, outputs, const_size, seg.live)
-        for ins, sem in zip(seg.instructions, seg.semantics):
-            traced = trace_instruction(ins, sem, f"t{count}_")
+        sems = iter(seg.semantics)
+        for ins in seg.instructions:
+            if isinstance(ins, (sampling.CompiledLookup, sampling.CompiledKill)):
+                lane.stage()   # a lookup's helper has loops of its own: a lane loop alone
+                lane.line(f"# {format_instruction(ins.ins)}")
+                sampling.emit_step(ins, lane.read_operand, lane.write, "_i", samplers,
+                                   lane.line)
+                lane.stage()
+                continue
+            assert isinstance(ins, Instruction)   # a LOD pass is a segment of its own
+            traced = trace_instruction(ins, next(sems), f"t{count}_")
             count += 1
             helpers.update(traced.helpers)
             alone = _alone(traced)
@@ -213,30 +239,49 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
     w(0, f"BLOCK = {BLOCK}")
     w(0, f"SLOTS = {max(max((b.slots for b in bodies), default=0), 1)}   # rows of _S")
     w(0, f"F = types.CPointer(types.{storage})")
+    # the arrays after the block buffer (sampling.parameters): (name, dtype, dimensions)
+    w(0, f"EXTRAS = {[(name, dtype, ndim) for name, dtype, ndim in extras]!r}")
     for _, text in sorted(helpers.items()):
         w(0, "")
         w(0, "")
         # compiled into the kernel's own machine code (no cache of their own)
         w(0, '@njit(nogil=True, error_model="numpy")')
         w.lines.extend(text.rstrip("\n").split("\n"))
+    w.lines += [line.replace("cache=True, ", "") for line in sampling.helper_source(entries)]
     w(0, "")
     w(0, "")
     # a C function (KERNEL_ARGS): its machine code is stored and loaded without numba
     # (store.py); the arrays are C-contiguous in the storage dtype, passed as pointer and
     # leading size
+    extra_types = "".join(f", types.CPointer(types.{dtype})" + ", types.int64" * ndim
+                          for _, dtype, ndim in extras)
+    extra_args = "".join(f", {name}p" + "".join(f", {name}n{d}" for d in range(ndim))
+                         for name, _, ndim in extras)
     w(0, "@cfunc(types.void(types.int64, types.int64, types.int64, types.int64, F, "
-         "types.int64, F, types.int64, F, types.int64, F, types.int64, F), nogil=True, "
-         "error_model=\"numpy\")")
-    w(0, "def kernel(seg, start, stop, n, Tp, nt, Ip, ni, Cp, nc, Op, no, Sp):")
+         "types.int64, F, types.int64, F, types.int64, F, types.int64, F"
+         f"{extra_types}), nogil=True, error_model=\"numpy\")")
+    w(0, f"def kernel(seg, start, stop, n, Tp, nt, Ip, ni, Cp, nc, Op, no, Sp{extra_args}):")
     w(1, "T = carray(Tp, (nt, 4, n))")
     w(1, "I = carray(Ip, (ni, 4, n))")
     w(1, "C = carray(Cp, (nc, 4))")
     w(1, "O = carray(Op, (no, 4, n))")
     w(1, "_S = carray(Sp, (SLOTS, BLOCK))")
+    for name, _, ndim in extras:
+        w(1, f"{name} = carray({name}p, ({''.join(f'{name}n{d}, ' for d in range(ndim))}))")
     for k, body in enumerate(bodies):
         w(1, f"{'if' if k == 0 else 'elif'} seg == {k}:")
         w.lines += ["        " + line for line in body.lines]
     return "\n".join(w.lines) + "\n"
+
+
+def array_type(text: str) -> tuple[str, int]:
+    """(dtype name, dimensions) of a numba array type as sampling.parameters spells it:
+    ``uint8[::1]`` or ``Array(uint32, 1, 'C', readonly=True)``."""
+    if text.startswith("Array("):
+        dtype, ndim = text[len("Array("):].split(",")[:2]
+        return dtype.strip(), int(ndim)
+    dtype, _, dims = text.partition("[")
+    return dtype, dims.count(",") + 1
 
 
 # the C signature of ``kernel``: segment, lanes [start, stop) of n, then each array as
@@ -290,6 +335,11 @@ class _Lane:
         if reg.file is RegisterFile.TEMP:
             return f"T[{reg.index}, {comp}, _i]"
         return f"I[{self.inputs.index(reg)}, {comp}, _i]"
+
+    def read_operand(self, src: Any, p: int) -> str:
+        """Source operand ``src`` at result-side position p (swizzle and negation)."""
+        text = self.read(src.register, src.swizzle.components[p])
+        return f"(-{text})" if src.negate else f"({text})"
 
     def write(self, reg: Register, comp: int, expr: str) -> None:
         """(reg, comp) takes the value of ``expr`` from here on (in program order)."""

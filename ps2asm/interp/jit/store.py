@@ -3,10 +3,11 @@
 A kernel is built once: its generated source is written to ``<cache>/jit/k_<key>.py`` and
 imported, numba compiles its one C function (``codegen.KERNEL_ARGS``), and the machine code
 is written beside it as ``k_<key>.kernel`` (a header line with its symbol, its
-``_S`` rows, the symbols it links against and the object's SHA-256, then the object
-file).  Every later load, in this process or another, reads that file and hands the object
-to LLVM's MCJIT through llvmlite, then calls the function through ctypes (which releases
-the GIL): numba is neither imported nor asked to type anything again.
+``_S`` rows, its sampling arrays' types, the symbols it links against and the object's
+SHA-256, then the object file).  Every later load, in this process or another, reads that
+file and hands the object to LLVM's MCJIT through llvmlite, then calls the function
+through ctypes (which releases the GIL): numba is neither imported nor asked to type
+anything again.
 
 Why not numba's ``cache=True``: loading a cached numba function initialises numba's typing
 and target contexts (all their registries) and compiles the NRT helpers, about 0.3 s of
@@ -69,12 +70,13 @@ class Kernel:
 
     function: Callable[..., None]
     slots: int
-    dtype: np.dtype[Any]   # of every array argument: the registers' storage dtype
+    dtype: np.dtype[Any]   # of the register arrays: the registers' storage dtype
     owner: Any   # the execution engine holding the machine code: alive as long as this
+    extras: tuple[tuple[str, str, int], ...] = ()   # sampling's arrays: name, dtype, ndim
 
     def __call__(self, seg: int, start: int, stop: int, temps: np.ndarray,
                  inputs: np.ndarray, consts: np.ndarray, outputs: np.ndarray,
-                 block: np.ndarray) -> None:
+                 block: np.ndarray, *more: np.ndarray) -> None:
         n = temps.shape[2]
         # the C function trusts its arguments: a wrong one would corrupt memory, so check
         for a, shape in ((temps, (temps.shape[0], 4, n)), (inputs, (inputs.shape[0], 4, n)),
@@ -85,9 +87,17 @@ class Kernel:
                                  f"{shape} {self.dtype}, C-contiguous")
         if not 0 <= start <= stop <= n:
             raise ValueError(f"lanes [{start}, {stop}) of {n}")
+        if len(more) != len(self.extras):
+            raise ValueError(f"{len(more)} sampling arrays, expected {len(self.extras)}")
+        tail: list[int] = []
+        for a, (name, dtype, ndim) in zip(more, self.extras):
+            if a.dtype != np.dtype(dtype) or a.ndim != ndim or not a.flags.c_contiguous:
+                raise ValueError(f"kernel argument {name} of shape {a.shape}, {a.dtype}: "
+                                 f"expected {ndim} dimensions of {dtype}, C-contiguous")
+            tail += [a.ctypes.data, *a.shape]
         self.function(seg, start, stop, n, temps.ctypes.data, temps.shape[0],
                       inputs.ctypes.data, inputs.shape[0], consts.ctypes.data, consts.shape[0],
-                      outputs.ctypes.data, outputs.shape[0], block.ctypes.data)
+                      outputs.ctypes.data, outputs.shape[0], block.ctypes.data, *tail)
 
 
 _loaded: dict[str, Kernel] = {}
@@ -202,7 +212,9 @@ def read_kernel_file(path: Path) -> tuple[bytes, dict[str, Any]]:
             header.get("sha256") == hashlib.sha256(obj).hexdigest() and \
             isinstance(header.get("symbol"), str) and isinstance(header.get("slots"), int) \
             and isinstance(header.get("undefined"), list) and \
-            header.get("dtype") in ("float32", "float64")
+            header.get("dtype") in ("float32", "float64") and \
+            isinstance(header.get("extras"), list) and \
+            all(isinstance(e, list) and len(e) == 3 for e in header["extras"])
     except ValueError:
         ok = False
     if not ok:
@@ -245,7 +257,7 @@ def _build(key: str, path: Path) -> tuple[bytes, dict[str, Any]]:
                         if g.is_declaration})
     dtype = str(np.dtype(module.F.dtype.name))   # the pointers' element type
     return obj, {"symbol": module.kernel.native_name, "slots": int(module.SLOTS),
-                 "dtype": dtype,
+                 "dtype": dtype, "extras": [list(e) for e in module.EXTRAS],
                  "undefined": undefined, "size": len(obj),
                  "sha256": hashlib.sha256(obj).hexdigest()}
 
@@ -266,8 +278,10 @@ def _link(obj: bytes, header: dict[str, Any]) -> Kernel:
     address = engine.get_function_address(header["symbol"])
     if not address:
         raise KernelFileError(f"no symbol {header['symbol']}")
-    function = ctypes.CFUNCTYPE(None, *_CTYPES)(address)
-    return Kernel(function, header["slots"], np.dtype(header["dtype"]), engine)
+    extras = tuple((str(name), str(dtype), int(ndim)) for name, dtype, ndim in header["extras"])
+    tail = [t for _, _, ndim in extras for t in (_PTR, *(_I64,) * ndim)]
+    function = ctypes.CFUNCTYPE(None, *_CTYPES, *tail)(address)
+    return Kernel(function, header["slots"], np.dtype(header["dtype"]), engine, extras)
 
 
 @cache
