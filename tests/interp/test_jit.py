@@ -277,8 +277,8 @@ def test_kernel_key_changes_with_program_format_and_version() -> None:
 
 
 def _kernel_files(cache: Path) -> dict[str, tuple[int, bytes]]:
-    """Every file of the kernel cache (generated modules and numba's index and machine code
-    beside them), name -> (modification time, contents)."""
+    """Every file of the kernel cache (generated modules and the machine code beside
+    them), name -> (modification time, contents)."""
     return {str(p.relative_to(cache)): (p.stat().st_mtime_ns, p.read_bytes())
             for p in sorted((cache / "jit").rglob("*")) if p.is_file()}
 
@@ -305,8 +305,8 @@ def test_the_cache_is_invalidated_when_the_program_or_version_changes(
     k1 = r1.extra["jit_key"]
     files = {p.name for p in (tmp_path / "jit").glob("k_*.py")}
     assert files == {f"k_{k1}.py"}
-    # numba compiled it and keeps the machine code beside the module
-    assert list((tmp_path / "jit" / "__pycache__").glob(f"k_{k1}.*.nbi"))
+    # numba compiled it and the store keeps the machine code beside the module
+    assert (tmp_path / "jit" / f"k_{k1}.kernel").is_file()
     r2 = other.run(inputs=_UV, engine="jit")     # another program: another kernel
     k2 = r2.extra["jit_key"]
     assert k2 != k1 and r2["oC0"][0, 0] == 0.0 and not r2.extra["jit_file_cached"]
@@ -319,13 +319,12 @@ def test_the_cache_is_invalidated_when_the_program_or_version_changes(
     # a new module file and new machine code, the old module not reused, the old files as
     # they were (another process of the old version still finds its kernel)
     assert store._loaded[k3] is not store._loaded[k1]
-    assert store._loaded[k3].__file__ != store._loaded[k1].__file__
+    assert store._loaded[k3].function is not store._loaded[k1].function
     after = _kernel_files(tmp_path)
     assert {k: v for k, v in after.items() if k in before} == before
     added = set(after) - set(before)
     assert f"jit/k_{k3}.py" in added
-    assert any(name.startswith(f"jit/__pycache__/k_{k3}.") and name.endswith(".nbi")
-               for name in added)
+    assert f"jit/k_{k3}.kernel" in added
     assert len(list((tmp_path / "jit").glob("k_*.py"))) == 3
 
 
@@ -377,22 +376,23 @@ def test_an_unchanged_kernel_is_loaded_not_rebuilt(tmp_path: Path,
     _fresh_process_state(monkeypatch)   # as a second process: the module comes from disk
     again = sh.run(inputs=_UV, engine="jit")
     assert again.extra["jit_key"] == first.extra["jit_key"] and again.extra["jit_file_cached"]
-    # neither the module nor numba's machine code was written again: loaded, not compiled
+    # neither the module nor its machine code was written again: loaded, not compiled
     assert _kernel_files(tmp_path) == before
     same_bits(first, again)
 
 
 def test_a_written_kernel_file_is_found_again(tmp_path: pytest.TempPathFactory,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    # the module loader itself, on a source without numba: written once, then reused
+    # the kernel store itself: built and written once, then loaded from its files
     monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path))
-    source = "VALUE = 42\n"
-    key = store.kernel_key(source, "fp32", "ieee")
-    module, existed = store.load_module(source, key)
-    assert module.VALUE == 42 and not existed
-    store._loaded.clear()
-    module, existed = store.load_module(source, key)
-    assert module.VALUE == 42 and existed
+    monkeypatch.setattr(store, "_loaded", {})
+    sh = ps2asm.parse("ps_2_0\ndcl t0\nmul r0, t0, t0\nmov oC0, r0\n")
+    uv = {"t0": np.full((64, 4), 3, np.float32)}
+    first = sh.run(inputs=uv, engine="jit")
+    assert first.engine == JIT_ENGINE and not first.extra["jit_file_cached"]
+    store._loaded.clear()   # as in a new process
+    again = sh.run(inputs=uv, engine="jit")
+    assert again.extra["jit_file_cached"] and again["oC0"][0, 0] == 9.0
     assert not list((tmp_path / "jit").glob(".k_*"))   # no temporary left behind
 
 

@@ -1,12 +1,14 @@
 """The compiled engine: a run's arithmetic as numba kernels, bit-identical to numpy's.
 
 ``tile_runner(plan, engine, traced)`` replaces ``Plan.run_tile`` for a run: the schedule is
-cut into segments (codegen.py), each maximal run of compiled arithmetic one generated
-function (texture lookups and texkill included: sampling.py), and the steps between them
-(anything outside the subset) run as the numpy engine's own closures on the same registers.
-What ran where is in the result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps``
-([line, opcode, why] each), or ``jit_declined`` (why the whole run stayed on numpy).
-Nothing here imports numba until a kernel is built.
+cut into segments (codegen.py), each maximal run of compiled arithmetic one branch of the
+program's one generated function, and the steps between them (texture lookups, kill,
+anything outside the subset) run as the numpy engine's own closures on the same registers.
+Each segment knows which temp components a later step may read (``_with_live``), and
+stores only those.  What ran where is in the
+result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
+or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
+a kernel is built.
 """
 from __future__ import annotations
 
@@ -15,16 +17,18 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 from functools import cache, lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...diagnostics import UsageError
+from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, components_read
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
 from . import sampling, sm1, store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason
+from .codegen import BLOCK, Rules, Segment, is_fp32, module_source, step_reason, writes
 from .rounding import rounding_function
 from .store import kernel_key, load_module
 from .trace import Semantics
@@ -38,10 +42,11 @@ __all__ = ["ENGINES", "JIT_ENGINE", "AUTO_LANES", "AUTO_WARM_LANES", "tile_runne
 ENGINES = ("numpy", "jit", "auto")
 JIT_ENGINE = "interp-jit"   # RunResult.engine of a run with compiled kernels ("interp": numpy)
 # engine="auto": the JIT saves about 20 % of the numpy engine's CPU time on the hologram
-# (its lookups compiled or not: under the 2-core machine's load they cost the same), and a
-# fresh process pays about 2 s to import numba and load a cached kernel (benchmarks/jit.py,
-# 2-core machine): worth it from about 32M lanes; a kernel already loaded in this process
-# costs nothing more, worth it from a few tiles
+# (its lookups stay on numpy), and a fresh process paid about 2 s to import numba and load
+# a cached kernel (benchmarks/jit.py, 2-core machine): worth it from about 32M lanes; a
+# kernel already loaded in this process costs nothing more, worth it from a few tiles.
+# (A kernel in the disk cache now loads in under 0.1 s without numba, store.py: the
+# threshold for one on disk is yet to be measured again.)
 AUTO_LANES = 1 << 25
 AUTO_WARM_LANES = 1 << 16
 
@@ -84,6 +89,77 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
     if not available():
         return "numba is not installed"
     return None
+
+
+def _temp_reads(ins: Instruction) -> set[tuple[Register, int]]:
+    """The temp components a compiled instruction reads (matrix rows included)."""
+    info = INSTRUCTIONS[ins.opcode]
+    mask = ins.dst.mask.components if ins.dst is not None else (0, 1, 2, 3)
+    out: set[tuple[Register, int]] = set()
+    for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+        if src.register.file is not RegisterFile.TEMP:
+            continue
+        comps = components_read(info, k, mask)
+        if role is Role.MATRIX:
+            out.update((Register(RegisterFile.TEMP, src.register.index + r), p)
+                       for r in range(info.matrix_rows) for p in comps)
+        elif role in (Role.VALUE, Role.SCALAR):
+            swz = src.swizzle.components
+            out.update((src.register, swz[p]) for p in comps)
+    return out
+
+
+def _entry_reads(entry: Any) -> set[tuple[Register, int]]:
+    """Every component of every temp a compiled lookup, kill or LOD pass names."""
+    ins = entry.lookup.ins if isinstance(entry, sampling.LodPass) else entry.ins
+    return {(opnd.register, c) for opnd in ins.srcs if opnd.register.file is RegisterFile.TEMP
+            for c in range(4)}
+
+
+def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]],
+               plan: Plan) -> list[Segment]:
+    """The segments, each with the temp components a later step may read (``Segment.live``).
+    Conservative where it is cheap to be: a numpy step of a kind known here may read every
+    component of every temp it names (destination and matrix rows included), one of any
+    other kind every temp (the segments before it keep all they write: live None), and a
+    numpy step's write does not end a component's life (a compiled one's does)."""
+    live: set[tuple[Register, int]] | None = set()
+    if plan.sm1_pixel or plan.vs_1_1:
+        # ps_1_x: r0 is the colour, read after the schedule (Plan.run_tile); SM1 segments
+        # are jit/sm1.py's, whose writes ``writes`` (the SM2 trace) does not know
+        live = None
+    by_name = {seg.name: seg for seg in segments}
+    out: dict[str, Segment] = {}
+    for kind, thing, _ in reversed(items):
+        if kind == "jit":
+            seg = by_name[thing]
+            out[thing] = replace(seg, live=None if live is None else frozenset(live))
+            if live is not None:
+                sems = list(seg.semantics)
+                for ins in reversed(seg.instructions):
+                    if not isinstance(ins, Instruction):   # a lookup, kill or LOD pass
+                        live |= _entry_reads(ins)
+                        continue
+                    # compiled writes are unconditional: a write ends a component's life
+                    sem = sems.pop()
+                    assert ins.dst is not None
+                    if ins.dst.register.file is RegisterFile.TEMP:
+                        live -= {(ins.dst.register, c) for c in writes(ins, sem)}
+                    live |= _temp_reads(ins)
+        elif type(thing) not in (CompiledOp, TextureOp, KillOp):
+            live = None
+        elif live is not None:
+            ins = thing.ins
+            info = INSTRUCTIONS[ins.opcode]
+            named = [(opnd.register, info.matrix_rows if role is Role.MATRIX else 1)
+                     for opnd, role in zip(ins.srcs, info.roles)]
+            if ins.dst is not None:
+                named.append((ins.dst.register, 1))
+            for reg, rows in named:
+                if reg.file is RegisterFile.TEMP:
+                    live.update((Register(RegisterFile.TEMP, reg.index + k), c)
+                                for k in range(rows) for c in range(4))
+    return [out[seg.name] for seg in segments]
 
 
 @lru_cache(maxsize=256)
@@ -170,6 +246,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
+    segments = _with_live(segments, items, plan)
     table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
@@ -183,7 +260,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     t0 = time.perf_counter()
     try:
-        module, cached = load_module(source, key)
+        kernel, cached = load_module(source, key)
     except Exception as exc:   # numba's errors have no common base; the run goes on numpy
         extra["jit_declined"] = f"the kernel did not build: {type(exc).__name__}: " \
             f"{str(exc).splitlines()[0] if str(exc) else ''}"
@@ -192,8 +269,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
     resources = sampling.Resources([e for seg in segments for e in seg.instructions], plan)
     holder.append(resources)
-    calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
-        (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
+    names = [seg.name for seg in segments]
+    calls: list[tuple[int | None, Any, int | None]] = [
+        (names.index(item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
     # SM1: a numpy texture step that writes t# (its rows refreshed in the kernels' copy),
     # temps zeroed per tile (reads of unwritten r# give 0), r0 as the colour
@@ -202,6 +280,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     zero_temps = plan.unwritten_reads
     colour = sm1.colour_row(plan, outputs)
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    blocks: list[np.ndarray] = []
     first = [True]
 
     def run_tile(st: TileState) -> None:
@@ -226,17 +305,20 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
-        rows = list(outs) + list(resources.arguments(st))
+        more = resources.arguments(st)
         t = time.perf_counter()
         parts = _parts(n)
+        while len(blocks) < len(parts):   # a block buffer per concurrent call
+            blocks.append(np.empty((kernel.slots, BLOCK), storage))
         with np.errstate(all="ignore"):
-            for (fn, op, aL), written in zip(calls, refresh):
-                if fn is not None:
+            for (seg, op, aL), written in zip(calls, refresh):
+                if seg is not None:
                     if len(parts) == 1:
-                        fn(0, n, temps, arr, table, *rows)
+                        kernel(seg, 0, n, temps, arr, table, outs, blocks[0], *more)
                     else:
-                        list(_pool().map(lambda p, f=fn: f(p[0], p[1], temps, arr, table,
-                                                           *rows), parts))
+                        list(_pool().map(lambda p, b, s=seg: kernel(s, p[0], p[1], temps, arr,
+                                                                    table, outs, b, *more),
+                                         parts, blocks))
                 else:
                     st.aL = aL
                     op(st)

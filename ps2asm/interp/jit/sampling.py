@@ -555,39 +555,40 @@ def _coords(e: CompiledLookup) -> tuple[int, ...]:
     return components_read(info, 0, (0, 1, 2, 3), 2 if e.config.kind == "2d" else 3)
 
 
-def emit_step(e: CompiledLookup | CompiledKill, layout: Layout,
-              helpers: dict[tuple[TextureConfig, bool], str], w: Writer) -> None:
-    """One lookup or texkill inside a kernel's block loop (lanes lo + i)."""
-    lane = "lo + i"
+def emit_step(e: CompiledLookup | CompiledKill, read: Callable[[Any, int], str],
+              write: Callable[[Any, int, str], None], lane: str,
+              helpers: dict[tuple[TextureConfig, bool], str], line: Callable[[str], None]
+              ) -> None:
+    """One lookup or texkill for one lane (index ``lane``) inside a kernel's lane loop:
+    ``read(src, p)`` gives a source operand's expression at result-side position p,
+    ``write(reg, c, expr)`` binds a result, ``line`` appends a line (codegen's layout)."""
     ins = e.ins
-    w(2, "for i in range(hi - lo):")
     if isinstance(e, CompiledKill):   # KillOp: any of x, y, z, w < 0 (NaN is not)
-        tests = " or ".join(f"{layout.read(ins.srcs[0], p, lane)} < 0.0" for p in range(4))
-        w(3, f"if {tests}:")
-        w(4, "K[lo + i] = 1")
+        tests = " or ".join(f"{read(ins.srcs[0], p)} < 0.0" for p in range(4))
+        line(f"if {tests}:")
+        line(f"    K[{lane}] = 1")
         return
     assert ins.dst is not None   # a lookup writes a register
     mask = ins.dst.mask.components
     cfg = e.config
     if cfg.format is None:   # no texture bound: (0, 0, 0, 1), texturing.TextureOp
         for c in mask:
-            one = "np.float32(1.0)" if c == 3 else "np.float32(0.0)"
-            w(3, f"{layout.write(ins.dst.register, c, lane)} = {one}")
+            write(ins.dst.register, c, "np.float32(1.0)" if c == 3 else "np.float32(0.0)")
         return
     for p in _coords(e):
-        w(3, f"s0_{p} = {layout.read(ins.srcs[0], p, lane)}")
+        line(f"s0_{p} = {read(ins.srcs[0], p)}")
     n = 2 if cfg.kind == "2d" else 3
     for c in range(n):   # texldp: each quotient rounded to float32 (fp32 registers)
-        w(3, f"c{c} = s0_{c} / s0_3" if ins.opcode is Opcode.TEXLDP else f"c{c} = s0_{c}")
+        line(f"c{c} = s0_{c} / s0_3" if ins.opcode is Opcode.TEXLDP else f"c{c} = s0_{c}")
     lod = {"none": "0.0", "w": "np.float64(s0_3)", "bias": "np.float64(s0_3)",
-           "quads": "Q[lo + i]", "gradients": "Q[lo + i]",
-           "quads+bias": "Q[lo + i] + np.float64(s0_3)"}[e.lod]
+           "quads": f"Q[{lane}]", "gradients": f"Q[{lane}]",
+           "quads+bias": f"Q[{lane}] + np.float64(s0_3)"}[e.lod]
     z = "c2" if n == 3 else "np.float32(0.0)"
     name = helpers[(cfg, e.lod != _NO_LOD)]
     half = "H" if cfg.format == "rgba16f" else f"G{e.sampler}"   # (unused when not rgba16f)
-    w(3, f"r0, r1, r2, r3 = {name}(c0, c1, {z}, {lod}, S{e.sampler}, G{e.sampler}, {half})")
+    line(f"r0, r1, r2, r3 = {name}(c0, c1, {z}, {lod}, S{e.sampler}, G{e.sampler}, {half})")
     for c in mask:   # every component computed before any is written (dst may be s0)
-        w(3, f"{layout.write(ins.dst.register, c, lane)} = r{c}")
+        write(ins.dst.register, c, f"r{c}")
 
 
 def emit_lod_pass(p: LodPass, layout: Layout, w: Writer) -> None:

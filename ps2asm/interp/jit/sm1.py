@@ -45,7 +45,7 @@ from ...ir import (
 from ..engine import CompiledOp
 from ..kernels import saturate
 from ..sm1_arith import COLOR_OUT, _modify, needs_modifying
-from .codegen import Rules, Segment, _operand, _row, _Writer
+from .codegen import LaneCode, Rules, Segment
 from .trace import Semantics, Sym, SymArith, Traced, TraceError, Tracer, round_to, trace_kernel
 
 if TYPE_CHECKING:
@@ -127,9 +127,8 @@ class Sm1Writer:
 
     pixel: bool
 
-    def body(self, seg: Segment, inputs: Sequence[object], outputs: Sequence[object],
-             const_size: int, w: _Writer, count: int) -> dict[str, str]:
-        """The segment's lines into ``w``; returns the helpers they call.  ``count``:
+    def body(self, seg: Segment, lane: LaneCode, count: int) -> dict[str, str]:
+        """The segment's lane code into ``lane``; returns the helpers it calls.  ``count``:
         the module's running instruction number (trace prefixes stay unique)."""
         helpers: dict[str, str] = {}
         # SM1 segments hold instructions only (its lookups are sm1_texture's numpy steps)
@@ -146,7 +145,7 @@ class Sm1Writer:
                 count += 1
                 helpers.update(t.helpers)
                 traced.append((ins, t, f"t{count - 1}_"))
-            _group(traced, inputs, outputs, const_size, w)
+            _group(traced, lane)
             k += len(group)
         return helpers
 
@@ -154,14 +153,13 @@ class Sm1Writer:
 SM1_WRITER = {True: Sm1Writer(True), False: Sm1Writer(False)}
 
 
-def _group(group: Sequence[tuple[Instruction, Traced, str]], inputs: Sequence[object],
-           outputs: Sequence[object], const_size: int, w: _Writer) -> None:
-    """One loop over the block's lanes for an instruction or a co-issued pair."""
-    rows: dict[str, str] = {}
+def _group(group: Sequence[tuple[Instruction, Traced, str]], lane: LaneCode) -> None:
+    """An instruction or a co-issued pair in the lane loop: every source of the group read
+    and every result computed before any write (the trace applies SM1's modifiers and
+    negation to the raw register values read here)."""
     loads: list[str] = []
-    targets: list[dict[int, str]] = []
     for ins, _, prefix in group:
-        w(2, f"# {'+' if ins.coissue else ''}{format_instruction(ins)}")
+        lane.line(f"# {'+' if ins.coissue else ''}{format_instruction(ins)}")
         info = INSTRUCTIONS[ins.opcode]
         mask = ins.dst.mask.components if ins.dst is not None else ()
         for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
@@ -170,35 +168,25 @@ def _group(group: Sequence[tuple[Instruction, Traced, str]], inputs: Sequence[ob
                 for r in range(info.matrix_rows):
                     reg = Register(src.register.file, src.register.index + r)
                     for p in comps:
-                        loads.append(f"{prefix}m{k}_{r}_{p} = "
-                                     f"{_operand(reg, p, inputs, const_size, rows, w)}")
+                        loads.append(f"{prefix}m{k}_{r}_{p} = {lane.read(reg, p)}")
             elif role in (Role.VALUE, Role.SCALAR):
                 swz = src.swizzle.components
                 for p in comps:
-                    loads.append(f"{prefix}s{k}_{p} = "
-                                 f"{_operand(src.register, swz[p], inputs, const_size, rows, w)}")
-        tgt: dict[int, str] = {}
-        if ins.dst is not None:
-            reg = ins.dst.register
-            view = (f"T[{reg.index}, {{c}}, lo:hi]" if reg.file is RegisterFile.TEMP else
-                    f"o{list(outputs).index(reg)}[{{c}}, lo:hi]")
-            tgt = {c: _row(rows, view.format(c=c), w) for c in mask}
-        targets.append(tgt)
+                    loads.append(f"{prefix}s{k}_{p} = {lane.read(src.register, swz[p])}")
     if not any(t.results for _, t, _ in group):
         return   # nop
-    w(2, "for i in range(hi - lo):")
     for line in loads:
-        w(3, line)
+        lane.line(line)
     for _, t, prefix in group:
         for line in t.lines:
-            w(3, line)
+            lane.line(line)
         for c, expr in t.results:
-            w(3, f"{prefix}d_{c} = {expr}")
-    # every source of the group read and every result computed before any write; the
-    # second half writes first, the first half's components after it (CoIssue.commit)
-    for (_, t, prefix), tgt in reversed(list(zip(group, targets))):
+            lane.line(f"{prefix}d_{c} = {expr}")
+    # the second half writes first, the first half's components after it (CoIssue.commit)
+    for ins, t, prefix in reversed(group):
+        assert ins.dst is not None   # an instruction with results has a destination
         for c, _ in t.results:
-            w(3, f"{tgt[c]}[i] = {prefix}d_{c}")
+            lane.write(ins.dst.register, c, f"{prefix}d_{c}")
 
 
 # -- which steps compile ---------------------------------------------------------------------
