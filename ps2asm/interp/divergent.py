@@ -31,6 +31,7 @@ located at the call.
 """
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -95,11 +96,30 @@ def _lanes(value: Any, n: int) -> Mask:
 
 # -- the compiled tree -----------------------------------------------------------------------
 
-class Straight:
-    """Consecutive non-flow steps."""
+class Run:
+    """Consecutive steps that another engine runs as one unit (the compiled engine's
+    kernels, jit/flow.py).  ``run(st, mask)`` runs them for the lanes of ``mask`` (True:
+    every lane) as the walker runs steps: a step without a predicate writes every lane
+    (in a split the walker blends the lanes off the mask back afterwards), a predicated
+    one only the lanes of the mask whose predicate holds."""
 
     def __init__(self, steps: list[Step]) -> None:
         self.steps = steps
+
+    def run(self, st: TileState, mask: Mask) -> None:
+        raise NotImplementedError  # each engine's units run their own way
+
+
+Unit = Step | Run
+
+
+class Straight:
+    """Consecutive non-flow steps; ``units`` run them (the steps themselves, or runs of
+    them another engine compiled)."""
+
+    def __init__(self, steps: list[Step], units: Sequence[Unit] | None = None) -> None:
+        self.steps = steps
+        self.units: Sequence[Unit] = steps if units is None else units
         self.predicated = any(s.ins.predicate is not None for s in steps)
 
 
@@ -228,9 +248,52 @@ class FlowProgram:
         value = bool(self.bools.get(src.register.index, False)) != src.negate
         return lambda st: value
 
+    def with_units(self, units_of: Callable[[list[Step]], Sequence[Unit]]) -> FlowProgram:
+        """The same tree, each straight run's steps run by ``units_of(steps)``."""
+        twin = copy.copy(self)
+        twin.main = _with_units(self.main, units_of)
+        twin.routines = {k: _with_units(v, units_of) for k, v in self.routines.items()}
+        return twin
+
+    def straights(self) -> list[Straight]:
+        """Every straight run of the tree, main's first."""
+        out: list[Straight] = []
+        for nodes in [self.main, *self.routines.values()]:
+            _collect(nodes, out)
+        return out
+
     # -- run -------------------------------------------------------------------------------
     def run(self, st: TileState, tracer: Tracer | None = None) -> None:
         _Walk(self, st, tracer).block(self.main, True)
+
+
+def _with_units(nodes: list[Node], units_of: Callable[[list[Step]], Sequence[Unit]]
+                ) -> list[Node]:
+    out: list[Node] = []
+    for node in nodes:
+        if isinstance(node, Straight):
+            out.append(Straight(node.steps, units_of(node.steps)))
+        elif isinstance(node, If):
+            out.append(If(node.ins, node.cond, _with_units(node.then, units_of),
+                          _with_units(node.other, units_of)))
+        elif isinstance(node, Loop):
+            twin = copy.copy(node)
+            twin.body = _with_units(node.body, units_of)
+            out.append(twin)
+        else:
+            out.append(node)
+    return out
+
+
+def _collect(nodes: list[Node], out: list[Straight]) -> None:
+    for node in nodes:
+        if isinstance(node, Straight):
+            out.append(node)
+        elif isinstance(node, If):
+            _collect(node.then, out)
+            _collect(node.other, out)
+        elif isinstance(node, Loop):
+            _collect(node.body, out)
 
 
 class _Walk:
@@ -328,12 +391,18 @@ class _Walk:
     def straight(self, node: Straight, mask: Mask) -> None:
         st = self.st
         if mask is True and not node.predicated and self.tracer is None:
-            for step in node.steps:
-                step(st)
+            for unit in node.units:
+                if isinstance(unit, Run):
+                    unit.run(st, True)
+                else:
+                    unit(st)
             self.executed += len(node.steps)
             return
         if mask is True or self.tracer is not None:
-            for step in node.steps:
+            for step in node.units:
+                if isinstance(step, Run):
+                    step.run(st, mask)
+                    continue
                 lanes = _write_masks(step, st, mask)
                 if lanes is not None:
                     self.execute(step, lanes)
@@ -353,7 +422,11 @@ class _Walk:
                 if key not in saved:
                     saved[key] = (rows, c, rows[c].copy())
         everywhere: list[Mask] = [mask] * 4
-        for step in node.steps:
+        for unit in node.units:
+            if isinstance(unit, Run):
+                unit.run(st, mask)
+                continue
+            step = unit
             if step.ins.predicate is None:
                 masked_apply(step, st, everywhere, None, restore=False)
             else:

@@ -122,8 +122,8 @@ def test_outside_the_subset_runs_on_numpy_and_says_why() -> None:
     sh = ps2asm.parse("ps_3_0\ndcl_texcoord0 v0\nif_gt v0.x, v0.y\nmov oC0, v0\nelse\n"
                       "mov oC0, -v0\nendif\n")
     r = sh.run(inputs={"v0": np.ones((64, 4), np.float32)}, engine="jit")
-    assert r.engine == "interp"
-    assert "flow control" in r.extra["jit_declined"]
+    # per-lane flow runs compiled (test_jit_flow.py); its lookups would stay on numpy
+    assert r.engine == JIT_ENGINE and r.extra["numpy_steps"] == []
     # fp24 registers, a trace, and small auto runs are declined the same way
     sh2 = ps2asm.parse("ps_2_0\ndcl t0\nadd r0, t0, t0\nmov oC0, r0\n")
     uv = {"t0": np.full((64, 4), 0.25, np.float32)}

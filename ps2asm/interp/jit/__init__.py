@@ -6,7 +6,8 @@ function, and the steps between them (texture lookups, kill, anything outside th
 run as the numpy engine's own closures on the same registers.  What ran where is in the
 result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
 or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
-a kernel is built.
+a kernel is built.  Programs with per-lane flow (2_x, 3_0) keep the numpy engine's flow
+walker, whose straight runs are cut the same way (flow.py).
 """
 from __future__ import annotations
 
@@ -23,7 +24,8 @@ import numpy as np
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
 from . import store
-from .codegen import Rules, Segment, is_fp32, module_source, step_reason
+from .codegen import Rules, Segment, Variant, is_fp32, module_source, step_reason
+from .flow import FLOW_VARIANT, FlowLayout, TileArrays
 from .store import kernel_key, load_module
 
 if TYPE_CHECKING:
@@ -58,6 +60,15 @@ def _parts(n: int) -> list[tuple[int, int]]:
     return list(zip(bounds, bounds[1:]))
 
 
+def _spread(fn: Callable[..., None], n: int, args: tuple[Any, ...]) -> None:
+    """fn(start, stop, *args) over lanes [0, n), in parts on the threads."""
+    parts = _parts(n)
+    if len(parts) == 1:
+        fn(0, n, *args)
+    else:
+        list(_pool().map(lambda p: fn(p[0], p[1], *args), parts))
+
+
 def available() -> bool:
     """Whether numba can be imported (without importing it)."""
     return importlib.util.find_spec("numba") is not None
@@ -73,8 +84,6 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
     """Why no part of this run can be compiled (None: some can)."""
     if traced:
         return "a trace was requested: traces are recorded by the numpy engine"
-    if plan.dynamic or plan.flow is not None:
-        return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
     if plan.sm1_pixel or plan.vs_1_1:
         return f"{plan.shader.profile}: shader model 1 is not compiled yet"
     if np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
@@ -87,10 +96,11 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
 @lru_cache(maxsize=256)
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
-                    profile_name: str, version: str) -> tuple[str, str]:
+                    profile_name: str, version: str, variant: Variant | None = None
+                    ) -> tuple[str, str]:
     """The generated module and its cache key (memoised: a program run again, for each
     frame say, is not generated and hashed again)."""
-    source = module_source(segments, rules, inputs, outputs, const_size)
+    source = module_source(segments, rules, inputs, outputs, const_size, variant)
     return source, kernel_key(source, format_name, profile_name, version)
 
 
@@ -112,6 +122,10 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     run: list[Any] = []
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
+    # a flow program: its walker's straight runs cut into segments (plan.schedule is empty)
+    layout = FlowLayout(plan.flow, rules, inputs, outputs) if plan.flow is not None else None
+    if layout is not None:
+        segments, numpy_steps, jit_steps = layout.segments, layout.numpy_steps, layout.jit_steps
 
     def close() -> None:
         if run:
@@ -140,7 +154,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
-                                  store.ps2asm_version())
+                                  store.ps2asm_version(),
+                                  FLOW_VARIANT if layout is not None else None)
     lanes = plan.args.lanes
     if engine == "auto" and lanes < AUTO_LANES and not (
             store.is_loaded(key) and lanes >= AUTO_WARM_LANES):
@@ -161,6 +176,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         for item in items]
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     first = [True]
+    arrays = TileArrays(table, _spread)
+    walker = layout.program(module, arrays) if layout is not None else None
 
     def run_tile(st: TileState) -> None:
         # the kernels take C-contiguous arrays only (one compiled signature, vector loops):
@@ -184,15 +201,14 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         st.temps = temps
         rows = list(outs)
         t = time.perf_counter()
-        parts = _parts(n)
         with np.errstate(all="ignore"):
+            if walker is not None:
+                temps.fill(0)   # a lane may skip a register's only write: it reads 0
+                arrays.bind(st, temps, arr, rows)
+                walker.run(st)
             for fn, op, aL in calls:
                 if fn is not None:
-                    if len(parts) == 1:
-                        fn(0, n, temps, arr, table, *rows)
-                    else:
-                        list(_pool().map(lambda p, f=fn: f(p[0], p[1], temps, arr, table,
-                                                           *rows), parts))
+                    _spread(fn, n, (temps, arr, table, *rows))
                 else:
                     st.aL = aL
                     op(st)
