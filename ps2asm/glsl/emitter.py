@@ -33,7 +33,7 @@ from ..shader import Shader, from_program
 from . import declarations, sm1
 from .glsl_module import GlslModule
 from .helpers import helper_source
-from .literals import float_literal
+from .literals import float_literal, vec4_literal
 from .operands import InstructionContext
 from .precision import (
     exact_step_helpers,
@@ -111,6 +111,7 @@ class Emitter:
         self.definitions: dict[Register, Definition] = dict(self.info.definitions)
         self._check_target()
         self._helpers: dict[str, str] = {}
+        self._baked_literals: dict[Register, str | None] = {}
         self.indent = 1
         self._flow_counter = 0
         self._span: Span | None = None  # span of the instruction being emitted (diagnostics)
@@ -213,9 +214,7 @@ class Emitter:
             expr = f"{self.helper('d3d_sat')}({expr})"  # ps_1_x colours are in [0, 1]
         if not self.is_vertex and reg.file is RegisterFile.INPUT and colour and \
                 getattr(self.numerics, "color_input_bits", None) == 8:
-            snap = "roundEven" if self.target.modern_io else "floor"  # ties are measure-zero
-            half = "" if self.target.modern_io else " + 0.5"
-            expr = f"({snap}({self.helper('d3d_sat')}({expr}) * 255.0{half}) / 255.0)"
+            expr = f"{self.helper('d3d_unorm8')}({self.helper('d3d_sat')}({expr}))"
         dcl = self.info.inputs.get(reg)
         fmt = self.partial_format if dcl is not None and dcl.partial else self.full_format
         return expr if fmt is None else f"{self.rounding(fmt)}({expr})"
@@ -236,6 +235,14 @@ class Emitter:
     def baked_constant(self, reg: Register) -> tuple[float, ...] | None:
         d = self.definitions.get(reg)
         return None if d is None else d.values
+
+    def baked_literal(self, reg: Register) -> str | None:
+        """The vec4 literal of a def'd constant (spelt once per emit: read many times)."""
+        if reg not in self._baked_literals:
+            values = self.baked_constant(reg)
+            self._baked_literals[reg] = None if values is None else \
+                vec4_literal(values, self.target)
+        return self._baked_literals[reg]
 
     def relative_fetch(self) -> str:
         return "d3d_c_rel"
@@ -382,10 +389,10 @@ class Emitter:
             if position in snapshots:
                 self.read_aliases = {reg: f"pair{position - 1}_{self.register_variable(reg)}"
                                      for reg in snapshots[position]}
-            if op in (Opcode.CALL, Opcode.CALLNZ):
+            if op in _CALLS:
                 self._inline_call(ins, line, out)
                 continue
-            if op in (Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP):
+            if op in _BLOCK_CLOSERS:
                 self.indent -= 1
             self._span = ins.span
             ctx = InstructionContext(self, ins)
@@ -397,7 +404,7 @@ class Emitter:
             comment = f"  // asm line {line}: {format_instruction(ins)}"
             for ln in lines:
                 out.append(("    " * self.indent + ln + comment, line, ins.span))
-            if op in (Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.REP, Opcode.LOOP):
+            if op in _BLOCK_OPENERS:
                 self.indent += 1
 
     def _inline_call(self, ins: Instruction, line: int, out: list) -> None:
@@ -431,6 +438,10 @@ class Emitter:
 # flow statements open or close GLSL blocks themselves: never wrap them in { }
 RULES_WITHOUT_BLOCK = frozenset({Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.ENDIF, Opcode.REP,
                                  Opcode.ENDREP, Opcode.LOOP, Opcode.ENDLOOP})
+# the instruction words _body tests for every instruction (frozensets: no enum lookups)
+_CALLS = frozenset({Opcode.CALL, Opcode.CALLNZ})
+_BLOCK_CLOSERS = frozenset({Opcode.ELSE, Opcode.ENDIF, Opcode.ENDREP, Opcode.ENDLOOP})
+_BLOCK_OPENERS = frozenset({Opcode.IF, Opcode.IFC, Opcode.ELSE, Opcode.REP, Opcode.LOOP})
 _COMPARE = {Comparison.GT: ">", Comparison.EQ: "==", Comparison.GE: ">=", Comparison.LT: "<",
             Comparison.NE: "!=", Comparison.LE: "<="}
 

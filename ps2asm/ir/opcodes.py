@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import cached_property, lru_cache
 from typing import Any
 
 
@@ -134,6 +135,27 @@ class Role(StrEnum):
     PREDICATE = "predicate"  # p0 with a replicate swizzle, or !p0 (breakp)
 
 
+class Roles:
+    """``Role``'s members as plain class attributes, for code that tests an operand's role
+    per operand (as ``nodes.RegisterFiles``: on Python 3.11 ``Role.MATRIX`` passes through
+    ``EnumType.__getattr__``'s lookup hook)."""
+
+    VALUE = Role.VALUE
+    SCALAR = Role.SCALAR
+    COORD = Role.COORD
+    SAMPLER = Role.SAMPLER
+    MATRIX = Role.MATRIX
+    SINCOS_CONST = Role.SINCOS_CONST
+    SCRATCH = Role.SCRATCH
+    BOOL = Role.BOOL
+    INT = Role.INT
+    LABEL = Role.LABEL
+    LOOP = Role.LOOP
+    KILL = Role.KILL
+    TEXTURE = Role.TEXTURE
+    PREDICATE = Role.PREDICATE
+
+
 class Result(StrEnum):
     """How the result relates to the destination mask."""
 
@@ -234,7 +256,13 @@ class InstructionInfo:
 
     def slots(self, profile: str) -> int | None:
         """Slot cost in ``profile``; None where the profile lacks the instruction."""
-        return dict(self.profile_slots).get(str(profile))
+        return self._slots_by_profile.get(profile)
+
+    @cached_property
+    def _slots_by_profile(self) -> dict[str, int]:
+        # kept: the validator and back ends ask for every instruction they check (a Profile
+        # is the str of its value, so it finds its row)
+        return dict(self.profile_slots)
 
     @property
     def folds(self) -> bool:
@@ -556,12 +584,25 @@ def components_read(info: InstructionInfo, src_index: int, dst_mask_components: 
     return tuple("xyzw".index(ch) for ch in spec)
 
 
+@lru_cache(maxsize=4096)  # a pure function of small values, asked for every source checked
+def swizzled_reads(opcode: Opcode, src_index: int, mask_bits: int,
+                   swizzle: tuple[int, ...], coord_count: int = 2) -> tuple[int, ...]:
+    """Register components source ``src_index`` reads, sorted: ``components_read`` of the
+    destination mask ``mask_bits`` (bit i: component i) taken through the source's swizzle
+    (its four components)."""
+    mask = tuple(c for c in range(4) if mask_bits >> c & 1)
+    positions = components_read(INSTRUCTIONS[opcode], src_index, mask, coord_count)
+    return tuple(sorted({swizzle[p] for p in positions}))
+
+
 def undefined_after(ins: Any) -> tuple[tuple[Any, int], ...]:
     """(register, component) pairs ``ins`` leaves undefined, beyond what it writes: the
     ``clobbers_srcs`` registers whole, and ``undefined_dst`` components outside its mask.
     ``ins`` is an ``Instruction`` and the registers ``Register``s (``nodes`` imports this
     module, so they are not named here)."""
     info = INSTRUCTIONS[ins.opcode]
+    if not info.clobbers_srcs and not info.undefined_dst:
+        return ()  # nearly every instruction (the validator asks for each)
     out = [(ins.srcs[i].register, c) for i in info.clobbers_srcs if i < len(ins.srcs)
            for c in range(4)]
     if ins.dst is not None:

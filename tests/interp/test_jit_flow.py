@@ -85,9 +85,9 @@ def _lanes(drawn: dict[str, np.ndarray], lanes: int, seed: int) -> dict[str, np.
 @settings(max_examples=6, deadline=None, suppress_health_check=list(HealthCheck))
 @pytest.mark.parametrize("stage", ["ps", "vs"])
 @given(data=st.data(), profile=st.sampled_from(["ieee", "d3d9", "nv40", "warp"]),
-       seed=st.integers(0, 2**16))
+       precision=st.sampled_from(["fp32", "fp24", "fp16", "ref"]), seed=st.integers(0, 2**16))
 def test_random_sm3_flow_programs_agree_bit_for_bit(stage: str, data: st.DataObject,
-                                                    profile: str, seed: int,
+                                                    profile: str, precision: str, seed: int,
                                                     monkeypatch: pytest.MonkeyPatch) -> None:
     # divergent if_comp / if p0, loops with break_comp / breakp, callnz on p0, predicated
     # writes, c[aL], v[aL] (ps), o[aL] (vs)
@@ -95,10 +95,10 @@ def test_random_sm3_flow_programs_agree_bit_for_bit(stage: str, data: st.DataObj
     sh = ps2asm.parse(text)
     splits = _Splits(monkeypatch)
     run = dict(inputs=_lanes(inputs, 2048, seed), constants=constants, profile=profile,
-               precision="fp32", shape=2048)
+               precision=precision, shape=2048)
     a = sh.run(**run, engine="numpy")
     b = sh.run(**run, engine="jit")
-    assert b.engine == JIT_ENGINE, (b.extra, text)
+    assert b.engine == JIT_ENGINE, (b.extra, text, precision)
     # every instruction of these programs is in the compiled subset
     assert b.extra["numpy_steps"] == [], text
     same_bits(a, b)

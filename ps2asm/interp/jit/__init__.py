@@ -24,9 +24,11 @@ import numpy as np
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
 from . import store
-from .codegen import Rules, Segment, Variant, is_fp32, module_source, step_reason
+from .codegen import Rules, Segment, Variant, module_source, step_reason
 from .flow import FLOW_VARIANT, FlowLayout, TileArrays
+from .rounding import rounding_function
 from .store import kernel_key, load_module
+from .trace import Semantics
 
 if TYPE_CHECKING:
     from ..engine import Plan
@@ -86,8 +88,8 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
         return "a trace was requested: traces are recorded by the numpy engine"
     if plan.sm1_pixel or plan.vs_1_1:
         return f"{plan.shader.profile}: shader model 1 is not compiled yet"
-    if np.dtype(plan.cdt) != np.float32 or not is_fp32(plan.reg_fmt):
-        return f"registers in {plan.reg_fmt.name}: only fp32 is compiled yet"
+    if rounding_function(plan.reg_fmt) is None:
+        return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
         return "numba is not installed"
     return None
@@ -120,26 +122,33 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     items: list[tuple[str, Any, int | None]] = []   # ("jit", segment name) / ("numpy", op, aL)
     segments: list[Segment] = []
     run: list[Any] = []
+    sems: list[Semantics] = []
+    storage = np.dtype(plan.cdt).name
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
     # a flow program: its walker's straight runs cut into segments (plan.schedule is empty)
-    layout = FlowLayout(plan.flow, rules, inputs, outputs) if plan.flow is not None else None
+    layout = FlowLayout(plan, rules, inputs, outputs) if plan.flow is not None else None
     if layout is not None:
         segments, numpy_steps, jit_steps = layout.segments, layout.numpy_steps, layout.jit_steps
 
     def close() -> None:
         if run:
-            segments.append(Segment(f"seg{len(segments)}", tuple(run)))
+            segments.append(Segment(f"seg{len(segments)}", tuple(run), tuple(sems)))
             items.append(("jit", segments[-1].name, None))
             run.clear()
+            sems.clear()
 
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
-        why = step_reason(ins, op.fmt, outputs, inputs, rules) if type(op) is CompiledOp \
+        sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
+            if type(op) is CompiledOp and op.kern is not None else None
+        why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
             else f"{ins.opcode.value} runs on the numpy engine (not compiled yet)"
         if why is None:
+            assert sem is not None   # step_reason admits only traced steps
             run.append(ins)
+            sems.append(sem)
             jit_steps += 1
             continue
         close()
@@ -150,7 +159,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
-    table = np.ascontiguousarray(plan.consts.table, np.float32)
+    table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
                                   str(getattr(plan.prof, "name", plan.prof)),
@@ -186,9 +195,9 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         n = st.n
         if n not in buffers:
             buffers.clear()   # tiles have one size but the last
-            buffers[n] = (np.zeros((len(inputs), 4, n), np.float32),
-                          np.zeros((st.temps.shape[0], 4, n), np.float32),
-                          np.zeros((len(outputs), 4, n), np.float32))
+            buffers[n] = (np.zeros((len(inputs), 4, n), storage),
+                          np.zeros((st.temps.shape[0], 4, n), storage),
+                          np.zeros((len(outputs), 4, n), storage))
         arr, temps, outs = buffers[n]
         for k, reg in enumerate(inputs):
             for c, row in enumerate(st.inputs[reg]):

@@ -29,7 +29,7 @@ engine.py, divergent.py):
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -40,6 +40,7 @@ from ...ir import (
     Comparison,
     Instruction,
     Opcode,
+    Register,
     RegisterFile,
     Role,
     SourceModifier,
@@ -50,10 +51,12 @@ from ...ir import (
 from ..divergent import FlowProgram, Mask, Run, Unit
 from ..engine import CompiledOp
 from . import codegen
-from .codegen import JIT_OPCODES, Rules, Segment, is_fp32
+from .codegen import Rules, Segment
+from .trace import Semantics, TraceError, trace_instruction
 
 if TYPE_CHECKING:
     from ...numerics.formats import Format
+    from ..engine import Plan
     from ..operands import TileState
     from ..step import Step
 
@@ -84,17 +87,16 @@ def uses_flow_registers(ins: Instruction) -> bool:
 
 
 def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],
-                inputs: Sequence[object], rules: Rules) -> str | None:
+                inputs: Sequence[object], rules: Rules, sem: Semantics | None
+                ) -> str | None:
     """Why this instruction of a flow program cannot be compiled (None: it can)."""
     if ins.opcode in TEXTURE_LOOKUPS:
         return f"{ins.opcode.value}: lookups in flow programs run on the numpy engine"
     if not uses_flow_registers(ins):
-        return codegen.step_reason(ins, fmt, outputs, inputs, rules)
+        return codegen.step_reason(ins, fmt, outputs, inputs, rules, sem)
     op = ins.opcode
-    if op not in JIT_OPCODES and op not in FLOW_OPCODES:
-        return f"{op.value} is not compiled yet"
-    if not is_fp32(fmt):
-        return f"registers in {fmt.name} (only fp32 is compiled yet)"
+    if sem is None:
+        return f"{op.value}: no kernel to trace"
     if ins.shift or ins.coissue:
         return "shift or co-issue"
     if op in (Opcode.MIN, Opcode.MAX) and rules.minmax != "d3d9":
@@ -107,25 +109,34 @@ def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],
         if reg.file is not RegisterFile.ADDR or dst.relative is not None or ins.saturate:
             return f"mova into {reg}"
     elif op is Opcode.SETP:
-        if reg.file is not RegisterFile.PREDICATE or ins.saturate:
-            return f"setp into {reg}"
+        if reg.file is not RegisterFile.PREDICATE or ins.saturate or sem.narrow:
+            return f"setp{'_pp' if sem.narrow else ''} into {reg}"
     elif dst.relative is not None:
-        if not any(getattr(o, "file", None) is reg.file for o in outputs):
+        if not any(isinstance(o, Register) and o.file is reg.file for o in outputs):
             return f"relative destination {reg}: no output of its file is written"
     elif reg.file is not RegisterFile.TEMP and reg not in outputs:
         return f"destination {reg}"
-    for src in ins.srcs:
+    info = INSTRUCTIONS[op]
+    for src, role in zip(ins.srcs, info.roles):
         if src.modifier is not SourceModifier.NONE:
             return "a modified source"
         file = src.register.file
         if src.relative is not None:
-            if file not in _RELATIVE_FILES:
+            if file not in _RELATIVE_FILES or role is Role.MATRIX:
                 return f"relative source {src.register}"
             continue
-        if file not in _SOURCE_FILES:
-            return f"source {src.register}"
-        if file not in (RegisterFile.TEMP, RegisterFile.CONST) and src.register not in inputs:
-            return f"source {src.register} not loaded"
+        rows = info.matrix_rows if role is Role.MATRIX else 1
+        for k in range(rows):
+            r = Register(file, src.register.index + k)
+            if file not in _SOURCE_FILES:
+                return f"source {r}"
+            if file not in (RegisterFile.TEMP, RegisterFile.CONST) and r not in inputs:
+                return f"source {r} not loaded"
+    if op is not Opcode.SETP:   # (a comparison into p0: bools, written here)
+        try:
+            trace_instruction(ins, sem)
+        except TraceError as exc:
+            return f"{op.value} is not traced: {exc}"
     return None
 
 
@@ -140,91 +151,96 @@ def _slot(file: RegisterFile, index: str, regs: Sequence[object]) -> str:
     is the value of ``index``, or -1."""
     expr = "-1"
     for k, reg in reversed(list(enumerate(regs))):
-        if getattr(reg, "file", None) is file:
-            expr = f"({k} if {index} == {reg.index} else {expr})"  # type: ignore[attr-defined]
+        if isinstance(reg, Register) and reg.file is file:
+            expr = f"({k} if {index} == {reg.index} else {expr})"
     return expr
 
 
-def _load(src: Src, comp: int, name: str, inputs: Sequence[object], const_size: int,
-          rows: dict[str, str], w: codegen._Writer) -> list[str]:
-    """Lane-loop lines setting ``name`` to the source component (negate included)."""
+def _load(src: Src, comp: int, inputs: Sequence[object], const_size: int,
+          rows: dict[str, str], w: codegen._Writer) -> tuple[list[str], str]:
+    """(lane-loop lines, then the expression) of one source component, negate included."""
     neg = "-" if src.negate else ""
     reg = src.register
     rel = src.relative
     if rel is None:
-        return [f"{name} = {neg}{codegen._operand(reg, comp, inputs, const_size, rows, w)}"]
+        return [], f"{neg}{codegen._operand(reg, comp, inputs, const_size, rows, w)}"
     base = reg.index
     by_loop = rel.register.file is RegisterFile.LOOP
     if reg.file is RegisterFile.CONST:
         if by_loop:   # one row for the block: +0 outside the file, negated or not
             j = f"aL + {base}"
-            row = _row(rows, f"({neg}C[{j}, {comp}] if 0 <= {j} < {const_size} else ZERO)", w)
-            return [f"{name} = {row}"]
+            return [], _row(rows, f"({neg}C[{j}, {comp}] if 0 <= {j} < {const_size} "
+                                  "else ZERO)", w)
         a = _row(rows, f"A[{rel.component}, lo:hi]", w)
-        return [f"j = np.int64({a}[i]) + {base}",
-                f"{name} = {neg}(C[j, {comp}] if 0 <= j < {const_size} else ZERO)"]
+        return [f"j = np.int64({a}[i]) + {base}"], \
+            f"{neg}(C[j, {comp}] if 0 <= j < {const_size} else ZERO)"
     # v[aL + n] / v[a0.c + n]: the loaded input the index names, +0 where there is none
     if by_loop:
         k = _row(rows, _slot(reg.file, f"aL + {base}", inputs), w)
-        return [f"{name} = ({neg}I[{k}, {comp}, lo + i] if {k} >= 0 else ZERO)"]
+        return [], f"({neg}I[{k}, {comp}, lo + i] if {k} >= 0 else ZERO)"
     a = _row(rows, f"A[{rel.component}, lo:hi]", w)
-    return [f"j = np.int64({a}[i]) + {base}",
-            f"k = {_slot(reg.file, 'j', inputs)}",
-            f"{name} = ({neg}I[k, {comp}, lo + i] if k >= 0 else ZERO)"]
+    return [f"j = np.int64({a}[i]) + {base}", f"k = {_slot(reg.file, 'j', inputs)}"], \
+        f"({neg}I[k, {comp}, lo + i] if k >= 0 else ZERO)"
 
 
-def instruction(ins: Instruction, rules: Rules, inputs: Sequence[object],
-                outputs: Sequence[object], const_size: int, w: codegen._Writer) -> None:
-    """The lines of one instruction in a flow program's function."""
+def instruction(ins: Instruction, sem: Semantics, prefix: str, inputs: Sequence[object],
+                outputs: Sequence[object], const_size: int, w: codegen._Writer
+                ) -> Iterable[tuple[str, str]]:
+    """The lines of one instruction in a flow program's function; the helpers they call."""
+    op = ins.opcode
+    traced = None if op is Opcode.SETP else trace_instruction(ins, sem, prefix)
     if not uses_flow_registers(ins):
-        codegen._instruction(ins, rules, inputs, outputs, const_size, w)
-        return
-    info = INSTRUCTIONS[ins.opcode]
+        assert traced is not None   # (setp uses p0)
+        codegen._instruction(ins, traced, inputs, outputs, const_size, w)
+        return traced.helpers
+    info = INSTRUCTIONS[op]
     assert ins.dst is not None   # step_reason admits only writing instructions
-    dst = ins.dst
-    mask = dst.mask.components
+    mask = ins.dst.mask.components
     w(2, f"# {format_instruction(ins)}")
     rows: dict[str, str] = {}
     loads: list[str] = []
+
+    def widen(text: str) -> str:   # setp compares the registers' own values
+        return text if traced is None else f"np.{traced.compute}({text})"
     for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+        comps = components_read(info, k, mask)
+        if role is Role.MATRIX:   # rows index, index + 1, ...: no swizzle, no negate
+            for r in range(info.matrix_rows):
+                reg = Register(src.register.file, src.register.index + r)
+                for p in comps:
+                    text = codegen._operand(reg, p, inputs, const_size, rows, w)
+                    loads.append(f"m{k}_{r}_{p} = {widen(text)}")
+            continue
         if role not in (Role.VALUE, Role.SCALAR):
             continue
         swz = src.swizzle.components
-        for p in components_read(info, k, mask):
-            loads += _load(src, swz[p], f"s{k}_{p}", inputs, const_size, rows, w)
+        for p in comps:
+            lines, expr = _load(src, swz[p], inputs, const_size, rows, w)
+            loads += lines + [f"s{k}_{p} = {widen(expr)}"]
     guards = _guards(ins, rows, w)
     place = _places(ins, outputs, rows, w)
     w(2, "for i in range(hi - lo):")
-    for line in loads:
+    for line in loads + guards:
         w(3, line)
-    for line in guards:
-        w(3, line)
-    op = ins.opcode
-    if op is Opcode.SETP:
+    if traced is None:
         assert ins.comparison is not None   # setp_comp carries one
         cmp = _COMPARE[ins.comparison]
-        done = {c: f"(s0_{c} {cmp} s1_{c})" for c in mask}
-    elif op is Opcode.MOVA:
-        done = {c: _mova(f"s0_{c}", c, w) for c in mask}
+        done = [(c, f"(s0_{c} {cmp} s1_{c})") for c in mask]
     else:
-        done = {}
-        for c, expr in codegen._results(ins, mask, rules, w, 3).items():
-            val = f"np.float32({expr})"
-            if ins.saturate:   # [0, 1], NaN -> 0, -0 -> +0 (kernels.saturate)
-                w(3, f"d_{c} = {val}")
-                w(3, f"d_{c} = (d_{c} if d_{c} > ZERO else ZERO)")
-                val = f"(d_{c} if d_{c} < ONE else ONE)"
-            w(3, f"d_{c} = {val}")
-            done[c] = f"d_{c}"
-    for c, val in done.items():   # every component computed before any is written
-        if val != f"d_{c}":
-            w(3, f"d_{c} = {val}")
-    for c in done:
+        for line in traced.lines:
+            w(3, line)
+        done = list(traced.results)
+        if op is Opcode.MOVA:
+            done = [(c, _mova(expr, c, w)) for c, expr in done]
+    for c, expr in done:   # every component computed before any is written
+        w(3, f"d_{c} = {expr}")
+    for c, _ in done:
         depth = 3
         if guards:
             w(3, f"if g_{c}:")
             depth = 4
         place(c, depth)
+    return () if traced is None else traced.helpers
 
 
 def _mova(value: str, c: int, w: codegen._Writer) -> str:
@@ -271,12 +287,11 @@ def _places(ins: Instruction, outputs: Sequence[object], rows: dict[str, str],
     rel = dst.relative
     if rel is not None:   # o[aL + n] / o[a0.c + n]: the output the index names, if any
         named = [(k, o) for k, o in enumerate(outputs)
-                 if getattr(o, "file", None) is reg.file]
+                 if isinstance(o, Register) and o.file is reg.file]
+        a = ""
         if rel.register.file is RegisterFile.LOOP:
             w(2, f"jw = aL + {reg.index}")
-            index = "jw"
         else:
-            index = "jw"
             a = _row(rows, f"A[{rel.component}, lo:hi]", w)
         outs = {(k, c): _row(rows, f"o{k}[{c}, lo:hi]", w)
                 for k, _ in named for c in dst.mask.components}
@@ -285,7 +300,7 @@ def _places(ins: Instruction, outputs: Sequence[object], rows: dict[str, str],
             if rel.register.file is not RegisterFile.LOOP:
                 w(d, f"jw = np.int64({a}[i]) + {reg.index}")
             for n, (k, o) in enumerate(named):
-                w(d, f"{'if' if n == 0 else 'elif'} {index} == {o.index}:")  # type: ignore
+                w(d, f"{'if' if n == 0 else 'elif'} jw == {o.index}:")
                 w(d + 1, f"{outs[(k, c)]}[i] = d_{c}")
         return relative
     if reg.file is RegisterFile.TEMP:
@@ -362,9 +377,12 @@ class CompiledRun(Run):
 class FlowLayout:
     """A flow program's straight runs cut into compiled segments and numpy steps."""
 
-    def __init__(self, flow: FlowProgram, rules: Rules, inputs: Sequence[object],
+    def __init__(self, plan: Plan, rules: Rules, inputs: Sequence[object],
                  outputs: Sequence[object]) -> None:
-        self.flow = flow
+        assert plan.flow is not None   # the runner lays out flow programs only
+        self.plan = plan
+        self.flow = flow = plan.flow
+        self.storage = np.dtype(plan.cdt).name
         self.segments: list[Segment] = []
         self.numpy_steps: list[list[Any]] = []
         self.jit_steps = 0
@@ -378,26 +396,37 @@ class FlowLayout:
              outputs: Sequence[object], seen: set[int]) -> list[tuple[str, Any]]:
         units: list[tuple[str, Any]] = []
         run: list[Step] = []
-        for step in steps + [None]:   # type: ignore[list-item]  # (None closes the last run)
-            why = None if step is None else (
-                step_reason(step.ins, step.fmt, outputs, inputs, rules)
-                if type(step) is CompiledOp
-                else f"{step.ins.opcode.value} runs on the numpy engine (not compiled yet)")
-            if step is not None and why is None:
-                run.append(step)
-                self.jit_steps += step.index not in seen
-                seen.add(step.index)
-                continue
+        sems: list[Semantics] = []
+        plan = self.plan
+
+        def close() -> None:
             if run:
                 self.segments.append(Segment(f"seg{len(self.segments)}",
-                                             tuple(s.ins for s in run)))
+                                             tuple(s.ins for s in run), tuple(sems)))
                 units.append(("jit", (len(self.segments) - 1, list(run))))
-                run = []
-            if step is not None:
+                run.clear()
+                sems.clear()
+
+        for step in steps:
+            # what the numpy engine runs for the step (as the SM2 runner builds it)
+            sem = Semantics(step.kern, step.fmt, plan.prof, step.fmt is not plan.reg_fmt,
+                            self.storage) \
+                if type(step) is CompiledOp and step.kern is not None else None
+            why = step_reason(step.ins, step.fmt, outputs, inputs, rules, sem) \
+                if sem is not None \
+                else f"{step.ins.opcode.value} runs on the numpy engine (not compiled yet)"
+            if why is None:
+                assert sem is not None   # step_reason admits only traced steps
+                run.append(step)
+                sems.append(sem)
+                self.jit_steps += step.index not in seen
+            else:
+                close()
                 units.append(("numpy", step))
                 if step.index not in seen:
                     self.numpy_steps.append([step.line, step.ins.opcode.value, why])
-                seen.add(step.index)
+            seen.add(step.index)
+        close()
         return units
 
     def program(self, module: Any, arrays: TileArrays) -> FlowProgram:
