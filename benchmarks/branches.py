@@ -2,6 +2,7 @@
 straight code, and a divergent one.
 
     python benchmarks/branches.py [--width 1024 --height 1024 --repeat 7 --body 16]
+                                  [--engines numpy,jit]
 
 Four ps_3_0 programs over the same (H, W) lanes, each computing the same ``--body``
 arithmetic instructions on the path a lane takes:
@@ -15,8 +16,9 @@ arithmetic instructions on the path a lane takes:
   the body written out four times.
 
 and, for the SM2 path, the straight body as ps_2_0 (the static schedule).  Each is run
-``--repeat`` times in this process, the cases taking turns in each round; the median seconds
-per run and the ratios are printed.
+``--repeat`` times in this process on each of ``--engines`` (numpy, and the compiled engine:
+jit, whose kernels are built or loaded before timing), the cases and engines taking turns in
+each round; the median wall and CPU seconds per run and the ratios are printed.
 """
 from __future__ import annotations
 
@@ -52,18 +54,25 @@ def program(model: str, code: str) -> ps2asm.Shader:
                         init + code + "mov oC0, r0\n")
 
 
-def medians(cases: list, repeat: int) -> dict[str, float]:
-    """Median seconds per case; the cases take turns in each round, so that load from
-    elsewhere on the machine falls on all of them alike."""
-    times: dict[str, list[float]] = {name: [] for name, *_ in cases}
+def medians(cases: list, repeat: int, engines: list[str]
+            ) -> dict[tuple[str, str], tuple[float, float]]:
+    """(case, engine) -> median (wall, CPU) seconds per run; the cases and engines take
+    turns in each round, so that load from elsewhere on the machine falls on all alike."""
+    times: dict[tuple[str, str], list[tuple[float, float]]] = {
+        (name, e): [] for name, *_ in cases for e in engines}
     for _, shader, inputs, constants in cases:
-        shader.run(inputs=inputs, constants=constants)  # page in buffers once
+        for e in engines:   # page in buffers once; build or load the kernels
+            res = shader.run(inputs=inputs, constants=constants, engine=e)
+            if e == "jit" and res.engine != "interp-jit":
+                sys.exit(f"the JIT declined: {res.extra.get('jit_declined')}")
     for _ in range(repeat):
         for name, shader, inputs, constants in cases:
-            t = time.perf_counter()
-            shader.run(inputs=inputs, constants=constants)
-            times[name].append(time.perf_counter() - t)
-    return {name: statistics.median(ts) for name, ts in times.items()}
+            for e in engines:
+                t, c = time.perf_counter(), time.process_time()
+                shader.run(inputs=inputs, constants=constants, engine=e)
+                times[name, e].append((time.perf_counter() - t, time.process_time() - c))
+    return {key: (statistics.median(t for t, _ in ts), statistics.median(c for _, c in ts))
+            for key, ts in times.items()}
 
 
 def main() -> None:
@@ -72,7 +81,12 @@ def main() -> None:
     ap.add_argument("--height", type=int, default=1024)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--body", type=int, default=16)
+    ap.add_argument("--engines", default="numpy",
+                    help="comma-separated: numpy, jit (default numpy)")
     a = ap.parse_args()
+    engines = a.engines.split(",")
+    if not engines or any(e not in ("numpy", "jit") for e in engines):
+        ap.error(f"--engines: expected numpy and/or jit, got {a.engines!r}")
     h, w = a.height, a.width
     rng = np.random.default_rng(1)
     uv = rng.uniform(0, 1, (h, w, 4)).astype(np.float32)
@@ -94,18 +108,29 @@ def main() -> None:
         ("ps_3_0 rep 4 + break_ge none takes", program("ps_3_0", loop), {"v0": uv},
          {"i0": (4, 0, 0, 0), "c3": (10, 0, 0, 0)}),
     ]
-    print(f"{h}x{w} lanes, body of {n} instructions, median of {a.repeat} runs")
-    got = medians(cases, a.repeat)
-    for name in got:
-        print(f"  {name:42s} {got[name] * 1e3:8.1f} ms")
-    s2, s3 = got["ps_2_0 straight (static schedule)"], got["ps_3_0 straight"]
-    uni = got["ps_3_0 uniform if_gt/else"]
-    div = got["ps_3_0 divergent if_gt/else (half each)"]
-    print(f"uniform branch / straight (ps_3_0):   {uni / s3:.3f}")
-    print(f"divergent branch / straight (ps_3_0): {div / s3:.3f}  (both sides run, masked)")
-    print(f"ps_3_0 straight / ps_2_0 straight:    {s3 / s2:.3f}")
-    print(f"rep 4 with break / written out x4:    "
-          f"{got['ps_3_0 rep 4 + break_ge none takes'] / got['ps_3_0 body x4 written out']:.3f}")
+    print(f"{h}x{w} lanes, body of {n} instructions, median of {a.repeat} runs, "
+          "wall / CPU ms")
+    timed = medians(cases, a.repeat, engines)
+    print(f"  {'':42s} " + " ".join(f"{e:>17s}" for e in engines) +
+          ("   numpy/jit wall   CPU" if len(engines) == 2 else ""))
+    for name, *_ in cases:
+        cols = [timed[name, e] for e in engines]
+        line = f"  {name:42s} " + " ".join(f"{t * 1e3:8.1f} {c * 1e3:8.1f}" for t, c in cols)
+        if len(engines) == 2:
+            (tn, cn), (tj, cj) = cols
+            line += f"   {tn / tj:10.2f} {cn / cj:5.2f}"
+        print(line)
+    for e in engines:
+        got = {name: timed[name, e][0] for name, *_ in cases}
+        s2, s3 = got["ps_2_0 straight (static schedule)"], got["ps_3_0 straight"]
+        uni = got["ps_3_0 uniform if_gt/else"]
+        div = got["ps_3_0 divergent if_gt/else (half each)"]
+        print(f"{e}, wall time:")
+        print(f"  uniform branch / straight (ps_3_0):   {uni / s3:.3f}")
+        print(f"  divergent branch / straight (ps_3_0): {div / s3:.3f}  (both sides, masked)")
+        print(f"  ps_3_0 straight / ps_2_0 straight:    {s3 / s2:.3f}")
+        rep, out = got["ps_3_0 rep 4 + break_ge none takes"], got["ps_3_0 body x4 written out"]
+        print(f"  rep 4 with break / written out x4:    {rep / out:.3f}")
 
 
 if __name__ == "__main__":
