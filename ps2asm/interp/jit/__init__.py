@@ -2,12 +2,12 @@
 
 ``tile_runner(plan, engine, traced)`` replaces ``Plan.run_tile`` for a run: the schedule is
 cut into segments (codegen.py), each maximal run of compiled arithmetic one generated
-function, and the steps between them (texture lookups, kill, anything outside the subset)
-run as the numpy engine's own closures on the same registers.  What ran where is in the
-result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
-or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
-a kernel is built.  Programs with per-lane flow (2_x, 3_0) keep the numpy engine's flow
-walker, whose straight runs are cut the same way (flow.py).
+function (texture lookups and texkill included: sampling.py), and the steps between them
+(anything outside the subset) run as the numpy engine's own closures on the same registers.
+What ran where is in the result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps``
+([line, opcode, why] each), or ``jit_declined`` (why the whole run stayed on numpy).
+Nothing here imports numba until a kernel is built.  Programs with per-lane flow (2_x, 3_0)
+keep the numpy engine's flow walker, whose straight runs are cut the same way (flow.py).
 """
 from __future__ import annotations
 
@@ -23,8 +23,9 @@ import numpy as np
 
 from ...diagnostics import UsageError
 from ..engine import CompiledOp
-from . import store
-from .codegen import Rules, Segment, Variant, module_source, step_reason
+from ..texturing import KillOp, TextureOp
+from . import sampling, store
+from .codegen import Rules, Segment, Variant, is_fp32, module_source, step_reason
 from .flow import FLOW_VARIANT, FlowLayout, TileArrays
 from .rounding import rounding_function
 from .store import kernel_key, load_module
@@ -39,9 +40,10 @@ __all__ = ["ENGINES", "JIT_ENGINE", "AUTO_LANES", "AUTO_WARM_LANES", "tile_runne
 ENGINES = ("numpy", "jit", "auto")
 JIT_ENGINE = "interp-jit"   # RunResult.engine of a run with compiled kernels ("interp": numpy)
 # engine="auto": the JIT saves about 20 % of the numpy engine's CPU time on the hologram
-# (its lookups stay on numpy), and a fresh process pays about 2 s to import numba and load
-# a cached kernel (benchmarks/jit.py, 2-core machine): worth it from about 32M lanes; a
-# kernel already loaded in this process costs nothing more, worth it from a few tiles
+# (its lookups compiled or not: under the 2-core machine's load they cost the same), and a
+# fresh process pays about 2 s to import numba and load a cached kernel (benchmarks/jit.py,
+# 2-core machine): worth it from about 32M lanes; a kernel already loaded in this process
+# costs nothing more, worth it from a few tiles
 AUTO_LANES = 1 << 25
 AUTO_WARM_LANES = 1 << 16
 
@@ -138,9 +140,27 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             run.clear()
             sems.clear()
 
+    holder: list[sampling.Resources] = []   # made once the segments are known
     for index, aL in plan.schedule:
         op = plan.ops[index]
         ins = op.ins
+        if isinstance(op, (TextureOp, KillOp)):
+            why = sampling.lookup_reason(op, inputs, is_fp32(op.fmt) and storage == "float32")
+            if why is None:
+                entry = sampling.compiled_lookup(op, plan)
+                if isinstance(entry, sampling.CompiledLookup) and entry.needs_pass:
+                    close()   # the pass reads every lane's coordinates: a segment of its own
+                    run.append(sampling.LodPass(entry))
+                    close()
+                    # then numpy's log2 of the pass's row (sampling.py's docstring)
+                    items.append(("numpy", lambda st: holder[0].finish_lod(st), None))
+                run.append(entry)
+                jit_steps += 1
+                continue
+            close()
+            items.append(("numpy", op, aL))
+            numpy_steps.append([op.line, ins.opcode.value, why])
+            continue
         sem = Semantics(op.kern, op.fmt, plan.prof, op.fmt is not plan.reg_fmt, storage) \
             if type(op) is CompiledOp and op.kern is not None else None
         why = step_reason(ins, op.fmt, outputs, inputs, rules, sem) if sem is not None \
@@ -180,6 +200,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         return None, extra
     extra.update(jit_key=key, jit_steps=jit_steps, numpy_steps=numpy_steps,
                  jit_file_cached=cached, jit_load_s=time.perf_counter() - t0)
+    resources = sampling.Resources([e for seg in segments for e in seg.instructions], plan)
+    holder.append(resources)
     calls: list[tuple[Callable[..., None] | None, Any, int | None]] = [
         (getattr(module, item[1]), None, None) if item[0] == "jit" else (None, item[1], item[2])
         for item in items]
@@ -208,7 +230,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
             outs[k] = given[reg]
             st.outputs[reg] = outs[k]
         st.temps = temps
-        rows = list(outs)
+        rows = list(outs) + list(resources.arguments(st))
         t = time.perf_counter()
         with np.errstate(all="ignore"):
             if walker is not None:
@@ -221,6 +243,7 @@ def tile_runner(plan: Plan, engine: str, traced: bool
                 else:
                     st.aL = aL
                     op(st)
+        resources.apply_kills(st)
         for k, reg in enumerate(outputs):
             given[reg][...] = outs[k]
             st.outputs[reg] = given[reg]
