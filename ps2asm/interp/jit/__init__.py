@@ -8,7 +8,9 @@ Each segment knows which temp components a later step may read (``_with_live``),
 stores only those.  What ran where is in the
 result's ``extra``: ``jit_steps`` (compiled), ``numpy_steps`` ([line, opcode, why] each),
 or ``jit_declined`` (why the whole run stayed on numpy).  Nothing here imports numba until
-a kernel is built.
+a kernel is built.  Programs with per-lane flow (2_x, 3_0) keep the numpy engine's flow
+walker, whose straight runs are cut the same way and run as segments of the one kernel
+(flow.py).
 """
 from __future__ import annotations
 
@@ -27,7 +29,7 @@ from ...diagnostics import UsageError
 from ...ir import INSTRUCTIONS, Instruction, Register, RegisterFile, Role, components_read
 from ..engine import CompiledOp
 from ..texturing import KillOp, TextureOp
-from . import sampling, sm1, store
+from . import flow, sampling, sm1, store
 from .codegen import BLOCK, Rules, Segment, is_fp32, module_source, step_reason, writes
 from .rounding import rounding_function
 from .store import kernel_key, load_module
@@ -82,8 +84,6 @@ def whole_run_reason(plan: Plan, traced: bool) -> str | None:
     """Why no part of this run can be compiled (None: some can)."""
     if traced:
         return "a trace was requested: traces are recorded by the numpy engine"
-    if plan.dynamic or plan.flow is not None:
-        return f"{plan.shader.profile}: per-lane flow control is not compiled yet"
     if rounding_function(plan.reg_fmt) is None:
         return f"registers in {plan.reg_fmt.name}: no compiled rounding to it"
     if not available():
@@ -166,7 +166,8 @@ def _with_live(segments: list[Segment], items: list[tuple[str, Any, int | None]]
 def _source_and_key(segments: tuple[Segment, ...], rules: Rules, inputs: tuple[Any, ...],
                     outputs: tuple[Any, ...], const_size: int, format_name: str,
                     profile_name: str, version: str,
-                    writer: sm1.Sm1Writer | None = None) -> tuple[str, str]:
+                    writer: sm1.Sm1Writer | flow.FlowWriter | None = None
+                    ) -> tuple[str, str]:
     """The generated module and its cache key (memoised: a program run again, for each
     frame say, is not generated and hashed again)."""
     source = module_source(segments, rules, inputs, outputs, const_size, writer)
@@ -194,8 +195,15 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     numpy_steps: list[list[Any]] = []
     jit_steps = 0
     # shader model 1 (jit/sm1.py): its own step rules and segment writer
-    writer = sm1.SM1_WRITER[bool(plan.sm1_pixel)] if sm1.applies(plan) else None
+    writer: sm1.Sm1Writer | flow.FlowWriter | None = \
+        sm1.SM1_WRITER[bool(plan.sm1_pixel)] if sm1.applies(plan) else None
     sm1_steps = sm1.step_reasons(plan, rules, storage) if writer is not None else {}
+    # per-lane flow (jit/flow.py): the walker's straight runs cut into segments (the
+    # schedule is empty)
+    layout = flow.FlowLayout(plan, rules, inputs, outputs) if plan.flow is not None else None
+    if layout is not None:
+        writer = flow.FLOW_WRITER
+        segments, numpy_steps, jit_steps = layout.segments, layout.numpy_steps, layout.jit_steps
 
     def close() -> None:
         if run:
@@ -246,7 +254,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         extra["jit_declined"] = "no instruction of the program is in the compiled subset"
         extra["numpy_steps"] = numpy_steps
         return None, extra
-    segments = _with_live(segments, items, plan)
+    if layout is None:   # flow segments store every temp they write (flow.py)
+        segments = _with_live(segments, items, plan)
     table = np.ascontiguousarray(plan.consts.table, storage)
     source, key = _source_and_key(tuple(segments), rules, tuple(inputs), tuple(outputs),
                                   table.shape[0], plan.reg_fmt.name,
@@ -282,6 +291,8 @@ def tile_runner(plan: Plan, engine: str, traced: bool
     buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     blocks: list[np.ndarray] = []
     first = [True]
+    arrays = flow.TileArrays()
+    walker = layout.program(arrays) if layout is not None else None
 
     def run_tile(st: TileState) -> None:
         # the kernels take C-contiguous arrays only (one compiled signature, vector loops):
@@ -310,15 +321,23 @@ def tile_runner(plan: Plan, engine: str, traced: bool
         parts = _parts(n)
         while len(blocks) < len(parts):   # a block buffer per concurrent call
             blocks.append(np.empty((kernel.slots, BLOCK), storage))
+        if walker is not None:
+            temps.fill(0)   # a lane may skip a register's only write: it reads 0
+            more = more + arrays.bind(st)
+
+        def launch(seg: int) -> None:
+            if len(parts) == 1:
+                kernel(seg, 0, n, temps, arr, table, outs, blocks[0], *more)
+            else:
+                list(_pool().map(lambda p, b: kernel(seg, p[0], p[1], temps, arr, table, outs,
+                                                     b, *more), parts, blocks))
+        arrays.launch = launch
         with np.errstate(all="ignore"):
+            if walker is not None:
+                walker.run(st)
             for (seg, op, aL), written in zip(calls, refresh):
                 if seg is not None:
-                    if len(parts) == 1:
-                        kernel(seg, 0, n, temps, arr, table, outs, blocks[0], *more)
-                    else:
-                        list(_pool().map(lambda p, b, s=seg: kernel(s, p[0], p[1], temps, arr,
-                                                                    table, outs, b, *more),
-                                         parts, blocks))
+                    launch(seg)
                 else:
                     st.aL = aL
                     op(st)

@@ -77,7 +77,8 @@ def __getattr__(name: str) -> Any:
 
 BLOCK = 1024  # lanes per parallel work item: a few rows of registers fit in L1/L2
 
-_READABLE = (RegisterFile.TEMP, RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.TEXCOORD)
+_READABLE = (RegisterFile.TEMP, RegisterFile.CONST, RegisterFile.INPUT, RegisterFile.TEXCOORD,
+             RegisterFile.POSITION_IN, RegisterFile.FACE_IN)   # (vPos, vFace: ps_3_0)
 
 
 def is_fp32(fmt: Format) -> bool:
@@ -133,7 +134,7 @@ def step_reason(ins: Instruction, fmt: Format, outputs: Sequence[object],
         for reg in (Register(src.register.file, src.register.index + r) for r in range(rows)):
             if reg.file not in _READABLE:
                 return f"source {reg}"
-            if reg.file in (RegisterFile.INPUT, RegisterFile.TEXCOORD) and reg not in inputs:
+            if reg.file not in (RegisterFile.TEMP, RegisterFile.CONST) and reg not in inputs:
                 return f"source {reg} not loaded"
     try:
         trace_instruction(ins, sem)
@@ -201,12 +202,14 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
                   outputs: Sequence[object], const_size: int,
                   writer: ModelWriter | None = None) -> str:
     """The source of one module: one C function, ``kernel``, running segment ``seg``
-    (``writer``: the segments' lane code, for shader model 1)."""
+    (``writer``: the segments' lane code, for shader model 1 and per-lane flow)."""
     storage = storage_of(segments)
     st = np.dtype(storage)
     # texture lookups and kills: their parameters and sampling helpers (sampling.py)
     entries = [ins for seg in segments for ins in seg.instructions]
     extras = [(name, *array_type(text)) for name, text in sampling.parameters(entries)]
+    # a writer's own arrays (jit/flow.py: a0, p0, the split's lanes) follow sampling's
+    extras += list(getattr(writer, "extras", ()))
     samplers = sampling.helper_names(entries)
     layout = sampling.Layout(inputs, outputs, const_size)
     bodies = []
@@ -219,7 +222,7 @@ def module_source(segments: Sequence[Segment], rules: Rules, inputs: Sequence[ob
             bodies.append(_Body([line[4:] for line in pass_lines.lines], 0))
             continue
         lane = LaneCode(inputs, outputs, const_size, seg.live)
-        if writer is not None:   # shader model 1 (jit/sm1.py): no lookups in its segments
+        if writer is not None:   # SM1 and flow (sm1.py, flow.py): no lookups in segments
             helpers.update(writer.body(seg, lane, count))
             count += len(seg.instructions)
             bodies.append(lane.finish())
