@@ -69,13 +69,26 @@ def gl_renderer():
     return what
 
 
-# The JIT tests' kernel cache: PS2ASM_CACHE_DIR when it is set (a cache kept warm between
-# runs), else one temporary directory for the session, so that a kernel built by one test is
-# loaded by the next and random programs never litter the user's cache.
+# The JIT tests' kernel cache: PS2ASM_CACHE_DIR when it is set, else a directory of its own
+# in the user's cache (``<cache>/jit-tests/jit``: the user's kernels in ``<cache>/jit`` stay
+# untouched), kept between runs so that the suite's kernels (the fixed cases, and the
+# properties' draws, the same every run under the ci profile: interp/jit_settings.py) are
+# loaded, not compiled again; a session temporary directory where there is no user cache.
 @pytest.fixture(scope="session")
 def jit_cache(tmp_path_factory) -> Path:
+    from ps2asm.parser.grammar import cache_dir
     given = os.environ.get("PS2ASM_CACHE_DIR")
-    return Path(given) if given else tmp_path_factory.getbasetemp() / "jit-cache"
+    if given:
+        return Path(given)
+    base = cache_dir()
+    if base is not None:
+        try:
+            (base / "jit-tests").mkdir(parents=True, exist_ok=True)
+            if os.access(base / "jit-tests", os.W_OK):
+                return base / "jit-tests"   # store.cache_root() puts the kernels in its jit/
+        except OSError:
+            pass
+    return tmp_path_factory.getbasetemp() / "jit-cache"
 
 
 # What the JIT suites ran: per label (suite, model, format), how many runs the JIT took and how

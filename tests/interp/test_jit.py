@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from jit_settings import jit_settings
 
 import ps2asm
 from ps2asm.assets import atlas
@@ -115,7 +116,7 @@ def many_lanes(arr: np.ndarray, lead: tuple[int, ...]) -> np.ndarray:
     return big.reshape(lead + (width,))
 
 
-@settings(max_examples=5, deadline=None, suppress_health_check=list(HealthCheck))
+@jit_settings(5)
 @given(data=st.data(), model=st.sampled_from(["ps_2_0", "vs_2_0"]),
        profile=st.sampled_from(_JIT_PROFILES))
 def test_jit_and_numpy_agree_bit_for_bit_on_random_programs(data: st.DataObject, model: str,
@@ -153,7 +154,7 @@ _MANY = 3 * 8192   # over the JIT's 8192-lane part: a tile runs as three parts o
 
 
 @pytest.mark.parametrize("model", _MODELS)
-@settings(max_examples=_PER_MODEL, deadline=None, suppress_health_check=list(HealthCheck))
+@jit_settings(_PER_MODEL)
 @given(data=st.data())
 def test_every_model_format_and_profile_is_numpy_bit_for_bit_or_declined(
         model: str, data: st.DataObject, jit_tally) -> None:

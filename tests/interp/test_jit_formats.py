@@ -14,11 +14,13 @@ which tests/numerics checks against exact arithmetic, on every class of value.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
+from jit_settings import jit_settings
 
 import ps2asm
 from ps2asm.assets import atlas
@@ -41,8 +43,8 @@ SPECIALS = np.array([0.0, -0.0, 1e-45, -1e-45, 1.2e-38, -3e-39, 1.0, -1.0, 0.5, 
 
 
 @pytest.fixture(autouse=True)
-def _cache_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "jit-cache"))
+def _cache_dir(jit_cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(jit_cache))
 
 
 def same_bits(a: ps2asm.RunResult, b: ps2asm.RunResult) -> None:
@@ -191,7 +193,7 @@ def _inputs(drawn: dict, seed: int) -> dict:
 _PRECISIONS = ["fp24", "fp16", "ref", "fp24_ieee", None]
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=list(HealthCheck))
+@jit_settings(6)
 @given(data=st.data(), model=st.sampled_from(["ps_2_0", "vs_2_0"]),
        profile=st.sampled_from(sorted(PROFILES)))
 @pytest.mark.parametrize("precision", _PRECISIONS, ids=str)

@@ -9,14 +9,16 @@ must say so; where a program has compiled arithmetic the JIT must really have ru
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 import test_sm1_arith_wine as wine_arith
 import test_wine_visual_sm1 as wine_visual
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
+from jit_settings import jit_settings
 from test_jit import SPECIALS, same_bits
 
 import ps2asm
@@ -42,10 +44,10 @@ VERTEX_NUMERICS = [(name, None) for name in sorted(PROFILES)] + \
 
 
 @pytest.fixture
-def _tmp_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
-    # random programs: one cache for the session's draws, never the user's (the Wine cases,
-    # the same programs every run, keep theirs in the user's cache, as test_jit_wine does)
-    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "jit-cache"))
+def _tmp_cache(jit_cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # random programs: the suite's kernel cache, never the user's (the Wine cases, the same
+    # programs every run, keep theirs in the user's cache, as test_jit_wine does)
+    monkeypatch.setenv("PS2ASM_CACHE_DIR", str(jit_cache))
 
 
 def _compiled_arithmetic(shader: ps2asm.Shader) -> bool:
@@ -118,7 +120,7 @@ def _check(a: ps2asm.RunResult, b: ps2asm.RunResult, shader: ps2asm.Shader) -> N
 
 
 @pytest.mark.usefixtures("_tmp_cache")
-@settings(max_examples=12, deadline=None, suppress_health_check=list(HealthCheck))
+@jit_settings(12)
 @given(data=st.data(), model=st.sampled_from(PIXEL),
        numerics=st.sampled_from(PIXEL_NUMERICS), seed=st.integers(0, 2**32 - 1))
 def test_random_ps_1_x_programs_agree_bit_for_bit(data: st.DataObject, model: str,
@@ -135,7 +137,7 @@ def test_random_ps_1_x_programs_agree_bit_for_bit(data: st.DataObject, model: st
 
 
 @pytest.mark.usefixtures("_tmp_cache")
-@settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
+@jit_settings(8)
 @given(data=st.data(), numerics=st.sampled_from(VERTEX_NUMERICS))
 def test_random_vs_1_1_programs_agree_bit_for_bit(data: st.DataObject,
                                                   numerics: tuple[str, str | None]) -> None:
