@@ -41,7 +41,7 @@ no fused multiply-add), the float64 transcendentals numpy also uses, and
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -418,31 +418,40 @@ class LaneCode:
 
 
 def _instruction(ins: Instruction, traced: Traced, lane: LaneCode) -> None:
-    info = INSTRUCTIONS[ins.opcode]
     assert ins.dst is not None   # step_reason admits only writing instructions
-    mask = ins.dst.mask.components
     lane.line(f"# {format_instruction(ins)}")   # no line number: one program, one kernel
     wide = traced.compute
-    for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
-        comps = components_read(info, k, mask)
-        if role is Role.MATRIX:   # rows index, index + 1, ...: no swizzle, no negate
-            for r in range(info.matrix_rows):
-                reg = Register(src.register.file, src.register.index + r)
-                for p in comps:
-                    lane.line(f"m{k}_{r}_{p} = {_widen(lane.read(reg, p), wide)}")
-            continue
-        if role not in (Role.VALUE, Role.SCALAR):
-            continue
-        swz = src.swizzle.components
-        for p in comps:
-            text = ("-" if src.negate else "") + lane.read(src.register, swz[p])
-            lane.line(f"s{k}_{p} = {_widen(text, wide)}")
+    load_operands(ins, lane, lambda text: _widen(text, wide),
+                  lambda src, comp, name: ("-" if src.negate else "") +
+                  lane.read(src.register, comp))
     for line in traced.lines:
         lane.line(line)
     for c, expr in traced.results:
         lane.line(f"d_{c} = {expr}")
     for c, _ in traced.results:   # every component computed before any is written
         lane.write(ins.dst.register, c, f"d_{c}")
+
+
+def load_operands(ins: Instruction, lane: LaneCode, widen: Callable[[str], str],
+                  value: Callable[[Any, int, str], str]) -> None:
+    """The lines loading an instruction's operands into ``s{k}_{p}`` (value and scalar
+    sources, through ``value(src, component, "k_p")``) and ``m{k}_{r}_{p}`` (matrix rows),
+    each passed through ``widen``: the names its trace reads."""
+    info = INSTRUCTIONS[ins.opcode]
+    mask = ins.dst.mask.components if ins.dst is not None else ()
+    for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
+        comps = components_read(info, k, mask)
+        if role is Role.MATRIX:   # rows index, index + 1, ...: no swizzle, no negate
+            for r in range(info.matrix_rows):
+                reg = Register(src.register.file, src.register.index + r)
+                for p in comps:
+                    lane.line(f"m{k}_{r}_{p} = {widen(lane.read(reg, p))}")
+            continue
+        if role not in (Role.VALUE, Role.SCALAR):
+            continue
+        swz = src.swizzle.components
+        for p in comps:
+            lane.line(f"s{k}_{p} = {widen(value(src, swz[p], f'{k}_{p}'))}")
 
 
 def _widen(text: str, compute: str) -> str:

@@ -48,7 +48,6 @@ from ...ir import (
     Role,
     SourceModifier,
     Src,
-    components_read,
     format_instruction,
 )
 from ..divergent import FlowProgram, Mask, Run, Unit
@@ -229,26 +228,14 @@ def instruction(ins: Instruction, traced: Traced | None, lane: codegen.LaneCode)
     """The lane code of an instruction using a predicate, a0, p0, aL or a relative operand
     (``traced``: its trace, None for setp)."""
     op = ins.opcode
-    info = INSTRUCTIONS[op]
     assert ins.dst is not None   # step_reason admits only writing instructions
     mask = ins.dst.mask.components
     lane.line(f"# {format_instruction(ins)}")
 
     def widen(text: str) -> str:   # setp compares the registers' own values
         return text if traced is None else f"np.{traced.compute}({text})"
-    for k, (src, role) in enumerate(zip(ins.srcs, info.roles)):
-        comps = components_read(info, k, mask)
-        if role is Role.MATRIX:   # rows index, index + 1, ...: no swizzle, no negate
-            for r in range(info.matrix_rows):
-                reg = Register(src.register.file, src.register.index + r)
-                for p in comps:
-                    lane.line(f"m{k}_{r}_{p} = {widen(lane.read(reg, p))}")
-            continue
-        if role not in (Role.VALUE, Role.SCALAR):
-            continue
-        swz = src.swizzle.components
-        for p in comps:
-            lane.line(f"s{k}_{p} = {widen(_load(src, swz[p], f'{k}_{p}', lane))}")
+    codegen.load_operands(ins, lane, widen,
+                          lambda src, comp, name: _load(src, comp, name, lane))
     guarded = _guards(ins, lane)
     if traced is None:
         assert ins.comparison is not None   # setp_comp carries one
